@@ -27,6 +27,7 @@ MAX_BUILD_HEIGHT_MM = 400.0
 TABLE_CENTER_M = (0.0, -0.5)  # plan origin in the world, on the table top (z = 0)
 TABLE_HALF_EXTENT_M = 0.3
 TABLE_THICKNESS_M = 0.02
+TABLE_RGBA = (0.2, 0.2, 0.2, 1.0)
 
 # --- tolerances for "it stayed where it was planned" ---------------------------
 PLACE_TOL_MM = 10.0
@@ -66,3 +67,31 @@ PHYSICS = PhysicsParams()
 TEMPERATURES = Temperatures()
 DEFAULT_ITERATIONS = 10
 DEFAULT_MODEL = "gpt-4o"
+
+# --- llm ---------------------------------------------------------------------
+LLM_TIMEOUT_S = 120.0  # one HTTP request to the model server
+LLM_MAX_RETRIES = 5  # retries of one request after 429, 5xx, a timeout or a connection error
+LLM_BACKOFF_BASE_S = 1.0  # the first backoff; doubles per retry, times a jitter in [0.5, 1]
+LLM_BACKOFF_MAX_S = 30.0
+LLM_RETRY_AFTER_MAX_S = 60.0  # a server's Retry-After is honoured up to this wait
+LLM_ANSWER_ATTEMPTS = 3  # one answer plus two re-asks carrying the validation error
+LLM_IMAGE_DETAIL = "auto"  # "auto" | "low" | "high"
+LLM_LOCAL_API_KEY = "not-needed"  # sent to servers that need no key (vLLM, Ollama, LM Studio)
+LLM_PRICE_TABLE_ENV = "IDFRA_PRICE_TABLE"  # path to a JSON file overriding LLM_PRICES
+# USD per 1M tokens (input, output), list prices of the Chat Completions API.
+LLM_PRICES: dict[str, tuple[float, float]] = {
+    "gpt-4o": (2.50, 10.00),
+    "gpt-4o-2024-05-13": (5.00, 15.00),
+    "gpt-4o-mini": (0.15, 0.60),
+    "gpt-4.1": (2.00, 8.00),
+    "gpt-4.1-mini": (0.40, 1.60),
+    "gpt-4.1-nano": (0.10, 0.40),
+    "gpt-4-turbo": (10.00, 30.00),
+    "o1": (15.00, 60.00),
+    "o3": (2.00, 8.00),
+    "o3-mini": (1.10, 4.40),
+    "o4-mini": (1.10, 4.40),
+    "gpt-5": (1.25, 10.00),
+    "gpt-5-mini": (0.25, 2.00),
+    "gpt-5-nano": (0.05, 0.40),
+}

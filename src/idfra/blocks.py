@@ -1,0 +1,205 @@
+"""Block sets: the blocks a design may use (the paper's file format, DESIGN §6).
+
+A block set file is an object ``{key: {"dimensions": {"x","y","z"} | {"radius","height"},
+"shape": "cuboid"|"cylinder", "number_available": int}}`` in millimetres. The
+``dimensions`` field is the truth; a key whose size disagrees earns a warning.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import warnings
+from dataclasses import dataclass
+from enum import StrEnum
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from idfra.config import PHYSICS
+from idfra.errors import BlockSetError
+
+
+class Shape(StrEnum):
+    CUBOID = "cuboid"
+    CYLINDER = "cylinder"
+
+
+def format_mm(value: float) -> str:
+    """A length as it appears in names: integers without a decimal point."""
+    rounded = round(value)
+    if abs(value - rounded) < 1e-6:
+        return str(int(rounded))
+    return f"{value:g}"
+
+
+def size_label(extents_mm: tuple[float, float, float], shape: Shape | str) -> str:
+    """``25x25x50-cuboid``; a cylinder is ``{2r}x{2r}x{h}-cylinder``."""
+    x, y, z = extents_mm
+    return f"{format_mm(x)}x{format_mm(y)}x{format_mm(z)}-{Shape(shape).value}"
+
+
+@dataclass(frozen=True)
+class BlockType:
+    """One kind of block and how many of it exist.
+
+    Args:
+        key: the name in the block set file.
+        shape: cuboid or cylinder.
+        extents_mm: x, y, z extents in the block's own frame (a cylinder is (2r, 2r, h)).
+        count: number available.
+    """
+
+    key: str
+    shape: Shape
+    extents_mm: tuple[float, float, float]
+    count: int
+
+    @property
+    def label(self) -> str:
+        return size_label(self.extents_mm, self.shape)
+
+    @property
+    def radius_mm(self) -> float:
+        return self.extents_mm[0] / 2.0
+
+    @property
+    def height_mm(self) -> float:
+        return self.extents_mm[2]
+
+    @property
+    def volume_m3(self) -> float:
+        x, y, z = (e / 1000.0 for e in self.extents_mm)
+        if self.shape is Shape.CYLINDER:
+            return math.pi * (x / 2.0) ** 2 * z
+        return x * y * z
+
+    @property
+    def mass_kg(self) -> float:
+        return self.volume_m3 * PHYSICS.density_kg_m3
+
+    def dimensions_json(self) -> dict[str, float]:
+        """The ``dimensions`` field as the file format writes it."""
+        if self.shape is Shape.CYLINDER:
+            return {"radius": self.radius_mm, "height": self.height_mm}
+        x, y, z = self.extents_mm
+        return {"x": x, "y": y, "z": z}
+
+    def describe(self) -> dict[str, Any]:
+        """What a planner is shown: shape, dimensions and count (no key)."""
+        return {
+            "shape": self.shape.value,
+            "dimensions": self.dimensions_json(),
+            "number_available": self.count,
+        }
+
+
+@dataclass(frozen=True)
+class BlockSet:
+    name: str
+    types: tuple[BlockType, ...]
+
+    @property
+    def total_blocks(self) -> int:
+        return sum(t.count for t in self.types)
+
+    def to_json(self) -> dict[str, Any]:
+        return {t.key: t.describe() for t in self.types}
+
+
+_KEY_SIZE = re.compile(r"(\d+(?:\.\d+)?)x(\d+(?:\.\d+)?)x(\d+(?:\.\d+)?)")
+
+
+def _positive_number(value: Any, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise BlockSetError(f"{where}: expected a number, got {value!r}")
+    number = float(value)
+    if not math.isfinite(number) or number <= 0:
+        raise BlockSetError(f"{where}: must be a finite positive number of mm, got {value!r}")
+    return number
+
+
+def _parse_type(key: str, entry: Any, source: str) -> BlockType:
+    where = f"{source}: block type {key!r}"
+    if not isinstance(entry, dict):
+        raise BlockSetError(f"{where}: expected an object, got {type(entry).__name__}")
+    shape_raw = entry.get("shape")
+    try:
+        shape = Shape(str(shape_raw).lower())
+    except ValueError:
+        raise BlockSetError(
+            f"{where}: field 'shape' must be 'cuboid' or 'cylinder', got {shape_raw!r}"
+        ) from None
+    dims = entry.get("dimensions")
+    if not isinstance(dims, dict):
+        raise BlockSetError(f"{where}: field 'dimensions' must be an object")
+    if shape is Shape.CYLINDER:
+        fields = ("radius", "height")
+    else:
+        fields = ("x", "y", "z")
+    for field in fields:
+        if field not in dims:
+            raise BlockSetError(f"{where}: field 'dimensions.{field}' is missing")
+    values = [_positive_number(dims[f], f"{where}: field 'dimensions.{f}'") for f in fields]
+    if shape is Shape.CYLINDER:
+        extents = (2 * values[0], 2 * values[0], values[1])
+    else:
+        extents = (values[0], values[1], values[2])
+    count_raw = entry.get("number_available")
+    if isinstance(count_raw, float) and count_raw.is_integer():
+        count_raw = int(count_raw)
+    if isinstance(count_raw, bool) or not isinstance(count_raw, int) or count_raw < 0:
+        raise BlockSetError(
+            f"{where}: field 'number_available' must be a non-negative integer, got {count_raw!r}"
+        )
+    block_type = BlockType(key=key, shape=shape, extents_mm=extents, count=count_raw)
+    match = _KEY_SIZE.search(key)
+    if match:
+        key_size = tuple(float(g) for g in match.groups())
+        if any(abs(a - b) > 1e-6 for a, b in zip(key_size, extents, strict=True)):
+            warnings.warn(
+                f"{where}: key says {'x'.join(match.groups())} but dimensions are "
+                f"{block_type.label}; using the dimensions",
+                stacklevel=3,
+            )
+    return block_type
+
+
+def parse_blockset(data: Any, *, name: str, source: str) -> BlockSet:
+    """Validate a decoded block set file."""
+    if not isinstance(data, dict) or not data:
+        raise BlockSetError(f"{source}: a block set must be a non-empty JSON object of block types")
+    types = tuple(_parse_type(str(key), entry, source) for key, entry in data.items())
+    return BlockSet(name=name, types=types)
+
+
+def bundled_dir() -> Path:
+    return Path(str(resources.files("idfra") / "blocksets"))
+
+
+def bundled_names() -> list[str]:
+    return sorted(p.stem for p in bundled_dir().glob("*.json"))
+
+
+def load_blockset(name_or_path: str | Path) -> BlockSet:
+    """A bundled set by name (``giraffe``) or a block set file by path."""
+    text = str(name_or_path)
+    path = Path(text)
+    if not path.is_file():
+        slug = text.strip().lower().replace(" ", "_").replace("-", "_")
+        slug = slug.removesuffix("_blocks")
+        candidate = bundled_dir() / f"{slug}.json"
+        if not candidate.is_file():
+            raise BlockSetError(
+                f"{text}: no such block set file, nor a bundled set "
+                f"(bundled: {', '.join(bundled_names())})"
+            )
+        path = candidate
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except json.JSONDecodeError as exc:
+        raise BlockSetError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+    except OSError as exc:
+        raise BlockSetError(f"{path}: cannot read ({exc.strerror})") from None
+    return parse_blockset(data, name=path.stem, source=str(path))

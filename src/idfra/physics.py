@@ -1,0 +1,210 @@
+"""Static stability: spawn every block at its planned pose, let gravity act, measure drift.
+
+A fresh PyBullet world per check (DESIGN §7: no global simulator state) with the paper's
+parameters (DESIGN §4). A plan is ``stable`` iff after settling every block stayed within
+``PLACE_TOL_MM`` and ``PLACE_TOL_RAD`` of where it started; ``stable_in_order`` iff every
+prefix of the build order is stable on its own (what the robot meets while building).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from idfra.blocks import Shape
+from idfra.bullet import BulletClient, pybullet
+from idfra.config import (
+    PHYSICS,
+    PLACE_TOL_MM,
+    PLACE_TOL_RAD,
+    TABLE_HALF_EXTENT_M,
+    TABLE_RGBA,
+    PhysicsParams,
+)
+from idfra.plan import AssemblyPlan, PlacedBlock
+
+GROUND_HALF_EXTENT_M = 5.0
+# Beyond this many blocks the prefix-by-prefix check is skipped (reported as unknown).
+MAX_PREFIX_CHECK_BLOCKS = 60
+
+
+@dataclass(frozen=True)
+class BlockDrift:
+    displacement_mm: float
+    rotation_change_rad: float
+
+    @property
+    def stayed(self) -> bool:
+        return self.displacement_mm <= PLACE_TOL_MM and self.rotation_change_rad <= PLACE_TOL_RAD
+
+
+@dataclass(frozen=True)
+class StabilityResult:
+    stable: bool
+    drifts: list[BlockDrift]
+    sim_seconds: float
+
+    @property
+    def max_displacement_mm(self) -> float:
+        return max((d.displacement_mm for d in self.drifts), default=0.0)
+
+
+def planned_pose(block: PlacedBlock) -> tuple[tuple[float, float, float], tuple[float, ...]]:
+    """World pose (m, xyzw) of a block of the check world (plan frame = world frame here)."""
+    assert block.position.z is not None, "resolve heights before simulating"
+    position = (block.position.x / 1000.0, block.position.y / 1000.0, block.position.z / 1000.0)
+    return position, tuple(pybullet.getQuaternionFromEuler((0.0, 0.0, math.radians(block.yaw))))
+
+
+def block_mass_kg(block: PlacedBlock, density: float) -> float:
+    ex, ey, ez = (e / 1000.0 for e in block.extents_mm)
+    if block.shape is Shape.CYLINDER:
+        return density * math.pi * (ex / 2.0) ** 2 * ez
+    return density * ex * ey * ez
+
+
+class StabilityWorld:
+    """A PyBullet world with a ground plane (the table top at z = 0) and plan blocks."""
+
+    def __init__(self, params: PhysicsParams = PHYSICS, *, visual: bool = False) -> None:
+        """Args:
+        visual: give bodies visual shapes in their planned colours (for renders).
+        """
+        self.params = params
+        self.visual = visual
+        self.client = BulletClient()
+        self.client.setGravity(0.0, 0.0, params.gravity)
+        self.client.setTimeStep(params.dt)
+        half = [GROUND_HALF_EXTENT_M, GROUND_HALF_EXTENT_M, 0.05]
+        ground_shape = self.client.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half)
+        ground_visual = -1
+        if visual:
+            table = [TABLE_HALF_EXTENT_M, TABLE_HALF_EXTENT_M, 0.05]
+            ground_visual = self.client.createVisualShape(
+                pybullet.GEOM_BOX, halfExtents=table, rgbaColor=TABLE_RGBA
+            )
+        self.ground = self.client.createMultiBody(
+            0.0, ground_shape, ground_visual, [0.0, 0.0, -0.05]
+        )
+        self.client.changeDynamics(self.ground, -1, lateralFriction=params.lateral_friction)
+        self.bodies: list[int] = []
+        self.poses: list[tuple[tuple[float, float, float], tuple[float, ...]]] = []
+
+    def add(self, block: PlacedBlock) -> int:
+        ex, ey, ez = (e / 1000.0 for e in block.extents_mm)
+        if block.shape is Shape.CYLINDER:
+            geometry: dict[str, Any] = {"radius": ex / 2.0, "length": ez}
+            kind = pybullet.GEOM_CYLINDER
+        else:
+            geometry = {"halfExtents": [ex / 2.0, ey / 2.0, ez / 2.0]}
+            kind = pybullet.GEOM_BOX
+        collision_geometry = dict(geometry)
+        if "length" in collision_geometry:
+            collision_geometry["height"] = collision_geometry.pop("length")
+        shape = self.client.createCollisionShape(kind, **collision_geometry)
+        visual = -1
+        if self.visual:
+            visual = self.client.createVisualShape(kind, rgbaColor=list(block.color), **geometry)
+        position, orientation = planned_pose(block)
+        body = self.client.createMultiBody(
+            block_mass_kg(block, self.params.density_kg_m3), shape, visual, position, orientation
+        )
+        self.client.changeDynamics(
+            body,
+            -1,
+            lateralFriction=self.params.lateral_friction,
+            spinningFriction=self.params.spinning_friction,
+        )
+        self.bodies.append(body)
+        self.poses.append((position, orientation))
+        return body
+
+    def reset_to_plan(self) -> None:
+        for body, (position, orientation) in zip(self.bodies, self.poses, strict=True):
+            self.client.resetBasePositionAndOrientation(body, position, orientation)
+            self.client.resetBaseVelocity(body, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0])
+
+    def drifts(self) -> list[BlockDrift]:
+        result = []
+        for body, (position, orientation) in zip(self.bodies, self.poses, strict=True):
+            now_pos, now_orn = self.client.getBasePositionAndOrientation(body)
+            moved = 1000.0 * float(np.linalg.norm(np.subtract(now_pos, position)))
+            turn = Rotation.from_quat(now_orn) * Rotation.from_quat(orientation).inv()
+            result.append(BlockDrift(moved, float(turn.magnitude())))
+        return result
+
+    def settle(self, *, stop_when_unstable: bool) -> StabilityResult:
+        """Step until everything rests (after a minimum time), a block leaves tolerance
+        (when asked to stop then), or the settle time runs out."""
+        p = self.params
+        max_steps = int(round(p.settle_seconds / p.dt))
+        min_steps = int(round(p.rest_min_seconds / p.dt))
+        window = max(1, int(round(p.rest_window_seconds / p.dt)))
+        check_every = 8
+        at_rest_since = 0
+        step = 0
+        while step < max_steps:
+            for _ in range(check_every):
+                self.client.stepSimulation()
+            step += check_every
+            if stop_when_unstable and not all(d.stayed for d in self.drifts()):
+                break
+            if self._all_at_rest():
+                at_rest_since += check_every
+                if step >= min_steps and at_rest_since >= window:
+                    break
+            else:
+                at_rest_since = 0
+        drifts = self.drifts()
+        return StabilityResult(all(d.stayed for d in drifts), drifts, step * p.dt)
+
+    def _all_at_rest(self) -> bool:
+        for body in self.bodies:
+            linear, angular = self.client.getBaseVelocity(body)
+            if np.linalg.norm(linear) > self.params.rest_linear_speed:
+                return False
+            if np.linalg.norm(angular) > self.params.rest_angular_speed:
+                return False
+        return True
+
+    def close(self) -> None:
+        self.client.disconnect()
+
+    def __enter__(self) -> StabilityWorld:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def check_stability(plan: AssemblyPlan, params: PhysicsParams = PHYSICS) -> StabilityResult:
+    """The whole plan at once: does every block stay where it was planned?"""
+    with StabilityWorld(params) as world:
+        for block in plan.blocks:
+            world.add(block)
+        return world.settle(stop_when_unstable=False)
+
+
+def check_stable_in_order(
+    plan: AssemblyPlan, params: PhysicsParams = PHYSICS, *, skip_full: bool = True
+) -> bool | None:
+    """Is every prefix of the build order stable on its own? None for very large plans.
+
+    Args:
+        skip_full: the full plan is the last prefix; skip it when the caller checked it.
+    """
+    n = len(plan.blocks)
+    if n > MAX_PREFIX_CHECK_BLOCKS:
+        return None
+    last = n - 1 if skip_full else n
+    with StabilityWorld(params) as world:
+        for block in plan.blocks[:last]:
+            world.add(block)
+            world.reset_to_plan()
+            if not world.settle(stop_when_unstable=True).stable:
+                return False
+    return True
