@@ -134,10 +134,7 @@ def _parse_type(key: str, entry: Any, source: str) -> BlockType:
     dims = entry.get("dimensions")
     if not isinstance(dims, dict):
         raise BlockSetError(f"{where}: field 'dimensions' must be an object")
-    if shape is Shape.CYLINDER:
-        fields = ("radius", "height")
-    else:
-        fields = ("x", "y", "z")
+    fields = ("radius", "height") if shape is Shape.CYLINDER else ("x", "y", "z")
     for field in fields:
         if field not in dims:
             raise BlockSetError(f"{where}: field 'dimensions.{field}' is missing")

@@ -95,3 +95,71 @@ LLM_PRICES: dict[str, tuple[float, float]] = {
     "gpt-5-mini": (0.25, 2.00),
     "gpt-5-nano": (0.05, 0.40),
 }
+
+# --- robot / sim ---------------------------------------------------------------
+# UR5e standard DH parameters (Universal Robots; DESIGN §4), metres and radians.
+UR5E_DH_D = (0.1625, 0.0, 0.0, 0.1333, 0.0997, 0.0996)
+UR5E_DH_A = (0.0, -0.425, -0.3922, 0.0, 0.0, 0.0)
+UR5E_DH_ALPHA = (1.5707963267948966, 0.0, 0.0, 1.5707963267948966, -1.5707963267948966, 0.0)
+UR5E_JOINT_LIMITS_RAD = (6.283185307179586,) * 2 + (3.141592653589793,) + (6.283185307179586,) * 3
+UR5E_JOINT_EFFORT_NM = (150.0, 150.0, 150.0, 28.0, 28.0, 28.0)
+UR5E_JOINT_SPEED_RAD_S = (3.14, 3.14, 3.14, 3.14, 3.14, 3.14)
+SUCTION_TOOL_LENGTH_M = 0.12  # tool0 (flange) to suction_tip (the cup's face), along tool z
+SUCTION_CUP_RADIUS_M = 0.008
+IK_POSITION_TOL_M = 0.001  # an IK answer must put the tip this close...
+IK_ORIENTATION_TOL_RAD = 0.017453292519943295  # ...and this well turned (1°)
+
+
+@dataclass(frozen=True)
+class MotionParams:
+    """How the arm moves: Cartesian speeds, control gains and step budgets."""
+
+    transit_speed_m_s: float = 0.6
+    approach_speed_m_s: float = 0.12  # last centimetres before touching or releasing
+    turn_speed_rad_s: float = 2.5
+    min_segment_s: float = 0.08
+    control_every_steps: int = 2  # IK waypoints every this many physics steps
+    position_gain: float = 0.3
+    velocity_gain: float = 1.0
+    converge_tol_m: float = 0.0005
+    converge_tol_rad: float = 0.005
+    converge_budget_s: float = 1.0  # after a segment's end, this long to arrive, else timeout
+    hover_m: float = 0.04  # hover this far above a grasp or a placement before approaching
+    approach_overshoot_m: float = 0.015  # descend this far past the expected touch
+    clearance_m: float = 0.04  # carried block's bottom above anything during transit
+    min_transit_z_m: float = 0.12
+    lift_check_m: float = 0.02  # grasp check: the block rose with the tip
+    release_gap_m: float = 0.001  # release when the block's bottom is this close to target
+    settle_after_place_s: float = 0.6
+    settle_budget_s: float = 3.0
+    max_pick_attempts: int = 2
+    max_turn_attempts: int = 2
+    # lowest cup height with the tool horizontal, so the wrist clears the table
+    horizontal_tool_min_z_m: float = 0.055
+    retreat_m: float = 0.06
+
+
+@dataclass(frozen=True)
+class SpawnParams:
+    """Where unused-yet blocks wait (DESIGN §4): paper sampling area minus the build area."""
+
+    sample_half_m: float = 0.2  # centres in the table centre ± this (x and y)
+    table_margin_m: float = 0.02  # footprints stay this far inside the table edge
+    footprint_gap_m: float = 0.03  # free space between any two footprints
+    min_centre_spacing_m: float = 0.1  # the paper's spacing, relaxed when blocks are large
+    max_attempts: int = 400  # per block, before the deterministic layout takes over
+    max_reach_m: float = 0.72  # from the robot base, so every spawn can be picked
+
+
+@dataclass(frozen=True)
+class RecordingParams:
+    gif_frame_period_s: float = 0.125  # paper: one diagonal frame per 60 steps at 1/480 s (8 fps)
+    gif_fps: int = 8
+    keyframe_size_px: int = 240
+    view_size_px: int = 320
+
+
+SIM_BLOCK_RGBA = (89 / 255, 169 / 255, 79 / 255, 1.0)  # paper: every simulated block is green
+MOTION = MotionParams()
+SPAWN = SpawnParams()
+RECORDING = RecordingParams()

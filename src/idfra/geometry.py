@@ -166,7 +166,8 @@ def analyse(plan: AssemblyPlan) -> list[BlockGeometry]:
             report.flag(
                 report.warnings,
                 OVERHANG,
-                f"{100 * uncovered / prints[i].area:.0f}% of the bottom face is beyond its supports",
+                f"{100 * uncovered / prints[i].area:.0f}% of the bottom face is beyond "
+                "its supports",
             )
         centre = Point(blocks[i].position.x, blocks[i].position.y)
         if region.convex_hull.distance(centre) > COM_MARGIN_MM:

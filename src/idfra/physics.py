@@ -141,9 +141,9 @@ class StabilityWorld:
         """Step until everything rests (after a minimum time), a block leaves tolerance
         (when asked to stop then), or the settle time runs out."""
         p = self.params
-        max_steps = int(round(p.settle_seconds / p.dt))
-        min_steps = int(round(p.rest_min_seconds / p.dt))
-        window = max(1, int(round(p.rest_window_seconds / p.dt)))
+        max_steps = round(p.settle_seconds / p.dt)
+        min_steps = round(p.rest_min_seconds / p.dt)
+        window = max(1, round(p.rest_window_seconds / p.dt))
         check_every = 8
         at_rest_since = 0
         step = 0

@@ -24,8 +24,8 @@ from idfra.storage import write_bytes_atomic
 RENDER_SIZE_PX = 512
 RENDER_HALF_WIDTH_M = 0.2  # the window at the target: the build area with a margin
 RENDER_TARGET_M = (0.0, 0.0, 0.1)
-# A narrow field of view from far away is nearly orthographic, so sizes compare across the image (TinyRenderer clips true
-# orthographic projections away).
+# A narrow field of view from far away is nearly orthographic, so sizes compare across
+# the image (TinyRenderer clips true orthographic projections away).
 RENDER_FOV_DEG = 10.0
 RENDER_DISTANCE_M = RENDER_HALF_WIDTH_M / math.tan(math.radians(RENDER_FOV_DEG / 2.0))
 BACKGROUND_RGB = (235, 238, 242)
