@@ -1,0 +1,1 @@
+"""Agents of the IDfRA loop: Designer, Judge, Replanner, Selector (LLM and offline)."""
