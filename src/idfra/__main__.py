@@ -1,0 +1,3 @@
+from idfra.cli import main
+
+main()

@@ -1,0 +1,104 @@
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from .helpers import cuboid
+
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "giraffe_plan.json"
+
+
+def idfra(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "idfra", *args], capture_output=True, text=True, timeout=120
+    )
+
+
+def test_check_json_is_one_object_with_the_contract_keys():
+    result = idfra("check", str(EXAMPLE), "--blocks", "giraffe", "--json")
+    assert result.returncode == 0, result.stderr
+    report = json.loads(result.stdout)
+    assert set(report) == {
+        "ok",
+        "schema_ok",
+        "stable",
+        "stable_in_order",
+        "max_displacement_mm",
+        "missing_blocks",
+        "blocks",
+    }
+    assert report["ok"] and report["stable"] and report["stable_in_order"]
+    assert set(report["blocks"][0]) == {
+        "index",
+        "name",
+        "instance",
+        "rotation_deg",
+        "supports",
+        "errors",
+        "warnings",
+        "displacement_mm",
+        "rotation_change_rad",
+    }
+    assert report["blocks"][4]["supports"] == [3, 1, 2, 0] or set(
+        report["blocks"][4]["supports"]
+    ) == {0, 1, 2, 3}
+
+
+def test_failing_plan_exits_one(tmp_path):
+    plan = tmp_path / "p.json"
+    plan.write_text(json.dumps([cuboid(0, 0, 40, (25, 25, 25))]))
+    result = idfra("check", str(plan), "--blocks", "giraffe", "--json")
+    assert result.returncode == 1
+    report = json.loads(result.stdout)
+    assert "floating" in report["blocks"][0]["errors"] and not report["ok"]
+
+
+@pytest.mark.parametrize(
+    "content",
+    [
+        "{not json",
+        '[{"shape": "cuboid"}]',
+        json.dumps([{**cuboid(0, 0, 0, (1, 1, 1)), "shape": "cone"}]),
+    ],
+)
+def test_bad_plan_exits_two_with_one_line(tmp_path, content):
+    plan = tmp_path / "bad.json"
+    plan.write_text(content)
+    result = idfra("check", str(plan), "--blocks", "giraffe")
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and "bad.json" in lines[0]
+    assert "Traceback" not in result.stderr
+
+
+def test_bad_block_set_exits_two(tmp_path):
+    blocks = tmp_path / "set.json"
+    blocks.write_text(
+        json.dumps(
+            {
+                "a": {
+                    "dimensions": {"x": 1, "y": 1, "z": 1},
+                    "shape": "cuboid",
+                    "number_available": -2,
+                }
+            }
+        )
+    )
+    result = idfra("check", str(EXAMPLE), "--blocks", str(blocks))
+    assert result.returncode == 2 and "number_available" in result.stderr
+
+
+def test_render_writes_a_png(tmp_path):
+    out = tmp_path / "r.png"
+    result = idfra("render", str(EXAMPLE), "--out", str(out), "--view", "front")
+    assert result.returncode == 0, result.stderr
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_schema_and_blocksets_print_json():
+    schema = json.loads(idfra("schema", "plan").stdout)
+    assert "blocks" in schema["properties"]
+    sets = json.loads(idfra("blocksets", "--json").stdout)
+    assert sets["giraffe"]["small-25x25x25-cuboid"]["number_available"] == 6

@@ -1,0 +1,102 @@
+import pytest
+
+from idfra.geometry import (
+    COM_OUTSIDE_SUPPORT,
+    FLOATING,
+    GROUND,
+    OUT_OF_WORKSPACE,
+    OVERHANG,
+    OVERLAP,
+    analyse,
+    resolve_heights,
+)
+
+from .helpers import cuboid, cylinder, plan
+
+CUBE = (25, 25, 25)
+
+
+def report(*blocks):
+    return analyse(resolve_heights(plan(*blocks)))
+
+
+def test_cube_on_table_rests_on_ground():
+    (only,) = report(cuboid(0, 0, 12.5, CUBE))
+    assert only.supports == [GROUND] and not only.errors and not only.warnings
+
+
+def test_floating_cube_is_an_error():
+    (only,) = report(cuboid(0, 0, 20, CUBE))
+    assert FLOATING in only.errors
+
+
+def test_small_gap_is_still_a_support():
+    _, top = report(cuboid(0, 0, 12.5, CUBE), cuboid(0, 0, 38.9, CUBE))
+    assert top.supports == [0] and not top.errors
+
+
+def test_interpenetrating_blocks_overlap():
+    a, b = report(cuboid(0, 0, 12.5, CUBE), cuboid(10, 0, 12.5, CUBE))
+    assert OVERLAP in a.errors and OVERLAP in b.errors
+
+
+def test_side_by_side_blocks_do_not_overlap():
+    a, b = report(cuboid(0, 0, 12.5, CUBE), cuboid(25.5, 0, 12.5, CUBE))
+    assert not a.errors and not b.errors
+
+
+def test_block_sunk_into_table_overlaps():
+    (only,) = report(cuboid(0, 0, 8, CUBE))
+    assert OVERLAP in only.errors
+
+
+def test_block_off_the_build_area():
+    (only,) = report(cuboid(105, 0, 12.5, CUBE))
+    assert OUT_OF_WORKSPACE in only.errors
+
+
+def test_cantilever_overhangs_and_centre_of_mass_outside():
+    _, top = report(cuboid(0, 0, 12.5, CUBE), cuboid(20, 0, 37.5, CUBE))
+    assert top.supports == [0]
+    assert OVERHANG in top.warnings and COM_OUTSIDE_SUPPORT in top.warnings
+
+
+def test_slight_offset_overhangs_but_centre_is_supported():
+    _, top = report(cuboid(0, 0, 12.5, CUBE), cuboid(8, 0, 37.5, CUBE))
+    assert OVERHANG in top.warnings and COM_OUTSIDE_SUPPORT not in top.warnings
+
+
+def test_deck_between_two_piers_is_not_an_overhang():
+    blocks = report(
+        cuboid(-37.5, 0, 25, (25, 25, 50)),
+        cuboid(37.5, 0, 25, (25, 25, 50)),
+        cuboid(0, 0, None, (100, 25, 25)),
+    )
+    assert blocks[2].supports == [0, 1]
+    assert not blocks[2].warnings and not blocks[2].errors
+
+
+def test_yaw_rotates_the_footprint():
+    # a 100 mm beam turned 90° no longer reaches a block 40 mm along x
+    _, beam = report(cuboid(40, 0, 12.5, CUBE), cuboid(0, 0, 37.5, (100, 25, 25), yaw=90))
+    assert beam.supports == [] and FLOATING in beam.errors
+
+
+def test_missing_z_comes_from_earlier_supports():
+    resolved = resolve_heights(
+        plan(
+            cuboid(0, 0, None, (90, 70, 20)),
+            cylinder(0, 0, None, 20, 40),
+            cuboid(60, 60, None, CUBE),
+        )
+    )
+    assert [b.position.z for b in resolved.blocks] == pytest.approx([10, 40, 12.5])
+
+
+def test_hundreds_of_blocks_analyse_quickly():
+    many = [
+        cuboid(-100 + 30 * (i % 7), -100 + 30 * ((i // 7) % 7), 12.5 + 25 * (i // 49), CUBE)
+        for i in range(300)
+    ]
+    reports = report(*many)
+    assert len(reports) == 300

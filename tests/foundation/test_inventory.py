@@ -1,0 +1,93 @@
+import itertools
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from idfra.blocks import load_blockset, parse_blockset
+from idfra.inventory import allocate, realising_rotation
+
+from .helpers import cuboid, cylinder, plan
+
+
+def block_set(types):
+    return parse_blockset(types, name="t", source="t")
+
+
+ODD = block_set(
+    {"odd": {"dimensions": {"x": 90, "y": 70, "z": 20}, "shape": "cuboid", "number_available": 6}}
+)
+
+
+@pytest.mark.parametrize("requested", list(itertools.permutations((90, 70, 20))))
+def test_every_permutation_is_realised_by_a_rotation(requested):
+    allocation = allocate(plan(cuboid(0, 0, 10, requested)), ODD)
+    block = allocation.blocks[0]
+    assert not block.missing
+    rotated = np.abs(block.base_rotation) @ np.array([90, 70, 20])
+    assert np.allclose(rotated, requested)
+    assert np.isclose(np.linalg.det(block.base_rotation), 1.0)
+    assert block.needs_reorientation == (requested[2] != 20)
+
+
+def test_native_orientation_needs_no_rotation():
+    block = allocate(plan(cuboid(0, 0, 10, (90, 70, 20), yaw=30)), ODD).blocks[0]
+    assert np.allclose(block.base_rotation, np.eye(3))
+    assert block.rotation_deg == pytest.approx((0, 0, 30))
+
+
+def test_swap_of_horizontal_axes_is_a_yaw_not_a_flip():
+    block = allocate(plan(cuboid(0, 0, 10, (70, 90, 20))), ODD).blocks[0]
+    assert not block.needs_reorientation
+    assert abs(block.rotation_deg[2]) == pytest.approx(90)
+
+
+def test_laying_down_is_one_quarter_turn():
+    giraffe = load_blockset("giraffe")
+    block = allocate(plan(cuboid(0, 0, 12.5, (50, 25, 25))), giraffe).blocks[0]
+    assert block.instance == "25x25x50-cuboid_1"
+    angle = np.degrees(np.arccos((np.trace(block.base_rotation) - 1) / 2))
+    assert angle == pytest.approx(90)
+
+
+def test_seventh_cube_is_reported_missing():
+    giraffe = load_blockset("giraffe")
+    cubes = [cuboid(30 * i - 90, 0, 12.5, (25, 25, 25)) for i in range(7)]
+    allocation = allocate(plan(*cubes), giraffe)
+    assert allocation.missing_blocks == ["25x25x25-cuboid_7"]
+    assert [b.instance for b in allocation.blocks][:2] == ["25x25x25-cuboid_1", "25x25x25-cuboid_2"]
+
+
+def test_unknown_size_keeps_requested_dimensions():
+    allocation = allocate(plan(cuboid(0, 0, 5, (33, 33, 10))), load_blockset("giraffe"))
+    assert allocation.missing_blocks == ["33x33x10-cuboid_1"]
+
+
+def test_float_tolerance_and_uses_share_a_counter():
+    shark = load_blockset("shark")
+    allocation = allocate(
+        plan(cuboid(0, 0, 25, (25.0, 25.2, 49.7)), cuboid(40, 0, 12.5, (50, 25, 25))), shark
+    )
+    assert [b.instance for b in allocation.blocks] == ["25x25x50-cuboid_1", "25x25x50-cuboid_2"]
+    assert not allocation.blocks[0].needs_reorientation
+    outside = allocate(plan(cuboid(0, 0, 25, (25.0, 25.0, 50.6))), shark)
+    assert outside.missing_blocks == ["25x25x50.6-cuboid_1"]
+
+
+def test_cylinder_matches_only_upright_and_by_shape():
+    burger = load_blockset("burger")
+    allocation = allocate(plan(cylinder(0, 0, 5, 30, 10), cuboid(0, 0, 15, (60, 60, 10))), burger)
+    assert allocation.blocks[0].instance == "60x60x10-cylinder_1"
+    assert allocation.missing_blocks == ["60x60x10-cuboid_1"]
+
+
+dims = st.tuples(*[st.integers(min_value=5, max_value=120)] * 3)
+
+
+@given(dims, st.permutations([0, 1, 2]))
+def test_realising_rotation_exists_for_any_permutation(own, order):
+    requested = tuple(own[i] for i in order)
+    rotation = realising_rotation(own, requested)
+    assert rotation is not None
+    assert np.allclose(np.abs(rotation) @ np.array(own), requested)

@@ -1,0 +1,41 @@
+from idfra.blocks import load_blockset
+from idfra.check import check_plan
+from idfra.physics import check_stability, check_stable_in_order
+
+from .helpers import cuboid, plan
+
+CUBE = (25, 25, 25)
+
+
+def test_resting_cube_is_stable():
+    result = check_stability(plan(cuboid(0, 0, 12.5, CUBE)))
+    assert result.stable and result.max_displacement_mm < 1.0
+
+
+def test_cube_past_its_supports_edge_falls():
+    result = check_stability(plan(cuboid(0, 0, 12.5, CUBE), cuboid(17, 0, 37.5, CUBE)))
+    assert not result.stable
+    assert result.drifts[1].displacement_mm > 10
+
+
+def test_counterweighted_cantilever_is_stable_but_not_in_order():
+    # a beam sticking out over a pillar falls until its counterweight arrives
+    blocks = plan(
+        cuboid(0, 0, 25, (25, 25, 50)),
+        cuboid(30, 0, 62.5, (100, 25, 25)),
+        cuboid(-10, 0, 87.5, (25, 25, 25)),
+        cuboid(-10, 0, 112.5, (25, 25, 25)),
+    )
+    assert not check_stable_in_order(blocks, skip_full=False)
+
+
+def test_check_report_flags_missing_and_unstable():
+    giraffe = load_blockset("giraffe")
+    result = check_plan(
+        plan(cuboid(0, 0, 12.5, CUBE), cuboid(17, 0, 37.5, CUBE), cuboid(60, 60, 5, (33, 33, 10))),
+        giraffe,
+    ).report
+    assert result.missing_blocks == ["33x33x10-cuboid_1"]
+    assert result.stable is False and result.stable_in_order is False and not result.ok
+    assert result.blocks[2].instance is None
+    assert result.blocks[0].instance == "25x25x25-cuboid_1"
