@@ -18,7 +18,7 @@ import json
 import threading
 import time
 from collections import deque
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from typing import Any
@@ -227,6 +227,32 @@ def estimate_prompt_tokens(request: dict[str, Any]) -> int:
 
 
 # -- helpers for scripting by request content ----------------------------------------------
+def by_temperature(
+    routes: Mapping[float, Reply | Sequence[Reply]],
+) -> Callable[[dict[str, Any]], str | Text | Status]:
+    """A reply that picks by the request's temperature (the paper fixes one per stage).
+
+    A sequence is served in order and its last reply repeats; a temperature with no route, or
+    a request without one, gets 400.
+    """
+    queues = {
+        t: deque([r] if isinstance(r, str | Text | Status) or callable(r) else r)
+        for t, r in routes.items()
+    }
+    lock = threading.Lock()
+
+    def reply(request: dict[str, Any]) -> str | Text | Status:
+        temperature = request.get("temperature")
+        with lock:
+            queue = queues.get(temperature) if temperature is not None else None
+            if not queue:
+                return Status(400, f"fake server: no route for temperature {temperature}")
+            chosen = queue.popleft() if len(queue) > 1 else queue[0]
+        return chosen(request) if callable(chosen) else chosen
+
+    return reply
+
+
 def message_texts(request: dict[str, Any], role: str | None = None) -> list[str]:
     """Every text of the request's messages (of one role, if given), in order."""
     texts: list[str] = []

@@ -10,7 +10,7 @@ import pytest
 
 from idfra.errors import ConfigError, LLMAnswerError, LLMError
 from idfra.llm import LLMClient, system_message, user_message
-from tests.fake_openai_server import FakeOpenAIServer, Status, Text, last_user_text
+from tests.fake_openai_server import FakeOpenAIServer, Status, Text, by_temperature, last_user_text
 from tests.llm.conftest import API_KEY, VALID, Verdict
 
 MakeClient = Callable[..., LLMClient]
@@ -277,3 +277,15 @@ def test_a_base_url_alone_gets_a_dummy_key(fake_openai: FakeOpenAIServer):
 def test_a_malformed_base_url_is_a_configuration_error():
     with pytest.raises(ConfigError, match="base URL"):
         LLMClient(base_url="localhost:8000", env={})
+
+
+def test_the_fake_server_can_route_replies_by_temperature(
+    fake_openai: FakeOpenAIServer, make_client: MakeClient
+):
+    fake_openai.default = by_temperature({0.4: ["not json", VALID], 0.0: '{"winner": "B"}'})
+    client = make_client()
+    verdict, record = client.ask_json(PROMPT, Verdict, stage="judge", temperature=0.4)
+    winner, _ = client.ask_text(PROMPT, stage="selector", temperature=0.0)
+
+    assert (verdict.score, record.attempts) == (7, 2)
+    assert winner == '{"winner": "B"}'

@@ -48,7 +48,16 @@ ModelT = TypeVar("ModelT", bound=BaseModel)
 OPENAI_BASE_URL = "https://api.openai.com/v1"
 JSON_FORMATS: tuple[ResponseFormatKind, ...] = ("json_schema", "json_object", "none")
 RETRY_AFTER_STATUSES = frozenset({429, 503})
-_FORMAT_WORDS = ("response_format", "response format", "json_schema", "json_object", "structured")
+_FORMAT_WORDS = (
+    "response_format",
+    "response format",
+    "json_schema",
+    "json schema",
+    "json_object",
+    "structured",
+    "guided",
+    "grammar",
+)
 _SCHEMA_NAME = re.compile(r"[^A-Za-z0-9_-]")
 MAX_ERROR_DETAIL_CHARS = 300
 MAX_SCHEMA_PROBLEMS = 8

@@ -16,7 +16,7 @@ MAX_ANSWER_CHARS = 500_000  # longer answers are not scanned (quadratic worst ca
 MAX_SPAN_TRIES = 200  # bracket positions tried per answer
 
 _FENCE = re.compile(r"```[ \t]*([A-Za-z0-9_+-]*)[^\n]*\n(.*?)```", re.DOTALL)
-_THINK = re.compile(r"<think>.*?</think>", re.DOTALL | re.IGNORECASE)
+_THINK = re.compile(r"^\s*<think>.*?</think>", re.DOTALL | re.IGNORECASE)  # reasoning preamble
 _PY_NAMES = {"true": True, "false": False, "null": None, "True": True, "False": False}
 _PY_NAMES["None"] = None
 _CLOSERS = {"{": "}", "[": "]"}
