@@ -117,3 +117,4 @@ class Agents:
     replanner: Replanner
     selector: Selector
     kind: str  # "llm" or "offline"
+    usage: object | None = None  # LLM agents: a callable returning the client's Usage snapshot
