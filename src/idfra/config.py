@@ -137,6 +137,13 @@ class MotionParams:
     # lowest cup height with the tool horizontal, so the wrist clears the table
     horizontal_tool_min_z_m: float = 0.055
     retreat_m: float = 0.06
+    # staging spots for turning a block: reachable with the cup horizontal, and a free
+    # corridor towards the base for the wrist
+    staging_min_reach_m: float = 0.42
+    staging_max_reach_m: float = 0.70
+    staging_corridor_m: float = 0.25
+    staging_corridor_half_width_m: float = 0.05
+    staging_candidates: int = 6
 
 
 @dataclass(frozen=True)
@@ -163,3 +170,5 @@ SIM_BLOCK_RGBA = (89 / 255, 169 / 255, 79 / 255, 1.0)  # paper: every simulated 
 MOTION = MotionParams()
 SPAWN = SpawnParams()
 RECORDING = RecordingParams()
+SUCTION_MAX_FORCE_N = 1000.0  # holds jungle's 400 g slab through the arm's accelerations
+SUCTION_TOUCH_DISTANCE_M = 0.0005  # a contact point this close (or penetrating) is a touch

@@ -1,0 +1,251 @@
+"""The UR5e in a World: fixed base at the origin, joints by name, Cartesian motion with budgets.
+
+Every motion is a straight line of the tip (or of a frame rigidly attached to it, such as a
+held block) in Cartesian space, with a minimum-jerk time law, turned into joint targets by
+the analytic IK (each waypoint verified by FK) before anything moves, then tracked with joint
+position control. A motion ends ``REACHED``, ``STOPPED`` (its stop condition fired), or fails:
+``IK_FAILED`` (nothing moved) or ``TIMEOUT`` (its step budget ran out): never a hang.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from enum import StrEnum
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from idfra.bullet import pybullet
+from idfra.config import MOTION, UR5E_JOINT_EFFORT_NM, MotionParams
+from idfra.sim import kinematics
+from idfra.sim.urdf import ASSET_PATH, JOINT_NAMES
+from idfra.sim.world import World
+
+TIP_LINK = "suction_tip"
+TOOL_LINK = "suction_tool"
+# Tip pose of the home configuration: above the table centre, cup down, tool x along world x.
+HOME_TIP = np.array(
+    [[1.0, 0.0, 0.0, 0.0], [0.0, -1.0, 0.0, -0.4], [0.0, 0.0, -1.0, 0.3], [0.0, 0.0, 0.0, 1.0]]
+)
+# Elbow up, wrist inboard of the tip (the branch that reaches the whole table).
+HOME_SEED = np.array([-1.231, -1.306, -1.971, -1.435, 1.571, -2.802])
+
+
+class MotionStatus(StrEnum):
+    REACHED = "reached"
+    STOPPED = "stopped"
+    IK_FAILED = "ik_failed"
+    TIMEOUT = "timeout"
+
+    @property
+    def ok(self) -> bool:
+        return self in (MotionStatus.REACHED, MotionStatus.STOPPED)
+
+
+@dataclass(frozen=True)
+class MotionOutcome:
+    status: MotionStatus
+    steps: int
+    position_error_m: float = 0.0
+    orientation_error_rad: float = 0.0
+    detail: str = ""
+
+
+def down_orientation(yaw: float) -> np.ndarray:
+    """Tip orientation with the cup facing down and tool x at ``yaw`` from world x."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, s, 0.0], [s, -c, 0.0], [0.0, 0.0, -1.0]])
+
+
+def tool_yaw(rotation: np.ndarray) -> float:
+    """Yaw of the tool's x axis projected on the table."""
+    return math.atan2(rotation[1, 0], rotation[0, 0])
+
+
+def _min_jerk(n: int) -> np.ndarray:
+    t = np.linspace(0.0, 1.0, n + 1)[1:]
+    return 10 * t**3 - 15 * t**4 + 6 * t**5
+
+
+class UR5e:
+    """The arm, loaded fixed at the world origin, driven by joint position control."""
+
+    def __init__(self, world: World, motion: MotionParams = MOTION) -> None:
+        self.world = world
+        self.motion = motion
+        self.cid = world.cid
+        self.body = world.client.loadURDF(
+            str(ASSET_PATH),
+            basePosition=(0.0, 0.0, 0.0),
+            useFixedBase=True,
+            flags=pybullet.URDF_USE_INERTIA_FROM_FILE,
+        )
+        names = {}
+        for j in range(world.client.getNumJoints(self.body)):
+            info = world.client.getJointInfo(self.body, j)
+            names[info[1].decode()] = j
+            names[info[12].decode()] = j
+        self.joints = [names[n] for n in JOINT_NAMES]
+        self.tip_link = names[TIP_LINK]
+        self.tool_link = names[TOOL_LINK]
+        self.link_count = world.client.getNumJoints(self.body)
+        self.forces = list(UR5E_JOINT_EFFORT_NM)
+        self.steps_per_waypoint = motion.control_every_steps
+        home = kinematics.solve_tip(HOME_TIP, HOME_SEED)
+        assert home is not None, "the home pose must be reachable"
+        self.home = home
+        self.reset(home)
+
+    # --- state ----------------------------------------------------------------------------
+    def reset(self, q: np.ndarray) -> None:
+        for j, value in zip(self.joints, q, strict=True):
+            pybullet.resetJointState(self.body, j, float(value), 0.0, physicsClientId=self.cid)
+        self.command(q, np.zeros(6))
+
+    def joint_positions(self) -> np.ndarray:
+        states = pybullet.getJointStates(self.body, self.joints, physicsClientId=self.cid)
+        return np.array([s[0] for s in states])
+
+    def tip_pose(self) -> np.ndarray:
+        """Measured tip pose (FK of the measured joints)."""
+        return kinematics.forward_tip(self.joint_positions())
+
+    def tip_com_pose(self) -> np.ndarray:
+        """The tip link's frame as PyBullet sees it (its COM frame: what constraints use)."""
+        state = pybullet.getLinkState(
+            self.body, self.tip_link, computeForwardKinematics=True, physicsClientId=self.cid
+        )
+        out = np.eye(4)
+        out[:3, :3] = np.asarray(pybullet.getMatrixFromQuaternion(state[1])).reshape(3, 3)
+        out[:3, 3] = state[0]
+        return out
+
+    def command(self, q: np.ndarray, qd: np.ndarray) -> None:
+        m = self.motion
+        pybullet.setJointMotorControlArray(
+            self.body,
+            self.joints,
+            pybullet.POSITION_CONTROL,
+            targetPositions=list(q),
+            targetVelocities=list(qd),
+            forces=self.forces,
+            positionGains=[m.position_gain] * 6,
+            velocityGains=[m.velocity_gain] * 6,
+            physicsClientId=self.cid,
+        )
+
+    # --- motion ---------------------------------------------------------------------------
+    def plan_line(
+        self,
+        target: np.ndarray,
+        *,
+        speed: float,
+        attached: np.ndarray | None = None,
+        start_q: np.ndarray | None = None,
+        long_way: bool = False,
+    ) -> tuple[np.ndarray, kinematics.IKResult]:
+        """Joint waypoints for a straight line of the tip (or of ``tip @ attached``) to ``target``.
+
+        Args:
+            target: desired pose of the moved frame (the tip, or the attached frame).
+            speed: Cartesian speed (m/s); turning is limited by ``turn_speed_rad_s``.
+            attached: pose of the moved frame in the tip frame (e.g. a held block).
+            long_way: turn the other way round (unwinds a wrist that is near its limit).
+        """
+        m = self.motion
+        q0 = self.joint_positions() if start_q is None else start_q
+        tip0 = kinematics.forward_tip(q0)
+        offset = np.eye(4) if attached is None else attached
+        inv_offset = np.linalg.inv(offset)
+        start = tip0 @ offset
+        distance = float(np.linalg.norm(target[:3, 3] - start[:3, 3]))
+        rel = Rotation.from_matrix(start[:3, :3].T @ target[:3, :3]).as_rotvec()
+        angle = float(np.linalg.norm(rel))
+        if long_way and angle > 1e-9:
+            rel = rel * (angle - 2.0 * math.pi) / angle
+            angle = 2.0 * math.pi - angle
+        duration = max(distance / speed, angle / m.turn_speed_rad_s, m.min_segment_s)
+        dt_wp = self.world.params.dt * self.steps_per_waypoint
+        n = max(1, math.ceil(duration / dt_wp))
+        s = _min_jerk(n)
+        poses = np.zeros((n, 4, 4))
+        poses[:, :3, :3] = start[:3, :3] @ Rotation.from_rotvec(s[:, None] * rel).as_matrix()
+        poses[:, :3, 3] = start[:3, 3] + s[:, None] * (target[:3, 3] - start[:3, 3])
+        poses[:, 3, 3] = 1.0
+        tips = poses @ inv_offset
+        result = kinematics.solve_tip_path(tips, q0)
+        return tips, result
+
+    def move_line(
+        self,
+        target: np.ndarray,
+        *,
+        speed: float | None = None,
+        attached: np.ndarray | None = None,
+        stop: Callable[[], bool] | None = None,
+    ) -> MotionOutcome:
+        """Move the tip (or ``tip @ attached``) along a straight line to ``target``."""
+        m = self.motion
+        speed = m.transit_speed_m_s if speed is None else speed
+        tips, ik = self.plan_line(target, speed=speed, attached=attached)
+        if not ik.all_ok:
+            tips, ik = self.plan_line(target, speed=speed, attached=attached, long_way=True)
+        if not ik.all_ok:
+            bad = int(np.argmin(ik.ok))
+            return MotionOutcome(
+                MotionStatus.IK_FAILED,
+                0,
+                float(ik.position_error_m[bad]),
+                float(ik.orientation_error_rad[bad]),
+                detail=f"no verified IK solution at {np.round(tips[bad, :3, 3], 4).tolist()}",
+            )
+        return self.follow(ik.joints, tips[-1], stop=stop)
+
+    def follow(
+        self, joints: np.ndarray, final_tip: np.ndarray, *, stop: Callable[[], bool] | None = None
+    ) -> MotionOutcome:
+        """Track joint waypoints, then hold the last until the tip arrives (step budget)."""
+        m = self.motion
+        k = self.steps_per_waypoint
+        dt_wp = self.world.params.dt * k
+        previous = self.joint_positions()
+        start_steps = self.world.steps
+        for q in joints:
+            self.command(q, (q - previous) / dt_wp)
+            previous = q
+            for _ in range(k):
+                self.world.step(1)
+                if stop is not None and stop():
+                    self.hold()
+                    return MotionOutcome(MotionStatus.STOPPED, self.world.steps - start_steps)
+        self.command(joints[-1], np.zeros(6))
+        budget = round(m.converge_budget_s / self.world.params.dt)
+        pos_err = rot_err = math.inf
+        for i in range(budget + 1):
+            if i % 4 == 0:
+                tip = self.tip_pose()
+                pos_err = float(np.linalg.norm(tip[:3, 3] - final_tip[:3, 3]))
+                rot_err = float(kinematics.rotation_angle(tip[:3, :3], final_tip[:3, :3]))
+                if pos_err <= m.converge_tol_m and rot_err <= m.converge_tol_rad:
+                    return MotionOutcome(
+                        MotionStatus.REACHED, self.world.steps - start_steps, pos_err, rot_err
+                    )
+            if i == budget:
+                break
+            self.world.step(1)
+            if stop is not None and stop():
+                self.hold()
+                return MotionOutcome(MotionStatus.STOPPED, self.world.steps - start_steps)
+        return MotionOutcome(
+            MotionStatus.TIMEOUT,
+            self.world.steps - start_steps,
+            pos_err,
+            rot_err,
+            detail=f"tip still {pos_err * 1000:.1f} mm / {math.degrees(rot_err):.1f}° off",
+        )
+
+    def hold(self) -> None:
+        """Stop where the arm is now."""
+        self.command(self.joint_positions(), np.zeros(6))

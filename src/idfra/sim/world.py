@@ -1,0 +1,375 @@
+"""The table world: its own PyBullet client, a table whose top is z = 0, and the blocks.
+
+DESIGN §3/§4: robot base at the origin, table 0.6 × 0.6 m centred at (0, −0.5); blocks are
+green, 1000 kg/m³, lateral friction 0.5, spinning friction 0.2; dt 1/480 s, g = −9.81.
+Spawn poses come from ``sample_spawn_layout`` (seeded, capped, with a deterministic fallback).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from shapely import affinity
+from shapely.geometry import Point, Polygon, box
+
+from idfra.blocks import Shape
+from idfra.bullet import BulletClient, pybullet
+from idfra.config import (
+    BUILD_AREA_HALF_MM,
+    PHYSICS,
+    SIM_BLOCK_RGBA,
+    SPAWN,
+    TABLE_CENTER_M,
+    TABLE_HALF_EXTENT_M,
+    TABLE_RGBA,
+    TABLE_THICKNESS_M,
+    PhysicsParams,
+    SpawnParams,
+)
+from idfra.errors import SimulationError
+
+BUILD_AREA_HALF_M = BUILD_AREA_HALF_MM / 1000.0
+
+
+def quat_to_matrix(quat: Sequence[float]) -> np.ndarray:
+    return np.asarray(pybullet.getMatrixFromQuaternion(quat)).reshape(3, 3)
+
+
+def matrix_to_quat(rotation: np.ndarray) -> tuple[float, float, float, float]:
+    """xyzw quaternion of a rotation matrix (Shepperd's method, no scipy in the hot path)."""
+    m = np.asarray(rotation, dtype=float)
+    trace = m[0, 0] + m[1, 1] + m[2, 2]
+    if trace > 0:
+        s = math.sqrt(trace + 1.0) * 2
+        q = (
+            (m[2, 1] - m[1, 2]) / s,
+            (m[0, 2] - m[2, 0]) / s,
+            (m[1, 0] - m[0, 1]) / s,
+            0.25 * s,
+        )
+    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
+        s = math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2]) * 2
+        q = (0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s, (m[2, 1] - m[1, 2]) / s)
+    elif m[1, 1] > m[2, 2]:
+        s = math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2]) * 2
+        q = ((m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s, (m[0, 2] - m[2, 0]) / s)
+    else:
+        s = math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1]) * 2
+        q = ((m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s, (m[1, 0] - m[0, 1]) / s)
+    norm = math.sqrt(sum(v * v for v in q))
+    return (q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm)
+
+
+def pose_matrix(position: Sequence[float], rotation: np.ndarray) -> np.ndarray:
+    out = np.eye(4)
+    out[:3, :3] = rotation
+    out[:3, 3] = position
+    return out
+
+
+def yaw_rotation(yaw_rad: float) -> np.ndarray:
+    c, s = math.cos(yaw_rad), math.sin(yaw_rad)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+@dataclass(frozen=True)
+class BlockSpec:
+    """A block to put in the world: its shape and own extents (m)."""
+
+    shape: Shape
+    extents_m: tuple[float, float, float]
+
+    @property
+    def volume_m3(self) -> float:
+        x, y, z = self.extents_m
+        return math.pi * (x / 2) ** 2 * z if self.shape is Shape.CYLINDER else x * y * z
+
+    def upright_footprint(self, x: float, y: float, yaw: float) -> Polygon:
+        if self.shape is Shape.CYLINDER:
+            return Point(x, y).buffer(self.extents_m[0] / 2.0, quad_segs=8)
+        ex, ey, _ = self.extents_m
+        rect = box(x - ex / 2, y - ey / 2, x + ex / 2, y + ey / 2)
+        return affinity.rotate(rect, yaw, origin=(x, y), use_radians=True)
+
+
+def build_area() -> Polygon:
+    cx, cy = TABLE_CENTER_M
+    h = BUILD_AREA_HALF_M
+    return box(cx - h, cy - h, cx + h, cy + h)
+
+
+def _spawn_ok(
+    shape: Polygon,
+    centre: tuple[float, float],
+    placed: list[tuple[Polygon, tuple[float, float]]],
+    params: SpawnParams,
+    spacing: float,
+    table: Polygon,
+    area: Polygon,
+) -> bool:
+    if not table.contains(shape) or shape.intersects(area):
+        return False
+    if math.hypot(*centre) > params.max_reach_m:
+        return False
+    for other, other_centre in placed:
+        if shape.distance(other) < params.footprint_gap_m:
+            return False
+        if math.dist(centre, other_centre) < spacing:
+            return False
+    return True
+
+
+def _fallback_layout(
+    specs: Sequence[BlockSpec], params: SpawnParams
+) -> list[tuple[float, float, float]]:
+    """Blocks side by side on square rings around the build area, long side along the ring."""
+    cx, cy = TABLE_CENTER_M
+    table = _table_polygon(params)
+    area = build_area()
+    order = sorted(range(len(specs)), key=lambda i: -max(specs[i].extents_m[:2]))
+    out: list[tuple[float, float, float] | None] = [None] * len(specs)
+    placed: list[tuple[Polygon, tuple[float, float]]] = []
+    widest = max(min(s.extents_m[:2]) for s in specs)
+    ring = BUILD_AREA_HALF_M + params.footprint_gap_m + widest / 2
+    cursor = [0, -ring + widest / 2 + params.footprint_gap_m]  # side index, position on side
+    for i in order:
+        spec = specs[i]
+        long_side, short_side = max(spec.extents_m[:2]), min(spec.extents_m[:2])
+        along_x = spec.extents_m[0] >= spec.extents_m[1]
+        for _ in range(64):
+            side, s = cursor
+            limit = ring - widest / 2 - params.footprint_gap_m
+            if s + long_side > limit + 1e-9:
+                cursor = [side + 1, -ring + widest / 2 + params.footprint_gap_m]
+                if cursor[0] % 4 == 0:
+                    ring += widest + params.footprint_gap_m
+                    cursor[1] = -ring + widest / 2 + params.footprint_gap_m
+                continue
+            mid = s + long_side / 2
+            # sides: far (y−), right (x+), near (y+), left (x−)
+            k = side % 4
+            tangent_yaw = 0.0 if k in (0, 2) else math.pi / 2
+            px, py = {0: (mid, -ring), 1: (ring, mid), 2: (-mid, ring), 3: (-ring, -mid)}[k]
+            x, y = cx + px, cy + py
+            yaw = tangent_yaw if along_x else tangent_yaw + math.pi / 2
+            cursor[1] = s + long_side + params.footprint_gap_m
+            shape = spec.upright_footprint(x, y, yaw)
+            if _spawn_ok(shape, (x, y), placed, params, 0.0, table, area):
+                out[i] = (x, y, yaw)
+                placed.append((shape, (x, y)))
+                break
+        else:
+            raise SimulationError(f"cannot lay out {len(specs)} blocks on the table")
+        del short_side
+    return [p for p in out if p is not None]
+
+
+def _table_polygon(params: SpawnParams) -> Polygon:
+    cx, cy = TABLE_CENTER_M
+    h = TABLE_HALF_EXTENT_M - params.table_margin_m
+    return box(cx - h, cy - h, cx + h, cy + h)
+
+
+def sample_spawn_layout(
+    specs: Sequence[BlockSpec], rng: np.random.Generator, params: SpawnParams = SPAWN
+) -> tuple[list[tuple[float, float, float]], bool]:
+    """Upright resting poses ``(x, y, yaw)`` for the blocks, and whether sampling succeeded.
+
+    Rejection sampling as the paper (centres in the table centre ± ``sample_half_m``, not in
+    the build area), but with real footprints: no footprint enters the build area or leaves
+    the table, any two are ``footprint_gap_m`` apart, centres ``min_centre_spacing_m`` apart
+    while that is possible. Larger blocks go first. Attempts are capped; then the whole set is
+    laid out deterministically (``False`` is returned).
+    """
+    if not specs:
+        return [], True
+    cx, cy = TABLE_CENTER_M
+    table = _table_polygon(params)
+    area = build_area()
+    order = sorted(range(len(specs)), key=lambda i: -specs[i].volume_m3)
+    out: list[tuple[float, float, float] | None] = [None] * len(specs)
+    placed: list[tuple[Polygon, tuple[float, float]]] = []
+    h = params.sample_half_m
+    for i in order:
+        spec = specs[i]
+        for attempt in range(params.max_attempts):
+            spacing = params.min_centre_spacing_m if attempt < params.max_attempts // 2 else 0.0
+            x = cx + rng.uniform(-h, h)
+            y = cy + rng.uniform(-h, h)
+            yaw = rng.uniform(-math.pi, math.pi) if spec.shape is Shape.CUBOID else 0.0
+            shape = spec.upright_footprint(x, y, yaw)
+            if _spawn_ok(shape, (x, y), placed, params, spacing, table, area):
+                out[i] = (x, y, yaw)
+                placed.append((shape, (x, y)))
+                break
+        else:
+            return _fallback_layout(specs, params), False
+    return [p for p in out if p is not None], True
+
+
+@dataclass
+class BlockBody:
+    """A block in the world."""
+
+    body: int
+    spec: BlockSpec
+
+    @property
+    def half_extents(self) -> np.ndarray:
+        return np.asarray(self.spec.extents_m) / 2.0
+
+
+StepHook = Callable[[int], None]
+
+
+class World:
+    """A PyBullet world of its own: table, blocks, a step counter and hooks per step."""
+
+    def __init__(self, params: PhysicsParams = PHYSICS) -> None:
+        self.params = params
+        self.client = BulletClient()
+        self.cid = self.client.id
+        self.client.setGravity(0.0, 0.0, params.gravity)
+        self.client.setTimeStep(params.dt)
+        self.steps = 0
+        self.step_hooks: list[tuple[int, StepHook]] = []
+        self.blocks: dict[int, BlockBody] = {}
+        self.table = self._make_table()
+
+    def close(self) -> None:
+        self.client.disconnect()
+
+    def __enter__(self) -> World:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    @property
+    def sim_seconds(self) -> float:
+        return self.steps * self.params.dt
+
+    def _make_table(self) -> int:
+        half = (TABLE_HALF_EXTENT_M, TABLE_HALF_EXTENT_M, TABLE_THICKNESS_M / 2)
+        col = self.client.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half)
+        vis = self.client.createVisualShape(
+            pybullet.GEOM_BOX, halfExtents=half, rgbaColor=TABLE_RGBA
+        )
+        centre = (TABLE_CENTER_M[0], TABLE_CENTER_M[1], -TABLE_THICKNESS_M / 2)
+        body = self.client.createMultiBody(0.0, col, vis, centre)
+        self.client.changeDynamics(body, -1, lateralFriction=self.params.lateral_friction)
+        return body
+
+    def add_block(
+        self,
+        spec: BlockSpec,
+        position: Sequence[float],
+        rotation: np.ndarray,
+        rgba: Sequence[float] = SIM_BLOCK_RGBA,
+    ) -> int:
+        ex, ey, ez = spec.extents_m
+        if spec.shape is Shape.CYLINDER:
+            col = self.client.createCollisionShape(pybullet.GEOM_CYLINDER, radius=ex / 2, height=ez)
+            vis = self.client.createVisualShape(
+                pybullet.GEOM_CYLINDER, radius=ex / 2, length=ez, rgbaColor=rgba
+            )
+        else:
+            half = (ex / 2, ey / 2, ez / 2)
+            col = self.client.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half)
+            vis = self.client.createVisualShape(pybullet.GEOM_BOX, halfExtents=half, rgbaColor=rgba)
+        mass = spec.volume_m3 * self.params.density_kg_m3
+        body = self.client.createMultiBody(mass, col, vis, list(position), matrix_to_quat(rotation))
+        self.client.changeDynamics(
+            body,
+            -1,
+            lateralFriction=self.params.lateral_friction,
+            spinningFriction=self.params.spinning_friction,
+        )
+        self.blocks[body] = BlockBody(body, spec)
+        return body
+
+    def spawn_upright(
+        self, specs: Sequence[BlockSpec], rng: np.random.Generator, params: SpawnParams = SPAWN
+    ) -> tuple[list[int], bool]:
+        """Blocks resting upright on the table at sampled poses (z = half height)."""
+        layout, sampled = sample_spawn_layout(specs, rng, params)
+        bodies = []
+        for spec, (x, y, yaw) in zip(specs, layout, strict=True):
+            bodies.append(self.add_block(spec, (x, y, spec.extents_m[2] / 2), yaw_rotation(yaw)))
+        return bodies, sampled
+
+    # --- stepping -----------------------------------------------------------------------
+    def add_step_hook(self, every: int, hook: StepHook) -> None:
+        """Call ``hook(steps)`` after every ``every``-th physics step."""
+        self.step_hooks.append((every, hook))
+
+    def step(self, n: int = 1) -> None:
+        step = pybullet.stepSimulation
+        cid = self.cid
+        for _ in range(n):
+            step(physicsClientId=cid)
+            self.steps += 1
+            for every, hook in self.step_hooks:
+                if self.steps % every == 0:
+                    hook(self.steps)
+
+    def settle(
+        self, bodies: Sequence[int] | None = None, max_seconds: float | None = None
+    ) -> float:
+        """Step until the bodies rest (PhysicsParams thresholds) or time runs out; seconds."""
+        p = self.params
+        bodies = list(self.blocks) if bodies is None else list(bodies)
+        max_steps = round((p.settle_seconds if max_seconds is None else max_seconds) / p.dt)
+        min_steps = min(max_steps, round(p.rest_min_seconds / p.dt))
+        window = max(1, round(p.rest_window_seconds / p.dt))
+        check = max(1, window // 4)
+        start = self.steps
+        rest_since: int | None = None
+        while self.steps - start < max_steps:
+            self.step(check)
+            if all(self._at_rest(b) for b in bodies):
+                rest_since = self.steps if rest_since is None else rest_since
+                if self.steps - start >= min_steps and self.steps - rest_since >= window:
+                    break
+            else:
+                rest_since = None
+        return (self.steps - start) * p.dt
+
+    def _at_rest(self, body: int) -> bool:
+        lin, ang = pybullet.getBaseVelocity(body, physicsClientId=self.cid)
+        p = self.params
+        return (
+            math.sqrt(lin[0] ** 2 + lin[1] ** 2 + lin[2] ** 2) < p.rest_linear_speed
+            and math.sqrt(ang[0] ** 2 + ang[1] ** 2 + ang[2] ** 2) < p.rest_angular_speed
+        )
+
+    # --- geometry of bodies --------------------------------------------------------------
+    def pose(self, body: int) -> np.ndarray:
+        pos, quat = pybullet.getBasePositionAndOrientation(body, physicsClientId=self.cid)
+        return pose_matrix(pos, quat_to_matrix(quat))
+
+    def corners(self, body: int) -> np.ndarray:
+        """World corners (8, 3) of the block's bounding box in its own frame."""
+        pose = self.pose(body)
+        half = self.blocks[body].half_extents
+        signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+        return (signs * half) @ pose[:3, :3].T + pose[:3, 3]
+
+    def top_z(self, body: int) -> float:
+        return float(self.corners(body)[:, 2].max())
+
+    def footprint(self, body: int) -> Polygon:
+        """The body's shadow on the table (convex hull of its box corners)."""
+        from shapely.geometry import MultiPoint
+
+        return MultiPoint([tuple(c[:2]) for c in self.corners(body)]).convex_hull
+
+    def highest_top(self, exclude: Sequence[int] = ()) -> float:
+        tops = [self.top_z(b) for b in self.blocks if b not in exclude]
+        return max(tops, default=0.0)
+
+    def contacts(self, body: int) -> list[tuple]:
+        return list(pybullet.getContactPoints(bodyA=body, physicsClientId=self.cid))
