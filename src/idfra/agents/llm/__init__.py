@@ -1,0 +1,80 @@
+"""The LLM-driven agents of the IDfRA loop (paper §III), over any OpenAI-compatible server.
+
+Public API:
+    llm_agents(client, *, build_facts=True, snap=True, image_detail="auto", max_keyframes=8)
+        -> Agents(kind="llm", usage=<callable: the client's Usage snapshot>)
+    LLMDesigner   description → plan → order → positions (stages "design.*"), temperature 0.5
+    LLMJudge      keyframes + plan without names + missing blocks (stage "judge"), 0.4
+    LLMReplanner  replan → order → position (stages "replan.*"), 0.5 / 0.5 / 0.25;
+                  .extras_for(index) -> {"snap": SnapReport} for the iteration record
+    LLMSelector   missing out, stable first, pairwise knockout in both orders ("select"), 0
+    snap_heights, SnapReport   the geometric snap of z onto the supports
+    format_history             every previous plan, its outcome and feedback (Replanner input)
+"""
+
+from idfra.agents.base import Agents
+from idfra.agents.llm.designer import LLMDesigner
+from idfra.agents.llm.history import format_history
+from idfra.agents.llm.judge import DEFAULT_MAX_KEYFRAMES, LLMJudge
+from idfra.agents.llm.replanner import LLMReplanner
+from idfra.agents.llm.selector import LLMSelector
+from idfra.agents.llm.snap import SNAP_TOL_MM, SnapReport, snap_heights
+from idfra.llm import LLMClient
+from idfra.llm.messages import ImageDetail
+
+STAGES = (
+    "design.description",
+    "design.plan",
+    "design.order",
+    "design.positions",
+    "judge",
+    "replan.replan",
+    "replan.order",
+    "replan.position",
+    "select",
+)
+
+
+def llm_agents(
+    client: LLMClient,
+    *,
+    build_facts: bool = True,
+    snap: bool = True,
+    image_detail: ImageDetail = "auto",
+    max_keyframes: int = DEFAULT_MAX_KEYFRAMES,
+) -> Agents:
+    """The four roles over one client.
+
+    Args:
+        client: the model and server every agent asks.
+        build_facts: give the Judge the simulator's measurements too (False: images only,
+            as the paper).
+        snap: set the Replanner's z flush on the supports where it is nearly right (False:
+            the model's z, as the paper).
+        image_detail: the vision detail of every image sent.
+        max_keyframes: the most placement keyframes the Judge sees (final views come on top).
+    """
+    return Agents(
+        designer=LLMDesigner(client),
+        judge=LLMJudge(
+            client, build_facts=build_facts, image_detail=image_detail, max_keyframes=max_keyframes
+        ),
+        replanner=LLMReplanner(client, snap=snap),
+        selector=LLMSelector(client, image_detail=image_detail),
+        kind="llm",
+        usage=lambda: client.usage,
+    )
+
+
+__all__ = [
+    "SNAP_TOL_MM",
+    "STAGES",
+    "LLMDesigner",
+    "LLMJudge",
+    "LLMReplanner",
+    "LLMSelector",
+    "SnapReport",
+    "format_history",
+    "llm_agents",
+    "snap_heights",
+]

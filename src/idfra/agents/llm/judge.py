@@ -1,0 +1,228 @@
+"""The Judge (paper §III-B): a VLM assesses what the robot built, from keyframes of the build.
+
+It is given the target, the available blocks, the missing blocks (named as the inventory names
+them, each tied to its plan step), the plan without semantic names and colours, and the
+build's keyframes as separate images: one after each placement, sampled evenly up to a cap
+(the last placement always kept), then the final views. The original sent one animated GIF,
+of which the API reads a single frame. With ``build_facts`` (the default) it also reads the
+simulator's measurements of the build; without, it is the paper's image-only Judge.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, TypeVar
+
+from idfra.agents.base import BuildSummary, Context, Feedback, IterationRecord
+from idfra.agents.llm.history import missing_with_steps, number
+from idfra.agents.llm.prompts import available_blocks_json, render_prompt
+from idfra.agents.llm.schemas import FeedbackAnswer
+from idfra.config import PLACE_TOL_MM, PLACE_TOL_RAD, TEMPERATURES
+from idfra.inventory import allocate
+from idfra.llm import LLMClient, image_part, system_message, text_part
+from idfra.llm.messages import ImageDetail, Message
+from idfra.plan import AssemblyPlan
+
+DEFAULT_MAX_KEYFRAMES = 8
+MAX_EVENTS = 20  # events quoted to the Judge; a long build's tail is summarised by count
+FINAL_MARK = "final"  # a keyframe whose file name holds this is a final view
+
+T = TypeVar("T")
+
+
+def sample_evenly(items: Sequence[T], cap: int) -> list[T]:
+    """At most ``cap`` items spread evenly over ``items``, always keeping the last one."""
+    n = len(items)
+    if cap <= 0 or n == 0:
+        return []
+    if n <= cap:
+        return list(items)
+    if cap == 1:
+        return [items[-1]]
+    picks = sorted({round(i * (n - 1) / (cap - 1)) for i in range(cap)})
+    return [items[i] for i in picks]
+
+
+def split_keyframes(build: BuildSummary, placements: int) -> tuple[list[Path], list[Path]]:
+    """(one frame per placement, final views) of a build's keyframes.
+
+    Final views are named with ``final``; failing that, frames beyond one per placed block
+    are taken as final views.
+    """
+    frames = list(build.keyframes)
+    finals = [p for p in frames if FINAL_MARK in Path(p).stem.lower()]
+    if finals:
+        return [p for p in frames if p not in finals], finals
+    if len(frames) > placements:
+        return frames[:placements], frames[placements:]
+    return frames, []
+
+
+def _scrub(value: Any, names: dict[str, int]) -> Any:
+    """A value with every semantic block name replaced by its plan step."""
+    if isinstance(value, str):
+        return _scrub_text(value, names)
+    if isinstance(value, dict):
+        return {k: _scrub(v, names) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_scrub(v, names) for v in value]
+    return value
+
+
+def _scrub_text(text: str, names: dict[str, int]) -> str:
+    for name in sorted(names, key=len, reverse=True):
+        text = re.sub(rf"(?<!\w){re.escape(name)}(?!\w)", f"step {names[name]}", text)
+    return text
+
+
+def semantic_names(plan: AssemblyPlan) -> dict[str, int]:
+    """Each non-empty block name with its first 1-based plan step."""
+    names: dict[str, int] = {}
+    for i, block in enumerate(plan.blocks):
+        if block.name.strip() and block.name not in names:
+            names[block.name] = i + 1
+    return names
+
+
+def build_facts_text(record: IterationRecord) -> str:
+    """What the simulator measured, as short lines, with no semantic names."""
+    lines: list[str] = []
+    build = record.build
+    if build is not None:
+        verdict = "completed" if build.success else "failed"
+        lines.append(
+            f"- Robot build {verdict}: {build.blocks_correct} of {build.blocks_total} placed "
+            f"blocks ended within {PLACE_TOL_MM:g} mm and {PLACE_TOL_RAD:g} rad of their "
+            "planned pose."
+        )
+        for outcome in build.blocks:
+            state = "in place" if outcome.ok else "moved or fell"
+            label = f" ({outcome.instance})" if outcome.instance else ""
+            lines.append(
+                f"- Step {outcome.index + 1}{label}: ended {number(outcome.error_mm)} mm and "
+                f"{outcome.orientation_error_rad:.2f} rad from its planned pose ({state})."
+            )
+        for event in build.events[:MAX_EVENTS]:
+            lines.append(f"- Event: {json.dumps(event, ensure_ascii=False, default=str)}")
+        if len(build.events) > MAX_EVENTS:
+            lines.append(f"- ... and {len(build.events) - MAX_EVENTS} more events.")
+    else:
+        lines.append("- The robot did not build this plan.")
+    check = record.check
+    if check.stable is not None:
+        moved = [
+            str(b.index + 1)
+            for b in check.blocks
+            if b.displacement_mm is not None and b.displacement_mm > PLACE_TOL_MM
+        ]
+        state = "stands" if check.stable else "does not stand"
+        line = (
+            "- Physics check of the plan itself (every block spawned at its planned pose, "
+            f"then released under gravity): it {state}"
+        )
+        if check.max_displacement_mm is not None:
+            line += f"; the largest displacement was {number(check.max_displacement_mm)} mm"
+        if moved:
+            line += f"; steps {', '.join(moved)} moved more than {PLACE_TOL_MM:g} mm"
+        lines.append(line + ".")
+    return _scrub_text("\n".join(lines), semantic_names(record.plan))
+
+
+class LLMJudge:
+    """Judge over a VLM, at the paper's temperature (0.4)."""
+
+    def __init__(
+        self,
+        client: LLMClient,
+        *,
+        build_facts: bool = True,
+        image_detail: ImageDetail = "auto",
+        max_keyframes: int = DEFAULT_MAX_KEYFRAMES,
+        temperature: float = TEMPERATURES.judge,
+    ) -> None:
+        self.client = client
+        self.build_facts = build_facts
+        self.image_detail = image_detail
+        self.max_keyframes = max_keyframes
+        self.temperature = temperature
+
+    def messages(self, ctx: Context, record: IterationRecord) -> list[Message]:
+        """The Judge's request: one system and one user message (text, then labelled images)."""
+        placed_steps = [
+            b.index + 1 for b in allocate(record.plan, ctx.blockset).blocks if not b.missing
+        ]
+        placements: list[Path] = []
+        finals: list[Path] = []
+        if record.build is not None:
+            placements, finals = split_keyframes(record.build, len(placed_steps))
+        shown = sample_evenly(range(len(placements)), self.max_keyframes)
+        images: list[tuple[str, Path]] = []
+        by_step = len(placements) == len(placed_steps)
+        for k in shown:
+            frame = placements[k]
+            if by_step:
+                label = (
+                    f"After placement {k + 1} of {len(placements)} (plan step {placed_steps[k]}):"
+                )
+            else:
+                label = f"After placement {k + 1} of {len(placements)}:"
+            images.append((label, frame))
+        for i, frame in enumerate(finals):
+            images.append((f"Final view {i + 1} of {len(finals)}, the finished build:", frame))
+        text = render_prompt(
+            "judge_user",
+            target=ctx.target,
+            available_blocks=available_blocks_json(ctx.blockset),
+            plan_json=_plan_lines(record.plan),
+            missing=missing_with_steps(record.plan, ctx.blockset),
+            image_summary=_image_summary(len(placements), len(shown), len(finals)),
+            build_facts=build_facts_text(record) if self.build_facts else "",
+        )
+        content: list[dict[str, Any]] = [text_part(text)]
+        for label, frame in images:
+            content.append(text_part(label))
+            content.append(image_part(frame, detail=self.image_detail))
+        return [
+            system_message(render_prompt("judge_system")),
+            {"role": "user", "content": content},
+        ]
+
+    def judge(self, ctx: Context, record: IterationRecord) -> Feedback:
+        answer, _ = self.client.ask_json(
+            self.messages(ctx, record),
+            FeedbackAnswer,
+            stage="judge",
+            temperature=self.temperature,
+            sample_key=f"judge-{record.index}",
+        )
+        return answer.feedback()
+
+
+def _plan_lines(plan: AssemblyPlan) -> str:
+    """The plan without names and colours, one step per line."""
+    steps = plan.without_semantics()
+    for step in steps:
+        step["dimensions"] = {k: number(v) for k, v in step["dimensions"].items() if v is not None}
+        step["position"] = {k: number(v) for k, v in step["position"].items()}
+        step["yaw"] = number(step["yaw"])
+    return "[\n" + ",\n".join(f"  {json.dumps(s)}" for s in steps) + "\n]"
+
+
+def _image_summary(placements: int, shown: int, finals: int) -> str:
+    if placements == 0 and finals == 0:
+        return "none are available for this build; judge from the plan and the facts given."
+    parts = []
+    if placements:
+        if shown == placements:
+            parts.append(f"{shown} keyframes, one after each placement")
+        else:
+            parts.append(
+                f"{shown} keyframes taken after placements spread evenly over all "
+                f"{placements} (the last placement always shown)"
+            )
+    if finals:
+        parts.append(f"{finals} final view{'s' if finals != 1 else ''} of the finished build")
+    return ", then ".join(parts) + ", each labelled."
