@@ -51,7 +51,7 @@ from idfra.sim.world import (
 )
 
 Z = np.array([0.0, 0.0, 1.0])
-PARK_TIP = np.array([0.0, -0.22, 0.45])  # out of the cameras' way, above the robot's side
+PARK_TIP = np.array([0.3, -0.05, 0.35])  # beside the robot, out of the cameras' way
 COS_AXIS_TOL = math.cos(PLACE_TOL_RAD)
 
 

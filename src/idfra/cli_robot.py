@@ -1,0 +1,160 @@
+"""``idfra execute`` and ``idfra trials``: the simulated UR5e builds a plan (issue 3)."""
+
+from __future__ import annotations
+
+import re
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.table import Table
+
+from idfra.cli import BlocksOption, JsonOption, app, print_json, stderr, stdout
+from idfra.errors import InputError
+
+PlanArgument = Annotated[Path, typer.Argument(metavar="PLAN", help="Plan file (JSON)")]
+SeedOption = Annotated[int, typer.Option("--seed", help="Seed of the spawn layout")]
+
+# the keys of the issue's `execute` object (execution.json holds more)
+EXECUTE_KEYS = (
+    "success",
+    "blocks_correct",
+    "blocks_total",
+    "missing_blocks",
+    "blocks",
+    "events",
+    "sim_seconds",
+    "wall_seconds",
+    "keyframes",
+    "gif",
+)
+BLOCK_KEYS = (
+    "index",
+    "name",
+    "instance",
+    "planned_mm",
+    "final_mm",
+    "error_mm",
+    "orientation_error_rad",
+    "ok",
+)
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-") or "plan"
+
+
+def default_out_dir(plan_path: Path, target: str | None) -> Path:
+    stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
+    return Path("runs") / f"{stamp}-execute-{_slug(target or plan_path.stem)}"
+
+
+def execute_json(full: dict[str, Any]) -> dict[str, Any]:
+    out = {key: full[key] for key in EXECUTE_KEYS}
+    out["blocks"] = [{key: block[key] for key in BLOCK_KEYS} for block in full["blocks"]]
+    return out
+
+
+@app.command("execute")
+def execute_command(
+    plan_path: PlanArgument,
+    blocks: BlocksOption,
+    seed: SeedOption = 0,
+    out: Annotated[
+        Path | None, typer.Option("--out", help="Run directory (default runs/<utc>-execute-<slug>)")
+    ] = None,
+    gif: Annotated[bool, typer.Option("--gif/--no-gif", help="Record the build as a GIF")] = False,
+    json_out: JsonOption = False,
+) -> None:
+    """Build a plan with the simulated UR5e. Exit 0 if every block is placed right, else 1."""
+    from idfra.blocks import load_blockset
+    from idfra.plan import load_plan
+    from idfra.sim.executor import execute_plan
+    from idfra.storage import write_json_atomic
+
+    plan = load_plan(plan_path)
+    block_set = load_blockset(blocks)
+    out_dir = out if out is not None else default_out_dir(plan_path, plan.target)
+    _writable(out_dir)
+    if not json_out:
+        stderr.print(f"building {len(plan.blocks)} blocks from {block_set.name} (seed {seed})")
+    result = execute_plan(plan, block_set, seed=seed, out_dir=out_dir, gif=gif)
+    full = result.to_json()
+    write_json_atomic(out_dir / "execution.json", full)
+    if json_out:
+        print_json(execute_json(full))
+    else:
+        _print_execution(full, out_dir)
+    raise typer.Exit(0 if result.success else 1)
+
+
+def _writable(out_dir: Path) -> None:
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"--out {out_dir}: cannot create the directory ({exc.strerror})") from None
+
+
+def _fmt(value: float | None, digits: int = 1) -> str:
+    return "-" if value is None else f"{value:.{digits}f}"
+
+
+def _print_execution(full: dict[str, Any], out_dir: Path) -> None:
+    table = Table("#", "name", "instance", "error mm", "orient. rad", "ok")
+    for block in full["blocks"]:
+        table.add_row(
+            str(block["index"]),
+            block["name"],
+            block["instance"] or "MISSING",
+            _fmt(block["error_mm"]),
+            _fmt(block["orientation_error_rad"], 3),
+            "yes" if block["ok"] else "NO",
+        )
+    stdout.print(table)
+    for event in full["events"]:
+        stdout.print(f"event: {event['type']} (block {event['block']}) {event['detail']}")
+    if full["missing_blocks"]:
+        stdout.print(f"missing blocks: {', '.join(full['missing_blocks'])}")
+    stdout.print(
+        f"{full['blocks_correct']}/{full['blocks_total']} blocks placed correctly; "
+        f"sim {full['sim_seconds']:.1f} s, wall {full['wall_seconds']:.1f} s; written to {out_dir}"
+    )
+    stdout.print("[bold green]SUCCESS[/]" if full["success"] else "[bold red]FAILED[/]")
+
+
+@app.command("trials")
+def trials_command(
+    plan_path: PlanArgument,
+    blocks: BlocksOption,
+    n: Annotated[int, typer.Option("--n", min=1, help="Number of trials")] = 10,
+    seed: SeedOption = 0,
+    workers: Annotated[int, typer.Option("--workers", min=1, help="Parallel processes")] = 1,
+    json_out: JsonOption = False,
+) -> None:
+    """Build a plan N times from different spawns: % blocks correct, % assemblies successful."""
+    from idfra.blocks import load_blockset
+    from idfra.plan import load_plan
+    from idfra.sim.trials import run_trials
+
+    plan = load_plan(plan_path)
+    block_set = load_blockset(blocks)
+    if not json_out:
+        stderr.print(f"{n} trials of {len(plan.blocks)} blocks, {workers} worker(s)")
+    result = run_trials(plan, block_set, n=n, seed=seed, workers=workers)
+    if json_out:
+        print_json(result.to_json())
+    else:
+        table = Table("seed", "success", "blocks correct")
+        for trial in result.per_trial:
+            table.add_row(
+                str(trial.seed),
+                "yes" if trial.success else "no",
+                f"{trial.blocks_correct}/{trial.blocks_total}",
+            )
+        stdout.print(table)
+        stdout.print(
+            f"blocks correct: {result.blocks_correct_pct:.1f} %   "
+            f"assemblies successful: {result.success_pct:.1f} %   ({result.wall_seconds:.1f} s)"
+        )
+    raise typer.Exit(0 if result.success_pct == 100.0 else 1)
