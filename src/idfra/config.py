@@ -139,11 +139,12 @@ class MotionParams:
     retreat_m: float = 0.06
     # staging spots for turning a block: reachable with the cup horizontal, and a free
     # corridor towards the base for the wrist
-    staging_min_reach_m: float = 0.42
+    staging_min_reach_m: float = 0.5
     staging_max_reach_m: float = 0.70
     staging_corridor_m: float = 0.25
     staging_corridor_half_width_m: float = 0.05
     staging_candidates: int = 6
+    staging_joint_clearance_m: float = 0.08  # elbow and wrist joints this high, cup sideways
 
 
 @dataclass(frozen=True)

@@ -37,7 +37,13 @@ from idfra.config import (
 from idfra.geometry import resolve_heights
 from idfra.inventory import allocate
 from idfra.plan import AssemblyPlan
-from idfra.sim.kinematics import rotation_angle, solve_tip
+from idfra.sim.kinematics import (
+    lowest_joint_z,
+    rotation_angle,
+    solve_tip,
+    solve_tip_high,
+    solve_tip_path,
+)
 from idfra.sim.recording import Recorder
 from idfra.sim.robot import MotionOutcome, MotionStatus, UR5e, down_orientation, tool_yaw
 from idfra.sim.suction import Suction
@@ -237,6 +243,12 @@ class Build:
         elif outcome.status is MotionStatus.TIMEOUT:
             self._event("timeout", block, f"{what}: {outcome.detail}")
         return outcome
+
+    def _move_joints(self, q: np.ndarray, block: int | None, what: str) -> bool:
+        outcome = self.robot.move_joints(q)
+        if outcome.status is MotionStatus.TIMEOUT:
+            self._event("timeout", block, f"{what}: {outcome.detail}")
+        return outcome.status.ok
 
     def _tip_at(self, position: np.ndarray, rotation: np.ndarray) -> np.ndarray:
         return pose_matrix(position, rotation)
@@ -453,7 +465,17 @@ class Build:
             release = pose_matrix([spot[0], spot[1], centre_z], tilted)
             air_z = max(centre_z + new_radius + m.clearance_m, pose[2, 3])
             tip_release = release @ np.linalg.inv(grip)
-            if solve_tip(tip_release, self.robot.joint_positions()) is None:
+            q_release = solve_tip_high(tip_release, self.robot.joint_positions())
+            if (
+                q_release is None
+                or lowest_joint_z(q_release) < tip_release[2, 3] + m.staging_joint_clearance_m
+            ):
+                continue
+            air_tilted = pose_matrix([spot[0], spot[1], air_z], tilted)
+            q_air = solve_tip_path(
+                (air_tilted @ np.linalg.inv(grip))[None], q_release, max_jump_rad=np.inf
+            )
+            if not q_air.all_ok:
                 continue
             carry = pose_matrix([spot[0], spot[1], pose[2, 3]], upright)
             if not self._move(
@@ -463,10 +485,9 @@ class Build:
             air = pose_matrix([spot[0], spot[1], air_z], upright)
             if not self._move(air, task.index, "lower to turning height", attached=grip).status.ok:
                 continue
-            air_tilted = pose_matrix([spot[0], spot[1], air_z], tilted)
-            if not self._move(air_tilted, task.index, "tilt the block", attached=grip).status.ok:
-                self._move(air, task.index, "untilt", attached=grip)
-                continue
+            # the sideways cup needs the wrist-up branch: change branch in the air
+            if not self._move_joints(q_air.joints[0], task.index, "tilt the block"):
+                return False
             outcome = self._move(
                 release,
                 task.index,
@@ -483,11 +504,10 @@ class Build:
             self._move(back, task.index, "back off the block", speed=m.approach_speed_m_s * 2)
             up = self.robot.tip_pose()
             up[2, 3] = max(up[2, 3] + m.clearance_m, self._transit_tip_z(None))
-            cup_axis = up[:3, 2]
-            swing = math.acos(float(np.clip(-cup_axis[2], -1.0, 1.0)))
-            if swing > 1e-6:
-                up[:3, :3] = _rot_axis_angle(np.cross(cup_axis, -Z), swing) @ up[:3, :3]
-            self._move(up, task.index, "turn the cup down")
+            self._move(up, task.index, "rise from the staging spot")
+            q_down = solve_tip(pose_matrix(up[:3, 3], down_orientation(0.0)), self.robot.home)
+            if q_down is not None:
+                self._move_joints(q_down, task.index, "turn the cup down")
             self.world.settle([body], max_seconds=1.0)
             return outcome.status.ok
         self._event("reorientation_failed", task.index, "no reachable free staging spot")

@@ -206,3 +206,33 @@ def solve_tip(tip_pose: np.ndarray, near: np.ndarray) -> np.ndarray | None:
     """One tip pose: the verified solution nearest ``near``, or None when none exists."""
     result = solve_tip_path(tip_pose[None], near, max_jump_rad=np.inf)
     return result.joints[0] if result.all_ok else None
+
+
+def solutions_tip(tip_pose: np.ndarray, near: np.ndarray) -> list[np.ndarray]:
+    """Every verified solution for one tip pose, each angle wrapped nearest ``near``."""
+    flange = (np.asarray(tip_pose, dtype=float) @ TOOL_INV)[None]
+    out = []
+    for cand in _wrap_near(_solve_all(flange)[0], np.asarray(near, dtype=float)):
+        if not np.all(np.isfinite(cand)) or np.any(np.abs(cand) > LIMITS + 1e-9):
+            continue
+        reached = forward_tip(cand)
+        if (
+            np.linalg.norm(reached[:3, 3] - tip_pose[:3, 3]) <= IK_POSITION_TOL_M
+            and rotation_angle(reached[:3, :3], tip_pose[:3, :3]) <= IK_ORIENTATION_TOL_RAD
+        ):
+            out.append(cand)
+    return out
+
+
+def lowest_joint_z(q: np.ndarray) -> float:
+    """Height of the lowest of the elbow, wrist-1 and wrist-2 joint centres."""
+    frames = forward_all(q)
+    return float(frames[1:4, 2, 3].min())
+
+
+def solve_tip_high(tip_pose: np.ndarray, near: np.ndarray) -> np.ndarray | None:
+    """The verified solution that keeps elbow and wrist highest (for low, sideways cups)."""
+    options = solutions_tip(tip_pose, near)
+    if not options:
+        return None
+    return max(options, key=lowest_joint_z)

@@ -246,6 +246,18 @@ class UR5e:
             detail=f"tip still {pos_err * 1000:.1f} mm / {math.degrees(rot_err):.1f}° off",
         )
 
+    def move_joints(self, q_target: np.ndarray, *, speed_rad_s: float = 1.5) -> MotionOutcome:
+        """Joint-space move (minimum jerk) to a configuration: for branch changes in the air."""
+        m = self.motion
+        q0 = self.joint_positions()
+        span = float(np.max(np.abs(q_target - q0)))
+        duration = max(span / speed_rad_s, m.min_segment_s)
+        dt_wp = self.world.params.dt * self.steps_per_waypoint
+        n = max(1, math.ceil(duration / dt_wp))
+        s = _min_jerk(n)
+        joints = q0 + s[:, None] * (q_target - q0)
+        return self.follow(joints, kinematics.forward_tip(q_target))
+
     def hold(self) -> None:
         """Stop where the arm is now."""
         self.command(self.joint_positions(), np.zeros(6))
