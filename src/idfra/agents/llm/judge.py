@@ -98,12 +98,17 @@ def build_facts_text(record: IterationRecord) -> str:
             f"blocks ended within {PLACE_TOL_MM:g} mm and {PLACE_TOL_RAD:g} rad of their "
             "planned pose."
         )
+        in_place = [str(o.index + 1) for o in build.blocks if o.ok]
+        if in_place:
+            lines.append(f"- In place: steps {', '.join(in_place)}.")
         for outcome in build.blocks:
-            state = "in place" if outcome.ok else "moved or fell"
+            if outcome.ok:
+                continue
             label = f" ({outcome.instance})" if outcome.instance else ""
             lines.append(
-                f"- Step {outcome.index + 1}{label}: ended {number(outcome.error_mm)} mm and "
-                f"{outcome.orientation_error_rad:.2f} rad from its planned pose ({state})."
+                f"- Moved or fell: step {outcome.index + 1}{label} ended "
+                f"{number(outcome.error_mm)} mm and {outcome.orientation_error_rad:.2f} rad "
+                "from its planned pose."
             )
         for event in build.events[:MAX_EVENTS]:
             lines.append(f"- Event: {json.dumps(event, ensure_ascii=False, default=str)}")

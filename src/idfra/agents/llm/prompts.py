@@ -9,6 +9,7 @@ from typing import Any
 
 import jinja2
 
+from idfra.agents.llm.history import number
 from idfra.blocks import BlockSet
 from idfra.config import BUILD_AREA_HALF_MM
 
@@ -30,7 +31,7 @@ def _environment() -> jinja2.Environment:
         undefined=jinja2.StrictUndefined,
         trim_blocks=True,
         lstrip_blocks=True,
-        keep_trailing_newline=False,
+        keep_trailing_newline=True,  # an included part ends its own line
         autoescape=False,  # plain text for a model, not HTML
     )
 
@@ -43,4 +44,9 @@ def render_prompt(name: str, **values: Any) -> str:
 
 def available_blocks_json(blockset: BlockSet) -> str:
     """The block set as planners see it: shape, dimensions and count per type (no keys)."""
-    return json.dumps([t.describe() for t in blockset.types], indent=2)
+    rows = []
+    for block_type in blockset.types:
+        item = block_type.describe()
+        item["dimensions"] = {k: number(v) for k, v in item["dimensions"].items()}
+        rows.append("  " + json.dumps(item))
+    return "[\n" + ",\n".join(rows) + "\n]"
