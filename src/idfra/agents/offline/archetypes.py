@@ -17,6 +17,7 @@ from idfra.agents.offline.parts import (
     BUN_TOP,
     BURGER_LAYERS,
     GAP_MM,
+    GROUND,
     Part,
     Placed,
     Scene,
@@ -45,6 +46,8 @@ Builder = Callable[[Scene, int], None]
 LEG_HEIGHT_RANGE_MM = (30.0, 80.0)
 # at most this many blocks in a central spire or column
 MAX_COLUMN_BLOCKS = 5
+MAX_COLUMN_POSTS = 2
+MAX_COLUMN_HEIGHT_MM = 100.0
 
 
 # --- role pickers ----------------------------------------------------------------------
@@ -65,7 +68,7 @@ def pick_legs(
 ) -> BlockType | None:
     """``n`` equal blocks to stand under something: posts first, then cubes and drums."""
     low, high = LEG_HEIGHT_RANGE_MM
-    limit = 0.45 * min(deck.dx, deck.dy) if deck is not None else math.inf
+    limit = 0.5 * min(deck.dx, deck.dy) if deck is not None else math.inf
 
     def accept(t: BlockType) -> bool:
         return (
@@ -201,6 +204,10 @@ def column(
     placed: list[Placed] = []
     while len(placed) < max_blocks:
         below_width = placed[-1].part.dx if placed else math.inf
+        uprights = sum(is_upright(p.part.type) for p in placed)
+        height = sum(p.part.dz for p in placed)
+        # a slender column is fragile for the robot: cap its height by its base width
+        height_cap = max(MAX_COLUMN_HEIGHT_MM, 4.0 * placed[0].part.dx) if placed else math.inf
         candidates = [
             t
             for t in scene.pool.remaining()
@@ -208,6 +215,8 @@ def column(
             and not is_beam(t)
             and not is_panel(t)
             and width(t) <= 1.3 * below_width
+            and not (is_upright(t) and uprights >= MAX_COLUMN_POSTS)
+            and height + t.extents_mm[2] <= height_cap
         ]
         # posts first (they make the column read as one), then wide-to-narrow
         candidates.sort(key=lambda t: (not is_upright(t), -top_area(t)))
@@ -342,7 +351,7 @@ def quadruped(scene: Scene, variant: int) -> None:
     tail_x = -half
     if tail is not None:
         tail_x = -half + width(tail) / 2.0
-        got = scene.try_put(native(tail), tail_x, 0.0, "tail", "tail")
+        got = scene.try_put(native(tail), tail_x, 0.0, "tail", "tail", on=trunk)
         if got is None:
             tail_x = -half
     # details along the back, between the tail and the neck
@@ -353,7 +362,9 @@ def quadruped(scene: Scene, variant: int) -> None:
             break
         mid = (tail_x + head_at) / 2.0
         for y in (0.0,) if k == 0 else (body.dy / 4.0, -body.dy / 4.0):
-            if scene.try_put(native(t), mid, y, f"{names[k % len(names)]} {k + 1}", "detail"):
+            if scene.try_put(
+                native(t), mid, y, f"{names[k % len(names)]} {k + 1}", "detail", on=trunk
+            ):
                 break
     del trunk
 
@@ -413,16 +424,16 @@ def table(scene: Scene, variant: int) -> None:
             part = native(seat)
             sx = x + (math.copysign(part.dx / 2.0 - 20.0, x) if x else 0.0)
             sy = y + (math.copysign(part.dy / 2.0 - 20.0, y) if y else 0.0)
-            scene.try_put(part, sx, sy, f"chair {k + 1}", "seat")
+            scene.try_put(part, sx, sy, f"chair {k + 1}", "seat", on=GROUND)
         bench = pick_beam(scene, max_length=top.dx + 30)
         if bench is not None:
             part = long_x(bench)
             y = -(top.dy / 2.0 + GAP_MM + 40.0 + GAP_MM + part.dy / 2.0)
-            scene.try_put(part, 0.0, y, "bench", "seat")
+            scene.try_put(part, 0.0, y, "bench", "seat", on=GROUND)
     # a vase or a lamp in the middle of the top
     small = pick_cube(scene, max_width=min(top.dx, top.dy) * 0.5)
     if small is not None:
-        scene.try_put(native(small), board.x, board.y, "centrepiece", "detail")
+        scene.try_put(native(small), board.x, board.y, "centrepiece", "detail", on=board)
 
 
 def house(scene: Scene, variant: int) -> None:
@@ -440,7 +451,7 @@ def house(scene: Scene, variant: int) -> None:
                 scene.put(native(wall), x, y, name, "wall")
             door = pick_cube(scene, max_width=35.0)
             if door is not None and door.extents_mm[2] < wall.extents_mm[2] - 5:
-                scene.try_put(native(door), 0.0, offsets[0][1], "door", "door")
+                scene.try_put(native(door), 0.0, offsets[0][1], "door", "door", on=GROUND)
             scene.put(roof, 0.0, 0.0, "roof", "roof")
         else:
             raise Unbuildable("no walls")
@@ -471,14 +482,12 @@ def house(scene: Scene, variant: int) -> None:
         if stone is None:
             break
         y = -(roof.dy / 2.0 + GAP_MM + width(stone) / 2.0 + k * (width(stone) + GAP_MM + 3))
-        scene.try_put(native(stone), 0.0, y, f"path stone {k + 1}", "detail")
+        scene.try_put(native(stone), 0.0, y, f"path stone {k + 1}", "detail", on=GROUND)
 
 
 def bridge(scene: Scene, variant: int) -> None:
     """Piers, a deck across them, a railing and lamp posts."""
-    deck_type = scene.pool.pick(
-        lambda t: is_flat(t) or is_beam(t), key=lambda t: (width(t), top_area(t))
-    )
+    deck_type = pick_deck(scene) or pick_beam(scene)
     if deck_type is None:
         raise Unbuildable("no deck")
     deck = long_x(deck_type)
@@ -497,7 +506,7 @@ def bridge(scene: Scene, variant: int) -> None:
         part = long_x(rail)
         y = -(deck.dy / 2.0 - part.dy / 2.0)
         if deck.dy >= 2 * part.dy + GAP_MM:
-            scene.try_put(part, 0.0, board.y + y, "railing", "rail")
+            scene.try_put(part, 0.0, board.y + y, "railing", "rail", on=board)
     for k, x in enumerate((-deck.dx / 2.0, deck.dx / 2.0)):
         lamp = pick_post(scene, max_width=30) or pick_cube(scene, max_width=30)
         if lamp is None:
@@ -505,8 +514,8 @@ def bridge(scene: Scene, variant: int) -> None:
         part = native(lamp)
         lx = x - math.copysign(part.dx / 2.0 + 2.0, x)
         ly = deck.dy / 2.0 - part.dy / 2.0 - 2.0
-        if scene.try_put(part, lx, ly, f"lamp post {k + 1}", "column") is None:
-            scene.try_put(part, lx, 0.0, f"lamp post {k + 1}", "column")
+        if scene.try_put(part, lx, ly, f"lamp post {k + 1}", "column", on=board) is None:
+            scene.try_put(part, lx, 0.0, f"lamp post {k + 1}", "column", on=board)
 
 
 def stack(scene: Scene, variant: int) -> None:
@@ -586,7 +595,7 @@ def boat(scene: Scene, variant: int) -> None:
         part = long_x(upper)
         if part.dy <= hy:
             x = -(hx - part.dx) / 2.0 + 2.0
-            upper_placed = scene.try_put(part, x, 0.0, "superstructure", "cabin")
+            upper_placed = scene.try_put(part, x, 0.0, "superstructure", "cabin", on=hull)
     level = upper_placed or hull
     bridge_type = pick_cube(scene, largest=True, max_width=min(level.part.dx, level.part.dy))
     bridge_placed = None
@@ -597,21 +606,17 @@ def boat(scene: Scene, variant: int) -> None:
     if funnel is not None:
         holder = bridge_placed or level
         scene.try_put(native(funnel), holder.x, holder.y, "funnel", "funnel")
-    # masts on the fore deck
+    # masts on the fore deck, on the hull itself
     fore_start = (upper_placed.x + upper_placed.part.dx / 2.0) if upper_placed else 0.0
-    for k in range(2):
+    mast_spots = [((fore_start + hx / 2.0) / 2.0, 0.0), (hx / 2.0 - 14.0, 0.0)]
+    for k, (x, y) in enumerate(mast_spots):
         mast = pick_post(scene, max_width=30)
         if mast is None:
             break
-        part = native(mast)
-        x = (fore_start + hx / 2.0) / 2.0
-        for y in (0.0,) if k == 0 else ():
-            scene.try_put(part, x, y, "mast", "mast")
-        if k == 1:
-            scene.try_put(part, hx / 2.0 - part.dx / 2.0 - 2.0, 0.0, "bow mast", "mast")
+        scene.try_put(native(mast), x, y, ["mast", "bow mast"][k], "mast", on=hull)
     cargo = pick_cube(scene, max_width=30)
     if cargo is not None:
-        scene.try_put(native(cargo), back + 14.0, 0.0, "lifeboat", "detail")
+        scene.try_put(native(cargo), back + 14.0, 0.0, "lifeboat", "detail", on=hull)
     del back
 
 
@@ -638,11 +643,13 @@ def vehicle(scene: Scene, variant: int) -> None:
     cabin = pick_cube(scene, largest=True, max_width=min(chassis.dx, chassis.dy))
     if cabin is not None:
         part = native(cabin)
-        scene.try_put(part, -(chassis.dx - part.dx) / 2.0 + 2.0, body.y, "cabin", "cabin")
+        scene.try_put(part, -(chassis.dx - part.dx) / 2.0 + 2.0, body.y, "cabin", "cabin", on=body)
     hood = pick_cube(scene, max_width=min(chassis.dx, chassis.dy) * 0.5)
     if hood is not None:
         part = native(hood)
-        scene.try_put(part, chassis.dx / 2.0 - part.dx / 2.0 - 2.0, 0.0, "engine", "detail")
+        scene.try_put(
+            part, chassis.dx / 2.0 - part.dx / 2.0 - 2.0, 0.0, "engine", "detail", on=body
+        )
 
 
 def humanoid(scene: Scene, variant: int) -> None:
@@ -677,7 +684,7 @@ def humanoid(scene: Scene, variant: int) -> None:
             if hand is None:
                 break
             x = side * (holder.part.dx / 2.0 - width(hand) / 2.0)
-            scene.try_put(native(hand), x, 0.0, ["left hand", "right hand"][k], "arm")
+            scene.try_put(native(hand), x, 0.0, ["left hand", "right hand"][k], "arm", on=holder)
     if head is not None:
         antenna = pick_cube(scene, max_width=head.part.dx * 0.6)
         if antenna is not None:
@@ -698,7 +705,7 @@ def domed(scene: Scene, variant: int) -> None:
         ox, oy = px / 2.0 - part.dx / 2.0 - 1.0, py / 2.0 - part.dy / 2.0 - 1.0
         spots = [(-ox, -oy), (ox, -oy), (-ox, oy), (ox, oy)] if n >= 4 else [(-ox, 0.0), (ox, 0.0)]
         for k, (x, y) in enumerate(spots):
-            scene.try_put(part, x, y, f"minaret {k + 1}", "minaret")
+            scene.try_put(part, x, y, f"minaret {k + 1}", "minaret", on=platform)
     hall_type = pick_cube(scene, largest=True, max_width=min(px, py) * 0.7)
     holder: Placed = platform
     if hall_type is not None:
@@ -746,24 +753,26 @@ def seat(scene: Scene, variant: int) -> None:
     if back_type is not None:
         part = long_x(back_type)
         y = seat_part.dy / 2.0 + GAP_MM + part.dy / 2.0
-        scene.try_put(part, 0.0, y, "backrest", "backrest")
+        scene.try_put(part, 0.0, y, "backrest", "backrest", on=GROUND)
     else:
         back = pick_beam(scene, max_length=seat_part.dx + 10)
         if back is not None:
             part = long_x(back)
-            scene.try_put(part, 0.0, seat_part.dy / 2.0 - part.dy / 2.0, "backrest", "backrest")
+            scene.try_put(
+                part, 0.0, seat_part.dy / 2.0 - part.dy / 2.0, "backrest", "backrest", on=board
+            )
     for k, side in enumerate((-1.0, 1.0)):
         arm = pick_cube(scene, max_width=seat_part.dy)
         if arm is None:
             break
         part = native(arm)
         x = side * (seat_part.dx / 2.0 - part.dx / 2.0)
-        scene.try_put(part, x, board.y, ["left armrest", "right armrest"][k], "cushion")
+        scene.try_put(part, x, board.y, ["left armrest", "right armrest"][k], "cushion", on=board)
     for k, x in enumerate((-seat_part.dx / 6.0, seat_part.dx / 6.0)):
         pillow = pick_cube(scene, max_width=seat_part.dy)
         if pillow is None:
             break
-        scene.try_put(native(pillow), x, 0.0, f"cushion {k + 1}", "cushion")
+        scene.try_put(native(pillow), x, 0.0, f"cushion {k + 1}", "cushion", on=board)
 
 
 def fan(scene: Scene, variant: int) -> None:
@@ -840,7 +849,7 @@ def garden(scene: Scene, variant: int) -> None:
         if bush is None:
             break
         y = (ground.part.dy / 2.0 - width(bush) / 2.0 - 3.0) if ground else 60.0
-        scene.try_put(native(bush), 0.0, -y, f"bush {k + 1}", "canopy")
+        scene.try_put(native(bush), 0.0, -y, f"bush {k + 1}", "canopy", on=ground or GROUND)
 
 
 def piano(scene: Scene, variant: int) -> None:
@@ -858,12 +867,14 @@ def piano(scene: Scene, variant: int) -> None:
     keys = pick_beam(scene, max_length=body.dx + 10)
     if keys is not None:
         part = long_x(keys)
-        scene.try_put(part, 0.0, -(body.dy / 2.0 - part.dy / 2.0), "keyboard", "keys")
+        scene.try_put(part, 0.0, -(body.dy / 2.0 - part.dy / 2.0), "keyboard", "keys", on=board)
     lid = pick_beam(scene, max_length=body.dx + 10) or pick_cube(scene, largest=True)
     lid_placed = None
     if lid is not None:
         part = long_x(lid)
-        lid_placed = scene.try_put(part, 0.0, body.dy / 2.0 - part.dy / 2.0, "lid", "detail")
+        lid_placed = scene.try_put(
+            part, 0.0, body.dy / 2.0 - part.dy / 2.0, "lid", "detail", on=board
+        )
     stand = scene.pool.pick(
         lambda t: is_compact(t) and not is_flat(t) and not is_cube(t), key=lambda t: -top_area(t)
     ) or pick_cube(scene, max_width=30)
@@ -893,13 +904,13 @@ def fish(scene: Scene, variant: int) -> None:
         names = ["rear stand", "front stand"]
         scene.put(part, -ox, 0.0, names[0], "leg")
         scene.put(part, ox, 0.0, names[1], "leg")
-    scene.put(body, 0.0, 0.0, "body", "body")
+    body_placed = scene.put(body, 0.0, 0.0, "body", "body")
     fin = pick_post(scene, max_width=body.dy + 1) or pick_cube(scene, max_width=body.dy + 1)
     if fin is not None:
-        scene.try_put(native(fin), 0.0, 0.0, "dorsal fin", "fin")
+        scene.try_put(native(fin), 0.0, 0.0, "dorsal fin", "fin", on=body_placed)
     head = pick_cube(scene, max_width=body.dy + 1)
     if head is not None:
-        scene.try_put(native(head), half - width(head) / 2.0, 0.0, "head", "head")
+        scene.try_put(native(head), half - width(head) / 2.0, 0.0, "head", "head", on=body_placed)
     for name in ("tail", "tail fin"):
         tail = pick_cube(scene, max_width=body.dy + 1)
         if tail is None:
@@ -925,7 +936,9 @@ def monument(scene: Scene, variant: int) -> None:
         part = native(t)
         x = plinth.part.dx / 2.0 - part.dx / 2.0 - 1.0
         for k, side in enumerate((-1.0, 1.0)):
-            scene.try_put(part, side * x, 0.0, ["left pillar", "right pillar"][k], "column")
+            scene.try_put(
+                part, side * x, 0.0, ["left pillar", "right pillar"][k], "column", on=plinth
+            )
     column(
         scene,
         0.0,

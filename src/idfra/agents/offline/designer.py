@@ -9,6 +9,7 @@ compositions until one passes. A single block on the table is the last resort.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 from dataclasses import dataclass
 
@@ -39,12 +40,11 @@ class Attempt:
     valid: bool
 
 
-def _compose(builder: Builder, variant: int, ctx_target: str, blockset: BlockSet) -> Scene:
-    scene = Scene(blockset, ctx_target)
-    try:
+def _compose(builder: Builder, variant: int, target: str, blockset: BlockSet) -> Scene:
+    scene = Scene(blockset, target)
+    # what was placed before a failure is still a structure, built bottom-up
+    with contextlib.suppress(Unbuildable):
         builder(scene, variant)
-    except Unbuildable:
-        pass  # what was placed before the failure is still a structure, built bottom-up
     return scene
 
 
@@ -78,6 +78,8 @@ class OfflineDesigner:
         best: AssemblyPlan | None = None
         for label, builder, variant in self.candidates(target):
             scene = _compose(builder, variant, target, blockset)
+            if not scene.placed:
+                continue  # its core could not be built: a simpler composition next
             if len(scene.placed) < want:
                 fill_ground(scene, want)
             found = self._first_valid(label, scene)

@@ -36,6 +36,9 @@ LEVEL_TOL_MM = 0.5
 RGBA = tuple[float, float, float, float]
 
 
+GROUND = "ground"
+
+
 class Unbuildable(Exception):
     """A part of an archetype cannot be built with these blocks here."""
 
@@ -350,8 +353,13 @@ class Scene:
         yaw: float = 0.0,
         color: RGBA | None = None,
         gap: float = GAP_MM,
+        on: Placed | str | None = None,
     ) -> Placed:
-        """Place one block (taken from the pool) or raise ``Unbuildable``."""
+        """Place one block (taken from the pool) or raise ``Unbuildable``.
+
+        Args:
+            on: what it must rest on (a placed block, or ``GROUND``); anything else refuses.
+        """
         if self.pool.left(part.type) < 1:
             raise Unbuildable(f"no {part.type.label} left for the {name}")
         probe = make_block(part, x, y, 0.0, yaw, name, DEFAULT_COLOR)
@@ -361,6 +369,10 @@ class Scene:
         if min(minx, miny) < -limit or max(maxx, maxy) > limit:
             raise Unbuildable(f"the {name} would leave the build area")
         level, supports = self.level_under(shape)
+        if on == GROUND and level > LEVEL_TOL_MM:
+            raise Unbuildable(f"the {name} would not stand on the table")
+        if isinstance(on, Placed) and on not in supports:
+            raise Unbuildable(f"the {name} would not rest on the {on.name}")
         if level + part.dz > MAX_TOP_MM:
             raise Unbuildable(f"the {name} would stand too tall")
         if supports:
