@@ -168,10 +168,10 @@ def test_designer_replays_from_the_cache_on_resume(fake_openai, client, ctx, tmp
 
 # --- Judge ------------------------------------------------------------------------------------
 def built(tmp_path: Path, plan: AssemblyPlan, placements: int, finals: int) -> BuildSummary:
-    frames = [png(tmp_path / f"keyframe_{i:02d}.png", i * 10) for i in range(placements)]
-    frames += [png(tmp_path / f"final_{v}.png", 200 + i) for i, v in enumerate(["iso", "front"])][
-        :finals
-    ]
+    """A build as the executor reports it: NN_blockII keyframes, NN_final, final_<view>."""
+    frames = [png(tmp_path / f"{i:02d}_block{i:02d}.png", i * 10) for i in range(placements)]
+    views = [f"{placements:02d}_final", "final_iso", "final_front"][:finals]
+    frames += [png(tmp_path / f"{v}.png", 200 + i) for i, v in enumerate(views)]
     outcomes = [
         BlockOutcome(
             index=i,
@@ -185,13 +185,14 @@ def built(tmp_path: Path, plan: AssemblyPlan, placements: int, finals: int) -> B
         )
         for i, b in enumerate(plan.blocks[:placements])
     ]
+    event = {"type": "knocked_over", "block": 10, "sim_time": 12.5, "detail": "neck_column tipped"}
     return BuildSummary(
         success=False,
         blocks_correct=placements - 1,
         blocks_total=placements,
         missing_blocks=["25x25x25-cuboid_7"],
         blocks=outcomes,
-        events=[{"kind": "dropped", "block": "neck_column", "step": 6}],
+        events=[event],
         keyframes=frames,
     )
 
@@ -229,7 +230,7 @@ def test_judge_sees_keyframes_missing_blocks_and_no_semantic_names(fake_openai, 
     for name in [*SEMANTIC, "pebble_0"]:
         assert name not in serialized
     assert "Measured facts" in text and "Moved or fell: step 6" in text
-    assert '"block": "step 11"' in text  # the event named a block: it is scrubbed to its step
+    assert "knocked over at step 11 (t = 12.5 s): step 11 tipped" in text
     assert feedback.suggestions == ["add a tail", "lower the head"]
     assert feedback.model_extra == {"confidence": "high"}
 
@@ -238,18 +239,15 @@ def test_judge_samples_keyframes_evenly_keeping_the_last_placement_and_the_final
     fake_openai, client, ctx
 ):
     plan = plan_with_missing()
-    build = built(ctx.work_dir, plan, placements=12, finals=2)
+    build = built(ctx.work_dir, plan, placements=12, finals=3)
     judge = LLMJudge(client, max_keyframes=4)
     messages = judge.messages(ctx, record(3, plan, build=build))
     labels = [p["text"] for p in messages[1]["content"][1:] if p["type"] == "text"]
-    assert len(labels) == 6
-    assert labels[0].startswith("After placement 1 of 12")
-    assert labels[3].startswith("After placement 12 of 12")
-    assert labels[4:] == [
-        "Final view 1 of 2, the finished build:",
-        "Final view 2 of 2, the finished build:",
-    ]
-    assert sum(1 for p in messages[1]["content"] if p["type"] == "image_url") == 6
+    assert len(labels) == 7
+    assert labels[0] == "After placement 1 of 12 (plan step 1):"
+    assert labels[3] == "After placement 12 of 12 (plan step 12):"
+    assert labels[4:] == [f"Final view {i} of 3, the finished build:" for i in (1, 2, 3)]
+    assert sum(1 for p in messages[1]["content"] if p["type"] == "image_url") == 7
 
 
 def test_judge_without_build_facts_is_image_only(fake_openai, client, ctx):

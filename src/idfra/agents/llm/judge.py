@@ -29,6 +29,7 @@ from idfra.plan import AssemblyPlan
 DEFAULT_MAX_KEYFRAMES = 8
 MAX_EVENTS = 20  # events quoted to the Judge; a long build's tail is summarised by count
 FINAL_MARK = "final"  # a keyframe whose file name holds this is a final view
+KEYFRAME_BLOCK = re.compile(r"block(\d+)$")  # the executor names placements NN_block<plan index>
 
 T = TypeVar("T")
 
@@ -102,7 +103,7 @@ def build_facts_text(record: IterationRecord) -> str:
         if in_place:
             lines.append(f"- In place: steps {', '.join(in_place)}.")
         for outcome in build.blocks:
-            if outcome.ok:
+            if outcome.ok or outcome.instance is None:  # a missing block was never placed
                 continue
             label = f" ({outcome.instance})" if outcome.instance else ""
             lines.append(
@@ -110,8 +111,7 @@ def build_facts_text(record: IterationRecord) -> str:
                 f"{number(outcome.error_mm)} mm and {outcome.orientation_error_rad:.2f} rad "
                 "from its planned pose."
             )
-        for event in build.events[:MAX_EVENTS]:
-            lines.append(f"- Event: {json.dumps(event, ensure_ascii=False, default=str)}")
+        lines += [f"- Event: {_event_text(event)}" for event in build.events[:MAX_EVENTS]]
         if len(build.events) > MAX_EVENTS:
             lines.append(f"- ... and {len(build.events) - MAX_EVENTS} more events.")
     else:
@@ -168,13 +168,9 @@ class LLMJudge:
         by_step = len(placements) == len(placed_steps)
         for k in shown:
             frame = placements[k]
-            if by_step:
-                label = (
-                    f"After placement {k + 1} of {len(placements)} (plan step {placed_steps[k]}):"
-                )
-            else:
-                label = f"After placement {k + 1} of {len(placements)}:"
-            images.append((label, frame))
+            step = keyframe_step(frame) or (placed_steps[k] if by_step else None)
+            label = f"After placement {k + 1} of {len(placements)}"
+            images.append((f"{label} (plan step {step}):" if step else f"{label}:", frame))
         for i, frame in enumerate(finals):
             images.append((f"Final view {i + 1} of {len(finals)}, the finished build:", frame))
         text = render_prompt(
@@ -204,6 +200,26 @@ class LLMJudge:
             sample_key=f"judge-{record.index}",
         )
         return answer.feedback()
+
+
+def _event_text(event: dict[str, Any]) -> str:
+    """An executor event (type, block = plan index, sim_time, detail) as one phrase."""
+    if not {"type", "block"} <= set(event):
+        return json.dumps(event, ensure_ascii=False, default=str)
+    text = str(event["type"]).replace("_", " ")
+    if isinstance(event["block"], int):
+        text += f" at step {event['block'] + 1}"
+    if event.get("sim_time") is not None:
+        text += f" (t = {event['sim_time']} s)"
+    if event.get("detail"):
+        text += f": {event['detail']}"
+    return text
+
+
+def keyframe_step(frame: Path) -> int | None:
+    """The 1-based plan step a placement keyframe shows, from its name (``03_block07.png``)."""
+    match = KEYFRAME_BLOCK.search(Path(frame).stem)
+    return int(match.group(1)) + 1 if match else None
 
 
 def _plan_lines(plan: AssemblyPlan) -> str:
