@@ -125,37 +125,24 @@ def _spawn_ok(
 def _fallback_layout(
     specs: Sequence[BlockSpec], params: SpawnParams
 ) -> list[tuple[float, float, float]]:
-    """Blocks side by side on square rings around the build area, long side along the ring."""
+    """Deterministic layout: largest blocks first, each at the first free spot of a fixed scan
+    (grid spots ordered ring by ring outwards from the build area, then by angle)."""
     cx, cy = TABLE_CENTER_M
     table = _table_polygon(params)
     area = build_area()
-    order = sorted(range(len(specs)), key=lambda i: -max(specs[i].extents_m[:2]))
+    reach = TABLE_HALF_EXTENT_M - params.table_margin_m
+    grid = np.arange(-reach, reach + 1e-9, 0.01)
+    spots = [(float(x), float(y)) for x in grid for y in grid]
+    spots.sort(key=lambda p: (round(max(abs(p[0]), abs(p[1])), 3), math.atan2(p[1], p[0])))
+    order = sorted(range(len(specs)), key=lambda i: -specs[i].volume_m3)
     out: list[tuple[float, float, float] | None] = [None] * len(specs)
     placed: list[tuple[Polygon, tuple[float, float]]] = []
-    widest = max(min(s.extents_m[:2]) for s in specs)
-    ring = BUILD_AREA_HALF_M + params.footprint_gap_m + widest / 2
-    cursor = [0, -ring + widest / 2 + params.footprint_gap_m]  # side index, position on side
     for i in order:
         spec = specs[i]
-        long_side, short_side = max(spec.extents_m[:2]), min(spec.extents_m[:2])
-        along_x = spec.extents_m[0] >= spec.extents_m[1]
-        for _ in range(64):
-            side, s = cursor
-            limit = ring - widest / 2 - params.footprint_gap_m
-            if s + long_side > limit + 1e-9:
-                cursor = [side + 1, -ring + widest / 2 + params.footprint_gap_m]
-                if cursor[0] % 4 == 0:
-                    ring += widest + params.footprint_gap_m
-                    cursor[1] = -ring + widest / 2 + params.footprint_gap_m
-                continue
-            mid = s + long_side / 2
-            # sides: far (y−), right (x+), near (y+), left (x−)
-            k = side % 4
-            tangent_yaw = 0.0 if k in (0, 2) else math.pi / 2
-            px, py = {0: (mid, -ring), 1: (ring, mid), 2: (-mid, ring), 3: (-ring, -mid)}[k]
-            x, y = cx + px, cy + py
-            yaw = tangent_yaw if along_x else tangent_yaw + math.pi / 2
-            cursor[1] = s + long_side + params.footprint_gap_m
+        for dx, dy in spots:
+            x, y = cx + dx, cy + dy
+            # long side along the ring's tangent
+            yaw = 0.0 if abs(dy) >= abs(dx) else math.pi / 2
             shape = spec.upright_footprint(x, y, yaw)
             if _spawn_ok(shape, (x, y), placed, params, 0.0, table, area):
                 out[i] = (x, y, yaw)
@@ -163,7 +150,6 @@ def _fallback_layout(
                 break
         else:
             raise SimulationError(f"cannot lay out {len(specs)} blocks on the table")
-        del short_side
     return [p for p in out if p is not None]
 
 

@@ -1,0 +1,143 @@
+"""The robot builds: suction keeps poses, blocks land where planned, failures are events."""
+
+from __future__ import annotations
+
+import json
+import time
+
+import numpy as np
+import pytest
+
+from idfra.blocks import BlockSet, BlockType, Shape, load_blockset
+from idfra.plan import parse_plan
+from idfra.sim.executor import execute_plan
+from idfra.sim.kinematics import rotation_angle
+from idfra.sim.robot import UR5e, down_orientation
+from idfra.sim.suction import Suction
+from idfra.sim.world import BlockSpec, World, pose_matrix, yaw_rotation
+
+
+def _plan(*blocks: dict):
+    return parse_plan(list(blocks), source="test")
+
+
+def _cuboid(x, y, z, *, px=0.0, py=0.0, pz=None, yaw=0.0):
+    position = {"x": px, "y": py} if pz is None else {"x": px, "y": py, "z": pz}
+    return {
+        "shape": "cuboid",
+        "dimensions": {"x": x, "y": y, "z": z},
+        "position": position,
+        "yaw": yaw,
+    }
+
+
+HOUSE = load_blockset("house")
+
+
+def test_attach_keeps_the_blocks_pose_relative_to_the_tip():
+    with World() as world:
+        robot = UR5e(world)
+        suction = Suction(world, robot)
+        spec = BlockSpec(Shape.CUBOID, (0.05, 0.025, 0.025))
+        body = world.add_block(spec, (0.1, -0.6, 0.0125), yaw_rotation(0.7))
+        world.settle(max_seconds=0.3)
+        above = pose_matrix((0.105, -0.598, 0.06), down_orientation(0.2))
+        assert robot.move_line(above).status.ok
+        touch = pose_matrix((0.105, -0.598, 0.01), down_orientation(0.2))
+        outcome = robot.move_line(touch, speed=0.1, stop=lambda: suction.touching() is not None)
+        assert outcome.status == "stopped"
+        before = world.pose(body)
+        assert suction.activate() == body
+        world.step(20)
+        after = world.pose(body)
+        assert np.linalg.norm(after[:3, 3] - before[:3, 3]) < 5e-4
+        assert rotation_angle(after[:3, :3], before[:3, :3]) < np.radians(0.5)
+        grip = suction.held_offset()
+        lifted = robot.tip_pose()
+        lifted[2, 3] += 0.1
+        lifted[:3, :3] = down_orientation(1.2)
+        assert robot.move_line(lifted).status.ok
+        assert suction.check_grasp(tol_m=1e-3)
+        offset = suction.held_offset()
+        assert rotation_angle(offset[:3, :3], grip[:3, :3]) < np.radians(0.5)
+        assert world.pose(body)[2, 3] > 0.09
+
+
+def _only_block(result):
+    assert len(result.blocks) == 1
+    return result.blocks[0]
+
+
+def test_a_single_cube_lands_within_two_millimetres():
+    result = execute_plan(_plan(_cuboid(25, 25, 25, px=20, py=-10)), HOUSE, seed=1, record=False)
+    block = _only_block(result)
+    assert result.success, result.events
+    assert block.error_mm < 2.0
+    assert block.orientation_error_rad < 0.05
+
+
+def test_a_laid_down_block_lies_on_its_side():
+    result = execute_plan(_plan(_cuboid(50, 25, 25, px=0, py=0)), HOUSE, seed=2, record=False)
+    block = _only_block(result)
+    assert result.success, result.events
+    assert abs(block.final_mm[2] - 12.5) < 2.0
+
+
+def test_a_stood_up_block_stands_on_its_end():
+    result = execute_plan(_plan(_cuboid(25, 25, 100, px=10, py=10)), HOUSE, seed=3, record=False)
+    block = _only_block(result)
+    assert result.success, result.events
+    assert abs(block.final_mm[2] - 50.0) < 2.0
+
+
+@pytest.mark.parametrize("yaw", [45.0, -30.0])
+def test_odd_yaws_are_placed(yaw):
+    result = execute_plan(_plan(_cuboid(90, 70, 20, yaw=yaw)), HOUSE, seed=4, record=False)
+    assert result.success, result.events
+    assert _only_block(result).orientation_error_rad < 0.05
+
+
+def test_a_cylinder_on_a_slab_is_built():
+    plan = _plan(
+        _cuboid(200, 100, 20, yaw=15.0),
+        {
+            "shape": "cylinder",
+            "dimensions": {"radius": 20, "height": 40},
+            "position": {"x": 40, "y": 0},
+        },
+    )
+    result = execute_plan(plan, load_blockset("jungle"), seed=5, record=False)
+    assert result.success, result.events
+    assert all(b.error_mm < 3.0 for b in result.blocks)
+
+
+def test_an_unreachable_target_fails_fast_with_an_event():
+    start = time.perf_counter()
+    result = execute_plan(_plan(_cuboid(25, 25, 25, px=900, py=0)), HOUSE, seed=6, record=False)
+    assert time.perf_counter() - start < 20.0
+    assert not result.success
+    assert any(e.type == "ik_failed" for e in result.events)
+    assert not result.blocks[0].ok
+
+
+def test_missing_blocks_are_reported_and_not_built():
+    cubes = [_cuboid(25, 25, 25, px=-60 + 30 * i, py=0) for i in range(5)]
+    result = execute_plan(_plan(*cubes), HOUSE, seed=7, record=False)
+    assert result.missing_blocks == ["25x25x25-cuboid_5"]
+    assert result.blocks[4].missing and result.blocks[4].instance is None
+    assert result.blocks_correct == 4 and not result.success
+
+
+def test_keyframes_and_views_are_written(tmp_path):
+    result = execute_plan(_plan(_cuboid(25, 25, 50)), HOUSE, seed=8, out_dir=tmp_path)
+    assert len(result.keyframes) == 2  # after the block, and the final frame
+    assert all((tmp_path / "keyframes").glob("*.png"))
+    assert set(result.views) == {"diagonal", "front", "side"}
+    assert result.gif is None
+
+
+def test_a_tiny_custom_blockset_is_enough():
+    blockset = BlockSet("tiny", (BlockType("c", Shape.CUBOID, (30.0, 20.0, 10.0), 1),))
+    result = execute_plan(_plan(_cuboid(20, 10, 30, yaw=90.0)), blockset, seed=9, record=False)
+    assert result.success, result.events
+    json.dumps(result.to_json())
