@@ -155,6 +155,14 @@ def test_designer_sends_the_plan_parser_error_back_and_accepts_the_fix(fake_open
     assert "block 2" in reask["messages"][-1]["content"]
 
 
+def test_designer_keeps_a_prose_description_when_no_json_comes(fake_openai, client, ctx):
+    prose = "A tall animal: four legs, a body, a long neck and a small head."
+    fake_openai.push(prose, prose, prose, "plan", "order", json.dumps(giraffe(False)))
+    plan = llm_agents(client).designer.design(ctx)
+    assert len(plan.blocks) == 7
+    assert fake_openai.requests[3]["messages"][2] == {"role": "assistant", "content": prose}
+
+
 def test_designer_replays_from_the_cache_on_resume(fake_openai, client, ctx, tmp_path):
     fake_openai.push('{"features": ["legs"]}', "plan", "order", json.dumps(giraffe(False)))
     first = llm_agents(client).designer.design(ctx)
