@@ -1,4 +1,4 @@
-"""The Replanner's record of every design tried so far (paper §III-C), as readable JSON.
+"""The Replanner's record of every design tried so far (paper §III-B), as readable JSON.
 
 One entry per iteration: its index, its blocks compactly (one line each, build order), what
 happened (missing blocks tied to their plan steps, stable under gravity, the robot's build)

@@ -1,4 +1,4 @@
-"""The Judge (paper §III-B): a VLM assesses what the robot built, from keyframes of the build.
+"""The Judge (paper §III-B, self-verification): a VLM assesses what the robot built.
 
 It is given the target, the available blocks, the missing blocks (named as the inventory names
 them, each tied to its plan step), the plan without semantic names and colours, and the

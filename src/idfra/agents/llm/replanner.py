@@ -1,4 +1,4 @@
-"""The Replanner (paper §III-C): Replan → Order → Position in one conversation.
+"""The Replanner (paper §III-B, re-planning): Replan → Order → Position, one conversation.
 
 Replan writes a new plan from scratch from the target, the available blocks, the latest
 feedback and every previous plan with its outcome (``history.format_history``); Order puts it

@@ -1,4 +1,4 @@
-"""The Selector (paper §III-E): the final design among all iterations.
+"""The Selector (paper §III-B, Selector module): the final design among all iterations.
 
 Plans with missing blocks are out; a stable plan beats an unstable one without a model call;
 among equals a pairwise knockout on the two renders (each plan spawned under gravity), asked
