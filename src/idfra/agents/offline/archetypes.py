@@ -808,9 +808,9 @@ def garden(scene: Scene, variant: int) -> None:
     """A ground slab with trees: a trunk, a canopy and fruit on each."""
     flats = sorted((t for t in scene.pool.remaining() if is_flat(t)), key=lambda t: -top_area(t))
     ground: Placed | None = None
-    if flats and (len(flats) == 1 or top_area(flats[0]) >= 2.0 * top_area(flats[1])):
-        if top_area(flats[0]) >= 8000 and variant == 0:
-            ground = scene.put(long_x(flats[0]), 0.0, 0.0, "ground", "ground")
+    dominant = flats and (len(flats) == 1 or top_area(flats[0]) >= 2.0 * top_area(flats[1]))
+    if dominant and top_area(flats[0]) >= 8000 and variant == 0:
+        ground = scene.put(long_x(flats[0]), 0.0, 0.0, "ground", "ground")
     span_x = ground.part.dx if ground else 2 * BUILD_AREA_HALF_MM - 20
     trunks = [
         t

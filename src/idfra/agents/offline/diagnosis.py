@@ -1,0 +1,126 @@
+"""What is physically wrong with one iteration, from facts only (no model).
+
+The offline Judge words these issues as feedback; the offline Replanner acts on them.
+Facts come from the iteration's check (missing blocks, geometry errors and warnings,
+drift under gravity) and, when the robot built it, from the build (blocks that ended
+away from their planned pose, and the executor's events).
+"""
+
+from __future__ import annotations
+
+import re
+from collections import Counter
+from dataclasses import asdict, dataclass
+
+from idfra.agents.base import IterationRecord
+from idfra.blocks import BlockSet
+from idfra.config import PLACE_TOL_MM, PLACE_TOL_RAD
+from idfra.inventory import allocate
+
+MISSING = "missing"
+FLOATING = "floating"
+OVERLAP = "overlap"
+OUT_OF_WORKSPACE = "out_of_workspace"
+OVERHANG = "overhang"
+COM_OUTSIDE_SUPPORT = "com_outside_support"
+UNSTABLE = "unstable"  # drifted under gravity in the check
+MOVED = "moved"  # the robot's build left it off its pose
+FELL = "fell"  # ... turned over
+EVENT = "event"  # something the executor reported
+UNUSED = "unused"
+
+# the repair verb each issue asks for (the first word of its suggestion)
+ACTIONS = {
+    MISSING: "substitute",
+    FLOATING: "reseat",
+    OVERLAP: "separate",
+    OUT_OF_WORKSPACE: "recentre",
+    OVERHANG: "support",
+    COM_OUTSIDE_SUPPORT: "support",
+    UNSTABLE: "steady",
+    MOVED: "steady",
+    FELL: "steady",
+    EVENT: "steady",
+    UNUSED: "use",
+}
+
+
+@dataclass(frozen=True)
+class Issue:
+    kind: str
+    index: int | None  # plan index (0-based); the text says "step index + 1"
+    name: str
+    detail: str
+
+    def to_json(self) -> dict:
+        return asdict(self)
+
+    @property
+    def step(self) -> str:
+        return f"step {self.index + 1}" if self.index is not None else "the plan"
+
+
+def diagnose(record: IterationRecord, blockset: BlockSet) -> list[Issue]:
+    """Every physical issue of one iteration, in plan order, then unused block types."""
+    issues: list[Issue] = []
+    check = record.check
+    names = [b.name for b in record.plan.blocks]
+    missing = iter(check.missing_blocks)
+    for block in check.blocks:
+        name = block.name or (names[block.index] if block.index < len(names) else "")
+        if block.instance is None:
+            instance = next(missing, "an unavailable block")
+            issues.append(Issue(MISSING, block.index, name, f"{instance} is not available"))
+        for code in block.errors + block.warnings:
+            issues.append(Issue(code, block.index, name, code.replace("_", " ")))
+        drift = block.displacement_mm
+        if drift is not None and drift > PLACE_TOL_MM:
+            issues.append(Issue(UNSTABLE, block.index, name, f"moved {drift:.0f} mm under gravity"))
+    if record.build is not None:
+        missing_steps = {b.index for b in check.blocks if b.instance is None}
+        for outcome in record.build.blocks:
+            if outcome.ok or outcome.index in missing_steps:
+                continue
+            fell = outcome.orientation_error_rad > PLACE_TOL_RAD
+            how = "fell over" if fell else f"ended {outcome.error_mm:.0f} mm off its place"
+            issues.append(
+                Issue(
+                    FELL if fell else MOVED,
+                    outcome.index,
+                    outcome.name,
+                    f"in the robot's build it {how}",
+                )
+            )
+        for event in record.build.events:
+            kind = str(event.get("type") or event.get("kind") or "event")
+            index = event.get("block")
+            index = int(index) if isinstance(index, int) else None
+            name = names[index] if index is not None and 0 <= index < len(names) else ""
+            detail = str(event.get("detail") or "").strip()
+            issues.append(
+                Issue(EVENT, index, name, f"{kind.replace('_', ' ')}: {detail}".rstrip(": "))
+            )
+    issues.extend(unused_types(record, blockset))
+    return issues
+
+
+def unused_types(record: IterationRecord, blockset: BlockSet) -> list[Issue]:
+    allocation = allocate(record.plan, blockset)
+    used = Counter(b.block_type.key for b in allocation.placed if b.block_type is not None)
+    out = []
+    for t in blockset.types:
+        left = t.count - used[t.key]
+        if left > 0:
+            out.append(Issue(UNUSED, None, t.label, f"{left} of {t.count} unused"))
+    return out
+
+
+_SUGGESTION = re.compile(r"^(?P<action>\w+)\b[^\d]*?\bstep (?P<step>\d+)", re.IGNORECASE)
+
+
+def parse_suggestion(text: str) -> tuple[str, int] | None:
+    """``("support", 4)`` from "support step 5 (head): ..."; None for other wording."""
+    found = _SUGGESTION.match(text.strip())
+    if found is None:
+        return None
+    return found.group("action").lower(), int(found.group("step")) - 1

@@ -1,0 +1,120 @@
+"""The offline Judge: the VLM judge's feedback schema, filled from facts (paper §III-B).
+
+It reports what can be measured — missing blocks and what rests on them, geometry
+errors and warnings, drift under gravity, blocks the robot left off their pose, the
+executor's events, unused block types — and says plainly that resemblance was not
+assessed. Each suggestion starts with a repair verb and names the plan step
+("support step 5 (head): ..."), so the offline Replanner can act on it.
+"""
+
+from __future__ import annotations
+
+from idfra.agents.base import Context, Feedback, IterationRecord
+from idfra.agents.offline.diagnosis import (
+    ACTIONS,
+    EVENT,
+    FELL,
+    FLOATING,
+    MISSING,
+    MOVED,
+    OUT_OF_WORKSPACE,
+    OVERLAP,
+    UNSTABLE,
+    UNUSED,
+    Issue,
+    diagnose,
+)
+from idfra.agents.offline.parts import GAP_MM
+
+RESEMBLANCE_NOT_ASSESSED = (
+    "Not assessed: the offline judge has no vision or language model, so it cannot tell "
+    "whether the build looks like a {target}. This feedback covers physical facts only."
+)
+
+_ADVICE = {
+    MISSING: "use a free block of similar size instead, or drop it",
+    FLOATING: "lower it onto the block or table below it",
+    OVERLAP: f"move it clear of its neighbour, leaving a {GAP_MM:g} mm gap",
+    OUT_OF_WORKSPACE: "move it inside the build area (|x|, |y| <= 110 mm)",
+    "overhang": "move it back over its support",
+    "com_outside_support": "move its centre back over its support",
+    UNSTABLE: "centre it on its support, or lower it",
+    MOVED: f"widen the gap to its neighbours to {GAP_MM:g} mm or more, centre it on its "
+    "support, or drop it",
+    FELL: "lower it or give it a wider support, or drop it",
+    EVENT: "check its placement",
+}
+
+
+def suggestion(issue: Issue) -> str:
+    verb = ACTIONS.get(issue.kind, "check")
+    if issue.kind == UNUSED:
+        return f"use the {issue.detail} {issue.name} blocks if the design needs more detail"
+    label = f" ({issue.name})" if issue.name else ""
+    return f"{verb} {issue.step}{label}: {issue.detail}; {_ADVICE.get(issue.kind, 'check it')}"
+
+
+class OfflineJudge:
+    """Rule-based feedback (the ``Judge`` protocol)."""
+
+    def judge(self, ctx: Context, record: IterationRecord) -> Feedback:
+        issues = diagnose(record, ctx.blockset)
+        missing = [i for i in issues if i.kind == MISSING]
+        problems = [i for i in issues if i.kind != UNUSED]
+        unused = [i for i in issues if i.kind == UNUSED]
+        seen: set[tuple[str, int | None]] = set()
+        suggestions = []
+        for issue in problems:
+            key = (ACTIONS.get(issue.kind, issue.kind), issue.index)
+            if key in seen:
+                continue
+            seen.add(key)
+            suggestions.append(suggestion(issue))
+        if not problems:
+            suggestions.append("keep the structure: it has no missing blocks and no physical issue")
+            suggestions.extend(suggestion(i) for i in unused)
+        return Feedback(
+            unavailable_blocks=self._unavailable(ctx, missing),
+            missing_block_impact=self._impact(record, missing),
+            resemblance=RESEMBLANCE_NOT_ASSESSED.format(target=ctx.target),
+            suggestions=suggestions,
+            issues=[i.to_json() for i in issues],
+            unused_block_types=[f"{i.name}: {i.detail}" for i in unused],
+        )
+
+    @staticmethod
+    def _unavailable(ctx: Context, missing: list[Issue]) -> str:
+        if not missing:
+            return "None: every block of the plan exists in the available set."
+        listed = "; ".join(
+            f"{i.detail.split(' ')[0]} at {i.step} ({i.name or 'unnamed'})" for i in missing
+        )
+        stock = ", ".join(f"{t.count} x {t.label}" for t in ctx.blockset.types)
+        return (
+            f"{len(missing)} block(s) are not available: {listed}. The set has {stock}; "
+            "use at most that many of each, with these exact dimensions."
+        )
+
+    @staticmethod
+    def _impact(record: IterationRecord, missing: list[Issue]) -> str:
+        if not missing:
+            return "No missing blocks."
+        lost = {i.index for i in missing}
+        resting = []
+        for block in record.check.blocks:
+            on = [s for s in block.supports if isinstance(s, int) and s in lost]
+            if on and block.index not in lost:
+                resting.append(
+                    f"step {block.index + 1} ({block.name or 'unnamed'}) rests on "
+                    + ", ".join(f"step {s + 1}" for s in on)
+                )
+        if not resting:
+            return (
+                "Nothing rests on the missing blocks; leaving them out changes the shape "
+                "but not the stability of the rest."
+            )
+        return (
+            "Without the missing blocks, what rests on them has no support: "
+            + "; ".join(resting)
+            + "."
+        )

@@ -1,0 +1,210 @@
+"""The offline Replanner: repairs driven by the latest iteration's facts and feedback.
+
+Paper §III-C re-plans from the Judge's feedback; without a model, the repairs are
+geometric: substitute unavailable blocks (or drop them), re-seat floating blocks on
+their supports, move overhanging or toppled blocks back over their supports, separate
+blocks that touch or interpenetrate, lower what is too tall, drop what cannot be built.
+Every candidate is checked with ``check_plan`` and ranked by the physical score; the
+result never scores worse than the plan it started from (which is returned unchanged
+when no repair improves it).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from idfra.agents.base import Context, IterationRecord
+from idfra.agents.offline.diagnosis import (
+    EVENT,
+    FELL,
+    FLOATING,
+    MISSING,
+    MOVED,
+    OUT_OF_WORKSPACE,
+    OVERLAP,
+    UNSTABLE,
+    UNUSED,
+    Issue,
+    diagnose,
+    parse_suggestion,
+)
+from idfra.agents.offline.repairs import (
+    bottom_up,
+    drop,
+    drop_missing,
+    drop_with_dependents,
+    into_build_area,
+    lower_top,
+    recentre_on_support,
+    separate,
+    snap,
+    substitute_missing,
+)
+from idfra.agents.offline.score import PhysicalScore, score_check, score_record
+from idfra.blocks import BlockSet
+from idfra.check import CheckReport, check_plan
+from idfra.geometry import resolve_heights
+from idfra.plan import AssemblyPlan
+
+# rounds of repair within one replan call (each round repairs the best plan of the last)
+MAX_ROUNDS = 3
+# at most this many candidates are checked per round
+MAX_CANDIDATES_PER_ROUND = 24
+ROBOT_KINDS = {MOVED, FELL, EVENT}
+
+
+@dataclass(frozen=True)
+class Candidate:
+    label: str
+    plan: AssemblyPlan
+    report: CheckReport
+    score: PhysicalScore
+
+
+def _issues_of(record: IterationRecord, blockset: BlockSet) -> list[Issue]:
+    """The feedback's issues when the offline Judge wrote it, else diagnosed afresh;
+    plus the steps named by suggestions a Judge worded as "<verb> step N"."""
+    issues: list[Issue] = []
+    feedback = record.feedback
+    raw = getattr(feedback, "issues", None) if feedback is not None else None
+    if isinstance(raw, list) and raw:
+        for item in raw:
+            try:
+                issues.append(Issue(**item))
+            except TypeError:
+                continue
+    else:
+        issues = diagnose(record, blockset)
+    named = {i.index for i in issues}
+    for text in feedback.suggestions if feedback is not None else []:
+        parsed = parse_suggestion(text)
+        if parsed and parsed[1] not in named and 0 <= parsed[1] < len(record.plan.blocks):
+            issues.append(Issue(UNSTABLE, parsed[1], record.plan.blocks[parsed[1]].name, text))
+    return [i for i in issues if i.kind != UNUSED]
+
+
+def _times_flagged(history: list[IterationRecord], name: str) -> int:
+    """How many earlier iterations the robot already failed a block of this name."""
+    count = 0
+    for record in history[:-1]:
+        if record.build is None:
+            continue
+        for outcome in record.build.blocks:
+            if outcome.name == name and not outcome.ok:
+                count += 1
+                break
+    return count
+
+
+class OfflineReplanner:
+    """Rule-based repairs (the ``Replanner`` protocol)."""
+
+    def __init__(self) -> None:
+        self.log: list[str] = []  # what the last replan tried and chose, for notes and tests
+
+    def replan(self, ctx: Context, history: list[IterationRecord]) -> AssemblyPlan:
+        if not history:
+            raise ValueError("the replanner needs at least one previous iteration")
+        last = history[-1]
+        blockset = ctx.blockset
+        start_score = score_record(last, predict=True)
+        self.log = [f"start: {start_score.describe()}"]
+        issues = _issues_of(last, blockset)
+        current = resolve_heights(last.plan)
+        current_report = last.check
+        current_score = start_score
+        best: Candidate | None = None
+        for round_ in range(MAX_ROUNDS):
+            escalate = {
+                i.index
+                for i in issues
+                if i.kind in ROBOT_KINDS
+                and i.index is not None
+                and _times_flagged(history, i.name) > 0
+            }
+            tried = self._candidates(current, current_report, issues, blockset, escalate)
+            round_best: Candidate | None = None
+            for label, make in tried[:MAX_CANDIDATES_PER_ROUND]:
+                try:
+                    plan = make()
+                except (IndexError, ValueError):
+                    continue
+                if not plan.blocks or _same(plan, current):
+                    continue
+                report = check_plan(plan, blockset).report
+                score = score_check(report)
+                if round_best is None or score > round_best.score:
+                    round_best = Candidate(label, plan, report, score)
+            if round_best is None or round_best.score <= current_score:
+                break
+            self.log.append(
+                f"round {round_ + 1}: {round_best.label} -> {round_best.score.describe()}"
+            )
+            best = round_best
+            current, current_report, current_score = best.plan, best.report, best.score
+            if current_report.ok and current_report.stable_in_order:
+                break
+            issues = diagnose(
+                IterationRecord(index=last.index, plan=current, check=current_report, build=None),
+                blockset,
+            )
+            issues = [i for i in issues if i.kind != UNUSED]
+        if best is None or best.score <= start_score:
+            self.log.append("no repair improves the plan: kept unchanged")
+            return last.plan
+        return best.plan.model_copy(update={"target": last.plan.target or ctx.target})
+
+    def _candidates(
+        self,
+        plan: AssemblyPlan,
+        report: CheckReport,
+        issues: list[Issue],
+        blockset: BlockSet,
+        escalate: set[int | None],
+    ) -> list[tuple[str, Callable[[], AssemblyPlan]]]:
+        kinds = {i.kind for i in issues}
+        steps = sorted(
+            {i.index for i in issues if i.index is not None and i.index < len(plan.blocks)}
+        )
+        out: list[tuple[str, Callable[[], AssemblyPlan]]] = []
+
+        def full_repair() -> AssemblyPlan:
+            fixed = substitute_missing(plan, blockset) if MISSING in kinds else snap(plan)
+            fixed = bottom_up(fixed)
+            for _ in range(2):
+                check = check_plan(fixed, blockset, physics=False).report
+                for b in check.blocks:
+                    if "overhang" in b.warnings or "com_outside_support" in b.warnings:
+                        fixed = recentre_on_support(fixed, b.index)
+                check = check_plan(fixed, blockset, physics=False).report
+                for b in check.blocks:
+                    if OVERLAP in b.errors:
+                        fixed = separate(fixed, b.index)
+            return fixed
+
+        if MISSING in kinds:
+            out.append(("substitute missing blocks", lambda: substitute_missing(plan, blockset)))
+            out.append(("drop missing blocks", lambda: drop_missing(plan, blockset)))
+        out.append(("repair all", full_repair))
+        if FLOATING in kinds or OVERLAP in kinds:
+            out.append(("re-seat on supports", lambda: snap(plan)))
+            out.append(("build bottom-up", lambda: bottom_up(plan)))
+        if OUT_OF_WORKSPACE in kinds:
+            out.append(("move into the build area", lambda: into_build_area(plan)))
+        for i in steps:
+            if i in escalate:
+                out.append((f"drop step {i + 1}", lambda i=i: drop(plan, [i])))
+                continue
+            out.append((f"support step {i + 1}", lambda i=i: recentre_on_support(plan, i)))
+            out.append((f"separate step {i + 1}", lambda i=i: separate(plan, i)))
+            out.append((f"drop step {i + 1}", lambda i=i: drop(plan, [i])))
+            out.append((f"drop step {i + 1} and above", lambda i=i: drop_with_dependents(plan, i)))
+        if issues:
+            out.append(("lower the top", lambda: lower_top(plan)))
+        del report
+        return out
+
+
+def _same(a: AssemblyPlan, b: AssemblyPlan) -> bool:
+    return [x.to_json() for x in a.blocks] == [y.to_json() for y in b.blocks]
