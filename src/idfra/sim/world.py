@@ -273,6 +273,8 @@ class World:
             -1,
             lateralFriction=self.params.lateral_friction,
             spinningFriction=self.params.spinning_friction,
+            # blocks at rest sleep (and cost nothing) until something touches them
+            activationState=pybullet.ACTIVATION_STATE_ENABLE_SLEEPING,
         )
         self.blocks[body] = BlockBody(body, spec)
         return body
