@@ -1,0 +1,173 @@
+"""`idfra run`: the IDfRA loop from the command line."""
+
+from __future__ import annotations
+
+import os
+from enum import StrEnum
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from idfra.cli import JsonOption, app, print_json, stderr
+from idfra.config import DEFAULT_ITERATIONS, DEFAULT_MODEL
+from idfra.errors import ConfigError, InputError
+
+
+class AgentKind(StrEnum):
+    llm = "llm"
+    offline = "offline"
+
+
+CONFIGURE_HINT = (
+    "--agent llm needs a model server: set OPENAI_API_KEY (OpenAI), or pass --base-url / "
+    "set OPENAI_BASE_URL for an OpenAI-compatible server (vLLM, Ollama, LM Studio, ...)"
+)
+
+
+def choose_agent(requested: AgentKind | None, base_url: str | None, quiet: bool) -> AgentKind:
+    """The agent kind: as asked, or llm when a key or base URL is configured, else offline."""
+    configured = bool(os.environ.get("OPENAI_API_KEY") or base_url)
+    if requested is AgentKind.llm and not configured:
+        raise ConfigError(CONFIGURE_HINT)
+    if requested is not None:
+        return requested
+    if configured:
+        return AgentKind.llm
+    if not quiet:
+        stderr.print(
+            "no OPENAI_API_KEY or base URL configured: using the offline (rule-based) agents",
+            highlight=False,
+        )
+    return AgentKind.offline
+
+
+@app.command("run")
+def run_command(
+    target: Annotated[
+        str | None, typer.Argument(help="What to build, e.g. 'giraffe' or 'Taj Mahal'")
+    ] = None,
+    blocks: Annotated[
+        str | None, typer.Option("--blocks", "-b", help="Bundled block set name or file")
+    ] = None,
+    iterations: Annotated[
+        int | None, typer.Option("--iterations", "-n", min=1, max=100, help="Iterations (10)")
+    ] = None,
+    agent: Annotated[AgentKind | None, typer.Option("--agent", help="llm or offline")] = None,
+    model: Annotated[str | None, typer.Option("--model", help="Model name (gpt-4o)")] = None,
+    base_url: Annotated[
+        str | None,
+        typer.Option("--base-url", envvar="OPENAI_BASE_URL", help="OpenAI-compatible server"),
+    ] = None,
+    out: Annotated[Path | None, typer.Option("--out", "-o", help="Run directory")] = None,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of every random choice")] = 0,
+    resume: Annotated[
+        Path | None, typer.Option("--resume", help="Continue the run in this directory")
+    ] = None,
+    initial_plan: Annotated[
+        Path | None, typer.Option("--initial-plan", help="Start from this plan file")
+    ] = None,
+    gif: Annotated[bool, typer.Option("--gif/--no-gif", help="Record a GIF per build")] = True,
+    build_facts: Annotated[
+        bool,
+        typer.Option("--build-facts/--no-build-facts", help="Tell the Judge what was measured"),
+    ] = True,
+    snap: Annotated[
+        bool, typer.Option("--snap/--no-snap", help="Snap replanned z onto supports")
+    ] = True,
+    json_out: JsonOption = False,
+) -> None:
+    """Run the IDfRA loop: design, build with the robot, judge, replan; then select."""
+    from idfra.pipeline import (
+        Loop,
+        Progress,
+        RunConfig,
+        RunStore,
+        default_run_dir,
+        resume_records,
+    )
+
+    if resume is not None:
+        store = RunStore(resume)
+        config = store.load_config()
+        if iterations is not None:
+            config = config.model_copy(update={"iterations": iterations})
+        records = resume_records(store)
+    else:
+        if target is None or blocks is None:
+            raise InputError("idfra run needs a TARGET and --blocks (or --resume DIR)")
+        if not target.strip():
+            raise InputError("TARGET is empty: say what to build, e.g. 'giraffe'")
+        kind = choose_agent(agent, base_url, quiet=json_out)
+        if initial_plan is not None and not initial_plan.is_file():
+            raise InputError(f"{initial_plan}: no such plan file")
+        config = RunConfig(
+            target=target.strip(),
+            blockset=blocks,
+            iterations=iterations or DEFAULT_ITERATIONS,
+            agent=kind.value,
+            model=(model or DEFAULT_MODEL) if kind is AgentKind.llm else None,
+            base_url=base_url if kind is AgentKind.llm else None,
+            seed=seed,
+            gif=gif,
+            build_facts=build_facts,
+            snap=snap,
+            initial_plan=str(initial_plan) if initial_plan else None,
+        )
+        store = RunStore(out or default_run_dir(config.target))
+        if (store.root / "config.json").exists():
+            raise InputError(f"{store.root}: already holds a run; use --resume {store.root}")
+        records = []
+
+    agents = build_agents(config, store.root)
+    from idfra.agents.offline import offline_agents
+    from idfra.robot_builder import RobotBuilder
+
+    def say(message: str) -> None:
+        if not json_out:
+            stderr.print(message, highlight=False)
+
+    loop = Loop(
+        config,
+        agents,
+        RobotBuilder(),
+        store,
+        Progress(say=say),
+        fallback_designer=offline_agents().designer if config.agent == "llm" else None,
+    )
+    try:
+        summary = loop.run(records)
+    except KeyboardInterrupt:
+        stderr.print(f"interrupted: resume with  idfra run --resume {store.root}")
+        raise typer.Exit(130) from None
+    if json_out:
+        print_json(summary)
+    else:
+        selected = summary["selected_iteration"]
+        stderr.print(f"run directory: {store.root}", highlight=False)
+        stderr.print(
+            f"final plan: {store.root / 'final_plan.json'} (iteration {selected})", highlight=False
+        )
+        gif_path = store.iteration_dir(selected) / "execution.gif"
+        if gif_path.is_file():
+            stderr.print(f"build GIF: {gif_path}", highlight=False)
+    chosen = next(i for i in summary["iterations"] if i["index"] == summary["selected_iteration"])
+    good = not chosen["missing_blocks"] and bool(chosen["stable"])
+    raise typer.Exit(0 if good else 1)
+
+
+def build_agents(config, run_dir: Path):
+    """The agents a run config asks for (LLM agents share one client per run)."""
+    if config.agent == "offline":
+        from idfra.agents.offline import offline_agents
+
+        return offline_agents()
+    from idfra.agents.llm import llm_agents
+    from idfra.llm import LLMClient
+
+    if not (os.environ.get("OPENAI_API_KEY") or config.base_url):
+        raise ConfigError(CONFIGURE_HINT)
+    client = LLMClient(
+        model=config.model or DEFAULT_MODEL, base_url=config.base_url, run_dir=run_dir
+    )
+    return llm_agents(client, build_facts=config.build_facts, snap=config.snap)

@@ -1,0 +1,102 @@
+"""The whole loop with the offline agents and the real robot (what `make demo` runs)."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+
+def idfra(*args: str, env: dict | None = None, timeout: float = 600) -> subprocess.CompletedProcess:
+    import os
+
+    base = {k: v for k, v in os.environ.items() if k not in ("OPENAI_API_KEY", "OPENAI_BASE_URL")}
+    return subprocess.run(
+        [sys.executable, "-m", "idfra", *args],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        env={**base, **(env or {})},
+    )
+
+
+@pytest.mark.timeout(600)
+def test_offline_run_writes_the_run_directory(tmp_path: Path):
+    out = tmp_path / "run"
+    result = idfra(
+        "run",
+        "giraffe",
+        "--blocks",
+        "giraffe",
+        "--iterations",
+        "2",
+        "--out",
+        str(out),
+        "--no-gif",
+        "--json",
+    )
+    assert result.returncode == 0, result.stderr
+    summary = json.loads(result.stdout)
+    assert summary == json.loads((out / "run.json").read_text())
+    assert summary["agent"] == "offline" and summary["target"] == "giraffe"
+    assert [it["index"] for it in summary["iterations"]] == [0, 1]
+    assert set(summary) == {
+        "target",
+        "blockset",
+        "agent",
+        "model",
+        "seed",
+        "iterations",
+        "selected_iteration",
+        "final_plan",
+        "usage",
+    }
+    chosen = summary["iterations"][summary["selected_iteration"]]
+    assert chosen["missing_blocks"] == [] and chosen["stable"] is True
+    for it in summary["iterations"]:
+        folder = out / "iterations" / f"{it['index']:02d}"
+        for name in ("plan.json", "check.json", "execution.json", "render.png", "feedback.json"):
+            assert (folder / name).is_file(), name
+        assert (out / it["plan"]).is_file()
+        feedback = json.loads((out / it["feedback"]).read_text())
+        assert "not assessed" in feedback["resemblance"].lower()
+    final = json.loads((out / "final_plan.json").read_text())
+    assert len(final["blocks"]) >= 5
+    assert summary["usage"]["calls"] == 0
+
+
+def test_llm_agent_without_configuration_exits_two(tmp_path: Path):
+    result = idfra(
+        "run", "giraffe", "--blocks", "giraffe", "--agent", "llm", "--out", str(tmp_path / "r")
+    )
+    assert result.returncode == 2
+    assert "OPENAI_API_KEY" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_unknown_block_set_exits_two(tmp_path: Path):
+    result = idfra("run", "giraffe", "--blocks", "nonexistent", "--out", str(tmp_path / "r"))
+    assert result.returncode == 2 and "nonexistent" in result.stderr
+
+
+def test_resume_of_a_finished_offline_run_adds_iterations(tmp_path: Path):
+    out = tmp_path / "run"
+    first = idfra(
+        "run",
+        "house",
+        "--blocks",
+        "house",
+        "--iterations",
+        "1",
+        "--out",
+        str(out),
+        "--no-gif",
+        "--json",
+    )
+    assert first.returncode in (0, 1), first.stderr
+    again = idfra("run", "--resume", str(out), "--iterations", "2", "--json")
+    assert again.returncode in (0, 1), again.stderr
+    summary = json.loads(again.stdout)
+    assert [it["index"] for it in summary["iterations"]] == [0, 1]
+    plan0 = (out / "iterations" / "00" / "plan.json").read_text()
+    assert json.loads(plan0)["blocks"], "the first iteration was kept"
