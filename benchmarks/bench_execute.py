@@ -4,7 +4,7 @@ Prints wall time, simulated time, real-time factor, and the share of wall time s
 (the rest is physics stepping, IK and control). Targets (issue 3, one core): ≥ 10× real time
 without the GIF, the GIF costing at most 2× wall, ≥ 1.7× trial throughput with 2 workers.
 
-    .venv/bin/python benchmarks/bench_execute.py [--trials 4]
+    .venv/bin/python benchmarks/bench_execute.py [--trials 10]
 """
 
 from __future__ import annotations
@@ -47,7 +47,7 @@ TEN_BLOCKS = [
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--trials", type=int, default=4)
+    parser.add_argument("--trials", type=int, default=10)
     args = parser.parse_args()
     plan = parse_plan(TEN_BLOCKS, source="bench")
     blockset = load_blockset("house")
