@@ -1,0 +1,145 @@
+"""The offline Designer: a buildable plan for any target name and any block set."""
+
+from __future__ import annotations
+
+import pytest
+
+from idfra.agents.base import Context
+from idfra.agents.offline import OfflineDesigner, archetype_for, offline_agents
+from idfra.agents.offline.parts import GAP_MM, MAX_TOP_MM
+from idfra.blocks import Shape, load_blockset, parse_blockset
+from idfra.check import check_plan
+from idfra.config import BUILD_AREA_HALF_MM
+from idfra.geometry import footprint
+from idfra.inventory import allocate
+
+PAPER_TARGETS = [
+    ("bridge", "bridge"),
+    ("burger", "burger"),
+    ("ceiling fan", "ceilingfan"),
+    ("couch", "couch"),
+    ("dining table set", "dining"),
+    ("Eiffel Tower", "eiffel_tower"),
+    ("giraffe", "giraffe"),
+    ("house", "house"),
+    ("jungle", "jungle"),
+    ("piano", "piano"),
+    ("robot", "robot"),
+    ("shark", "shark"),
+    ("sheep", "sheep"),
+    ("ship", "ship"),
+    ("Taj Mahal", "tajmahal"),
+]
+
+
+def assert_buildable(plan, blockset, min_blocks: int = 5) -> None:
+    result = check_plan(plan, blockset)
+    report = result.report
+    assert report.missing_blocks == []
+    assert report.ok, result.details
+    assert report.stable_in_order is True
+    assert len(plan.blocks) >= min(min_blocks, blockset.total_blocks)
+    for block in plan.blocks:
+        x0, y0, x1, y1 = footprint(block).bounds
+        assert max(abs(x0), abs(y0), abs(x1), abs(y1)) <= BUILD_AREA_HALF_MM
+    assert max(b.position.z + b.extents_mm[2] / 2 for b in result.plan.blocks) <= MAX_TOP_MM
+
+
+@pytest.mark.parametrize(("target", "set_name"), PAPER_TARGETS)
+def test_paper_target_gets_a_buildable_plan_of_five_or_more_blocks(target, set_name):
+    blockset = load_blockset(set_name)
+    plan = offline_agents().designer.design(Context(target=target, blockset=blockset))
+    assert_buildable(plan, blockset)
+    assert plan.target == target
+    assert all(b.name for b in plan.blocks)
+    assert all(0.0 <= c <= 1.0 for b in plan.blocks for c in b.color)
+
+
+@pytest.mark.parametrize(
+    ("target", "set_name"),
+    [
+        ("quokka xyz", "giraffe"),
+        ("lighthouse", "printed"),
+        ("dragon", "mixed"),
+        ("wedding cake", "weddingcake"),
+    ],
+)
+def test_unlisted_or_other_targets_pass_the_same_physical_bars(target, set_name):
+    blockset = load_blockset(set_name)
+    plan = OfflineDesigner().design(Context(target=target, blockset=blockset))
+    assert_buildable(plan, blockset)
+
+
+def test_unknown_name_falls_back_to_the_generic_composition():
+    assert archetype_for("zxqv flurble") == "monument"
+
+
+def test_design_is_deterministic():
+    blockset = load_blockset("giraffe")
+    ctx = Context(target="giraffe", blockset=blockset)
+    first = OfflineDesigner(seed=3).design(ctx).to_json()
+    assert OfflineDesigner(seed=3).design(ctx).to_json() == first
+
+
+def test_no_block_type_is_used_more_often_than_it_exists():
+    blockset = load_blockset("giraffe")
+    plan = OfflineDesigner().design(Context(target="giraffe", blockset=blockset))
+    allocation = allocate(plan, blockset)
+    assert allocation.missing_blocks == []
+    assert sum(b.needs_reorientation for b in allocation.blocks) == 0  # native orientations
+
+
+def test_cylinders_stay_upright_and_neighbours_keep_a_gap():
+    blockset = load_blockset("burger")
+    plan = OfflineDesigner().design(Context(target="burger", blockset=blockset))
+    resolved = check_plan(plan, blockset).plan
+    for block in resolved.blocks:
+        if block.shape is Shape.CYLINDER:
+            assert block.dimensions.radius is not None
+    # blocks side by side at overlapping heights are at least the gap apart
+    blocks = resolved.blocks
+    for i, a in enumerate(blocks):
+        for b in blocks[i + 1 :]:
+            low = max(a.position.z - a.extents_mm[2] / 2, b.position.z - b.extents_mm[2] / 2)
+            high = min(a.position.z + a.extents_mm[2] / 2, b.position.z + b.extents_mm[2] / 2)
+            if high - low > 1.0:
+                assert footprint(a).distance(footprint(b)) >= GAP_MM - 0.01
+
+
+def test_a_set_of_two_blocks_gets_a_plan_of_what_fits():
+    blockset = parse_blockset(
+        {
+            "post": {
+                "shape": "cuboid",
+                "dimensions": {"x": 15, "y": 15, "z": 90},
+                "number_available": 1,
+            },
+            "slab": {
+                "shape": "cuboid",
+                "dimensions": {"x": 200, "y": 200, "z": 5},
+                "number_available": 1,
+            },
+        },
+        name="odd",
+        source="test",
+    )
+    plan = OfflineDesigner().design(Context(target="giraffe", blockset=blockset))
+    assert 1 <= len(plan.blocks) <= 2
+    assert check_plan(plan, blockset).report.ok
+
+
+def test_a_single_cube_is_the_last_resort():
+    blockset = parse_blockset(
+        {
+            "cube": {
+                "shape": "cuboid",
+                "dimensions": {"x": 30, "y": 30, "z": 30},
+                "number_available": 1,
+            }
+        },
+        name="one",
+        source="test",
+    )
+    plan = OfflineDesigner().design(Context(target="Eiffel Tower", blockset=blockset))
+    assert len(plan.blocks) == 1
+    assert check_plan(plan, blockset).report.ok

@@ -1,0 +1,90 @@
+"""The offline Judge: feedback from facts, and resemblance plainly not assessed."""
+
+from __future__ import annotations
+
+from idfra.agents.base import BlockOutcome, BuildSummary, Context, IterationRecord
+from idfra.agents.offline import OfflineJudge
+from idfra.agents.offline.diagnosis import parse_suggestion
+from idfra.blocks import load_blockset
+from idfra.check import check_plan
+from idfra.plan import parse_plan
+from tests.foundation.helpers import cuboid
+
+GIRAFFE = load_blockset("giraffe")
+
+
+def record_of(blocks, build=None) -> IterationRecord:
+    plan = parse_plan({"target": "giraffe", "blocks": blocks}, source="test")
+    return IterationRecord(index=0, plan=plan, check=check_plan(plan, GIRAFFE).report, build=build)
+
+
+def seven_cubes() -> list[dict]:
+    return [cuboid(-90 + 30 * k, 0, None, (25, 25, 25), name=f"cube {k + 1}") for k in range(7)]
+
+
+def test_seventh_cube_is_reported_missing_by_name():
+    feedback = OfflineJudge().judge(Context("giraffe", GIRAFFE), record_of(seven_cubes()))
+    assert "25x25x25-cuboid_7" in feedback.unavailable_blocks
+    assert "step 7" in feedback.unavailable_blocks
+    assert any(s.startswith("substitute step 7") for s in feedback.suggestions)
+
+
+def test_resemblance_is_plainly_not_assessed():
+    feedback = OfflineJudge().judge(Context("giraffe", GIRAFFE), record_of(seven_cubes()[:2]))
+    assert "not assessed" in feedback.resemblance.lower()
+
+
+def test_blocks_that_moved_in_the_build_are_reported():
+    blocks = [
+        cuboid(0, 0, None, (25, 25, 50), name="neck"),
+        cuboid(50, 0, None, (25, 25, 25), name="head"),
+    ]
+    build = BuildSummary(
+        success=False,
+        blocks_correct=1,
+        blocks_total=2,
+        blocks=[
+            BlockOutcome(
+                index=0,
+                name="neck",
+                instance="25x25x50-cuboid_1",
+                planned_mm=(0, 0, 25),
+                final_mm=(0, 0, 25),
+                error_mm=0.2,
+                orientation_error_rad=0.0,
+                ok=True,
+            ),
+            BlockOutcome(
+                index=1,
+                name="head",
+                instance="25x25x25-cuboid_1",
+                planned_mm=(50, 0, 12.5),
+                final_mm=(70, 0, 12.5),
+                error_mm=20.0,
+                orientation_error_rad=1.2,
+                ok=False,
+            ),
+        ],
+        events=[{"type": "knocked_over", "block": 1, "detail": "turned 1.2 rad"}],
+    )
+    feedback = OfflineJudge().judge(Context("giraffe", GIRAFFE), record_of(blocks, build))
+    steadies = [s for s in feedback.suggestions if parse_suggestion(s) == ("steady", 1)]
+    assert steadies and "fell over" in steadies[0]
+    assert any(i["kind"] == "event" and i["index"] == 1 for i in feedback.issues)
+
+
+def test_geometry_problems_and_unused_types_are_reported():
+    blocks = [
+        cuboid(0, 0, 0, (90, 70, 20), name="body"),
+        cuboid(0, 0, 80, (25, 25, 25), name="head"),
+    ]
+    feedback = OfflineJudge().judge(Context("giraffe", GIRAFFE), record_of(blocks))
+    assert any(s.startswith("reseat step 2 (head)") for s in feedback.suggestions)
+    assert any("25x25x50-cuboid" in u for u in feedback.unused_block_types)
+
+
+def test_a_sound_plan_is_told_to_keep_its_structure():
+    blocks = [cuboid(0, 0, None, (90, 70, 20), name="body")]
+    feedback = OfflineJudge().judge(Context("giraffe", GIRAFFE), record_of(blocks))
+    assert feedback.unavailable_blocks.startswith("None")
+    assert feedback.suggestions[0].startswith("keep the structure")
