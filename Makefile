@@ -13,10 +13,12 @@ $(STAMP): pyproject.toml
 
 setup: $(STAMP)
 
+DEMO_TARGET ?= giraffe
+DEMO_BLOCKS ?= giraffe
+
+# The whole IDfRA loop with the offline agents: no API key, no network.
 demo: $(STAMP)
-	$(BIN)/idfra check examples/giraffe_plan.json --blocks giraffe
-	$(BIN)/idfra render examples/giraffe_plan.json --out runs/demo/giraffe_iso.png
-	@echo "render written to runs/demo/giraffe_iso.png"
+	env -u OPENAI_API_KEY -u OPENAI_BASE_URL $(BIN)/idfra run "$(DEMO_TARGET)" --blocks $(DEMO_BLOCKS) --agent offline
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks
