@@ -11,6 +11,7 @@ when no repair improves it).
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -31,6 +32,7 @@ from idfra.agents.offline.diagnosis import (
 )
 from idfra.agents.offline.repairs import (
     bottom_up,
+    dependents,
     drop,
     drop_missing,
     drop_with_dependents,
@@ -192,18 +194,43 @@ class OfflineReplanner:
             out.append(("build bottom-up", lambda: bottom_up(plan)))
         if OUT_OF_WORKSPACE in kinds:
             out.append(("move into the build area", lambda: into_build_area(plan)))
-        for i in steps:
+        robot_only = {i.index for i in issues if i.index is not None and i.kind in ROBOT_KINDS} - {
+            i.index for i in issues if i.kind not in ROBOT_KINDS
+        }
+        culprits = sorted(
+            {c for i in issues if i.kind in ROBOT_KINDS for c in _culprits(i.detail)} - set(steps)
+        )
+        for i in steps + [c for c in culprits if c < len(plan.blocks)]:
+            holds_others = bool(dependents(plan, i))
             if i in escalate:
                 out.append((f"drop step {i + 1}", lambda i=i: drop(plan, [i])))
+                out.append(
+                    (f"drop step {i + 1} and above", lambda i=i: drop_with_dependents(plan, i))
+                )
                 continue
             out.append((f"support step {i + 1}", lambda i=i: recentre_on_support(plan, i)))
             out.append((f"separate step {i + 1}", lambda i=i: separate(plan, i)))
+            # a block the robot merely knocked (the plan itself is sound) is not dropped
+            # while it holds others up: the next build starts from a new spawn layout
+            if i in robot_only and holds_others:
+                continue
             out.append((f"drop step {i + 1}", lambda i=i: drop(plan, [i])))
-            out.append((f"drop step {i + 1} and above", lambda i=i: drop_with_dependents(plan, i)))
-        if issues:
+            if not (i in robot_only or i in culprits):
+                out.append(
+                    (f"drop step {i + 1} and above", lambda i=i: drop_with_dependents(plan, i))
+                )
+        if any(i.kind not in ROBOT_KINDS for i in issues) or escalate:
             out.append(("lower the top", lambda: lower_top(plan)))
         del report
         return out
+
+
+_CULPRIT = re.compile(r"building block (\d+)")
+
+
+def _culprits(detail: str) -> list[int]:
+    """Plan indices the executor names as being built when something was knocked."""
+    return [int(m) for m in _CULPRIT.findall(detail)]
 
 
 def _same(a: AssemblyPlan, b: AssemblyPlan) -> bool:
