@@ -566,7 +566,10 @@ class Build:
                 self._event(
                     "knocked_over",
                     index,
-                    f"moved {moved:.1f} mm, turned {turned:.3f} rad (building block {current})",
+                    f"moved {moved:.1f} mm, turned {turned:.3f} rad "
+                    + (
+                        "in the final settle" if current < 0 else f"while block {current} was built"
+                    ),
                 )
 
     def park(self) -> None:
