@@ -48,6 +48,8 @@ LEG_HEIGHT_RANGE_MM = (30.0, 80.0)
 MAX_COLUMN_BLOCKS = 5
 MAX_COLUMN_POSTS = 2
 MAX_COLUMN_HEIGHT_MM = 100.0
+# a seat at least this thick goes straight on the table
+THICK_SEAT_MM = 20.0
 
 
 # --- role pickers ----------------------------------------------------------------------
@@ -741,7 +743,9 @@ def seat(scene: Scene, variant: int) -> None:
         key=lambda t: (max(t.extents_mm[:2]) <= seat_part.dy + 1, top_area(t)),
         n=2,
     )
-    if foot is not None and variant == 0:
+    # a thick seat sits on the table (a low stack builds more reliably); a thin one on feet
+    on_feet = foot is not None and (variant == 1 or seat_part.dz < THICK_SEAT_MM)
+    if on_feet:
         part = long_y(foot)
         if part.dy > seat_part.dy + 0.5:
             part = long_x(foot)
@@ -762,17 +766,23 @@ def seat(scene: Scene, variant: int) -> None:
                 part, 0.0, seat_part.dy / 2.0 - part.dy / 2.0, "backrest", "backrest", on=board
             )
     for k, side in enumerate((-1.0, 1.0)):
-        arm = pick_cube(scene, max_width=seat_part.dy)
+        arm = foot if foot is not None and scene.pool.left(foot) > 0 else None
+        arm = arm or pick_cube(scene, max_width=seat_part.dy)
         if arm is None:
             break
-        part = native(arm)
+        part = long_y(arm) if long_y(arm).dy <= seat_part.dy + 0.5 else native(arm)
         x = side * (seat_part.dx / 2.0 - part.dx / 2.0)
         scene.try_put(part, x, board.y, ["left armrest", "right armrest"][k], "cushion", on=board)
-    for k, x in enumerate((-seat_part.dx / 6.0, seat_part.dx / 6.0)):
-        pillow = pick_cube(scene, max_width=seat_part.dy)
-        if pillow is None:
-            break
-        scene.try_put(native(pillow), x, 0.0, f"cushion {k + 1}", "cushion", on=board)
+    arms = [p for p in scene.placed if p.name.endswith("armrest")]
+    inner = seat_part.dx - 2 * (max((p.part.dx for p in arms), default=0.0) + GAP_MM)
+    pillow = pick_cube(scene, max_width=seat_part.dy)
+    if pillow is not None:
+        n = min(3, int((inner + GAP_MM) // (width(pillow) + GAP_MM + 1.0)))
+        for k, x in enumerate(spread(n, inner - width(pillow) - 2.0)):
+            t = pick_cube(scene, max_width=seat_part.dy)
+            if t is None:
+                break
+            scene.try_put(native(t), x, 0.0, f"cushion {k + 1}", "cushion", on=board)
 
 
 def fan(scene: Scene, variant: int) -> None:
