@@ -151,7 +151,7 @@ LEG_NAMES = {
     1: ["pedestal"],
     2: ["left leg", "right leg"],
     3: ["rear left leg", "rear right leg", "front leg"],
-    4: ["rear left leg", "front left leg", "rear right leg", "front right leg"],
+    4: ["rear right leg", "front right leg", "rear left leg", "front left leg"],
 }
 
 
@@ -656,41 +656,71 @@ def vehicle(scene: Scene, variant: int) -> None:
 
 def humanoid(scene: Scene, variant: int) -> None:
     """Two legs, hips, a torso, shoulders with hands, a head."""
-    leg_type = pick_post(scene, n=2) if variant == 0 else pick_legs(scene, 2)
     hips_type = pick_deck(scene) or pick_beam(scene)
-    if hips_type is None or leg_type is None:
-        raise Unbuildable("no legs or hips")
+    if hips_type is None:
+        raise Unbuildable("no hips")
     hips = long_x(hips_type)
+
+    def sturdy(t: BlockType) -> bool:
+        # legs at least half as deep as the hips, so the hips do not rock on them
+        return thinness(t) >= 0.5 * hips.dy and t.extents_mm[2] >= 25 and width(t) <= 0.6 * hips.dx
+
+    leg_type = None
+    if variant == 0:
+        leg_type = scene.pool.pick(
+            lambda t: sturdy(t) and not is_flat(t) and not is_beam(t),
+            key=lambda t: (t.extents_mm[2], -top_area(t)),
+            n=2,
+        )
+    leg_type = leg_type or pick_post(scene, n=2) or pick_legs(scene, 2)
+    if leg_type is None:
+        raise Unbuildable("no legs")
     leg = native(leg_type)
-    ox = max(leg.dx / 2.0 + GAP_MM / 2.0 + 4.0, min(hips.dx / 2.0 - leg.dx / 2.0, 20.0))
+    ox = max(leg.dx / 2.0 + GAP_MM / 2.0 + 2.5, min(hips.dx / 2.0 - leg.dx / 2.0, 30.0))
     scene.put(leg, -ox, 0.0, "left leg", "leg")
     scene.put(leg, ox, 0.0, "right leg", "leg")
-    scene.put(hips, 0.0, 0.0, "hips", "torso")
-    torso_type = pick_cube(scene, largest=True, max_width=min(hips.dx, hips.dy))
-    if torso_type is None:
-        raise Unbuildable("no torso")
-    torso = scene.put(native(torso_type), 0.0, 0.0, "torso", "torso")
+    board = scene.put(hips, 0.0, 0.0, "hips", "torso")
+    # a torso of two posts side by side carries the shoulders steadily; else one block
+    twin = pick_post(scene, max_width=(hips.dx - GAP_MM) / 2.0, n=2)
+    torso: list[Placed] = []
+    if twin is not None:
+        part = native(twin)
+        tx = part.dx / 2.0 + GAP_MM / 2.0 + 0.5
+        for name, x in (("left torso", -tx), ("right torso", tx)):
+            got = scene.try_put(part, x, 0.0, name, "torso", on=board)
+            if got is not None:
+                torso.append(got)
+        if len(torso) == 1:
+            scene.remove_last()
+            torso = []
+    if not torso:
+        single = pick_cube(scene, largest=True, max_width=min(hips.dx, hips.dy))
+        if single is None:
+            raise Unbuildable("no torso")
+        torso = [scene.put(native(single), 0.0, 0.0, "torso", "torso", on=board)]
+    holder = torso[0]
     shoulders = pick_beam(scene)
-    holder = torso
     if shoulders is not None:
         got = scene.try_put(long_x(shoulders), 0.0, 0.0, "shoulders and arms", "arm")
         if got is not None:
             holder = got
-    head_type = pick_cube(scene, max_width=min(torso.part.dx, 40.0)) or pick_cube(scene)
+    head_type = pick_cube(scene, max_width=40.0) or pick_cube(scene)
     head = None
-    if head_type is not None:
-        head = scene.try_put(native(head_type), 0.0, 0.0, "head", "head")
-    if holder is not torso:
+    if head_type is not None and (holder.part.dx >= width(head_type) or len(torso) == 1):
+        head = scene.try_put(native(head_type), 0.0, 0.0, "head", "head", on=holder)
+    if holder.name.startswith("shoulders"):
         for k, side in enumerate((-1.0, 1.0)):
             hand = pick_cube(scene, max_width=30)
             if hand is None:
                 break
             x = side * (holder.part.dx / 2.0 - width(hand) / 2.0)
             scene.try_put(native(hand), x, 0.0, ["left hand", "right hand"][k], "arm", on=holder)
-    if head is not None:
-        antenna = pick_cube(scene, max_width=head.part.dx * 0.6)
+    if head is not None and head.top <= 170:
+        antenna = scene.pool.pick(
+            lambda t: is_cube(t) and width(t) <= head.part.dx, key=lambda t: -top_area(t)
+        )
         if antenna is not None:
-            scene.try_put(native(antenna), 0.0, 0.0, "antenna", "detail")
+            scene.try_put(native(antenna), 0.0, 0.0, "antenna", "detail", on=head)
 
 
 def domed(scene: Scene, variant: int) -> None:
