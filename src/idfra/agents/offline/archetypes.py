@@ -10,6 +10,7 @@ the origin the centre of the build area.
 
 from __future__ import annotations
 
+import contextlib
 import math
 from collections.abc import Callable
 
@@ -150,7 +151,7 @@ def leg_offsets(deck: Part, leg: Part, n: int) -> list[tuple[float, float]]:
 LEG_NAMES = {
     1: ["pedestal"],
     2: ["left leg", "right leg"],
-    3: ["rear left leg", "rear right leg", "front leg"],
+    3: ["rear right leg", "rear left leg", "front leg"],
     4: ["rear right leg", "front right leg", "rear left leg", "front left leg"],
 }
 
@@ -898,11 +899,15 @@ def piano(scene: Scene, variant: int) -> None:
     if body_type is None:
         raise Unbuildable("no body")
     body = long_x(body_type)
-    try:
-        board = deck_on_legs(
-            scene, body, deck_name="body", deck_role="body", counts=(4, 3, 2), prefer_short=True
-        )
-    except Unbuildable:
+    board = None
+    if variant == 1:
+        # short legs under the heavy keys and lid twist in the robot's builds: on the table
+        # first (variant 0), on legs only as the second choice
+        with contextlib.suppress(Unbuildable):
+            board = deck_on_legs(
+                scene, body, deck_name="body", deck_role="body", counts=(4, 3), prefer_short=True
+            )
+    if board is None:
         board = scene.put(body, 0.0, 0.0, "body", "body")
     keys = pick_beam(scene, max_length=body.dx + 10)
     if keys is not None:
@@ -920,12 +925,26 @@ def piano(scene: Scene, variant: int) -> None:
     ) or pick_cube(scene, max_width=30)
     if stand is not None and lid_placed is not None:
         scene.try_put(long_x(stand), 0.0, lid_placed.y, "music stand", "detail")
-    bench = pick_cube(scene, max_width=40)
-    if bench is not None:
-        part = long_x(bench)
-        scene.try_put(
-            part, 0.0, board.y - body.dy / 2.0 - GAP_MM - part.dy / 2.0 - 15.0, "bench", "seat"
+    if lid_placed is not None:
+        # candlesticks on the lid, either side of the music stand
+        stand_half = max(
+            (p.part.dx / 2.0 for p in scene.placed if p.name == "music stand"), default=0.0
         )
+        for k, side in enumerate((-1.0, 1.0)):
+            candle = pick_cube(scene, max_width=lid_placed.part.dy + 1)
+            if candle is None:
+                break
+            x = side * (stand_half + GAP_MM + width(candle) / 2.0 + 1.0)
+            scene.try_put(
+                native(candle), x, lid_placed.y, f"candlestick {k + 1}", "detail", on=lid_placed
+            )
+    bench_y = board.y - body.dy / 2.0 - GAP_MM - 15.0
+    for k, x in enumerate((0.0,) if pick_cube(scene, max_width=40, n=2) is None else (-16.0, 16.0)):
+        bench = pick_cube(scene, max_width=40)
+        if bench is None:
+            break
+        part = long_x(bench)
+        scene.try_put(part, x, bench_y - part.dy / 2.0, f"bench {k + 1}", "seat", on=GROUND)
 
 
 def fish(scene: Scene, variant: int) -> None:
@@ -1034,7 +1053,7 @@ ARCHETYPES: dict[str, tuple[Builder, int]] = {
     "seat": (seat, 2),
     "fan": (fan, 2),
     "garden": (garden, 2),
-    "piano": (piano, 1),
+    "piano": (piano, 2),
     "fish": (fish, 2),
     "monument": (monument, 1),
 }

@@ -225,7 +225,7 @@ class OfflineReplanner:
         return out
 
 
-_CULPRIT = re.compile(r"building block (\d+)")
+_CULPRIT = re.compile(r"(?:building block|while block) (\d+)")
 
 
 def _culprits(detail: str) -> list[int]:
