@@ -48,6 +48,8 @@ LEG_HEIGHT_RANGE_MM = (30.0, 80.0)
 # at most this many blocks in a central spire or column
 MAX_COLUMN_BLOCKS = 5
 MAX_COLUMN_POSTS = 2
+# legs stand this far inside the corners of what they carry, so its edge never rests on theirs
+LEG_INSET_MM = 3.0
 MAX_COLUMN_HEIGHT_MM = 100.0
 # a seat at least this thick goes straight on the table
 THICK_SEAT_MM = 20.0
@@ -137,8 +139,8 @@ def leg_offsets(deck: Part, leg: Part, n: int) -> list[tuple[float, float]]:
             raise Unbuildable("the round top is too small for its legs")
         ox = oy = a
     else:
-        ox = max(deck.dx / 2.0 - leg.dx / 2.0, leg.dx / 2.0 + GAP_MM / 2.0 + 0.5)
-        oy = max(deck.dy / 2.0 - leg.dy / 2.0, leg.dy / 2.0 + GAP_MM / 2.0 + 0.5)
+        ox = max(deck.dx / 2.0 - leg.dx / 2.0 - LEG_INSET_MM, leg.dx / 2.0 + GAP_MM / 2.0 + 0.5)
+        oy = max(deck.dy / 2.0 - leg.dy / 2.0 - LEG_INSET_MM, leg.dy / 2.0 + GAP_MM / 2.0 + 0.5)
         if ox >= deck.dx / 2.0 or (n >= 3 and oy >= deck.dy / 2.0):
             raise Unbuildable("the deck is too small for its legs")
     if n == 2:
