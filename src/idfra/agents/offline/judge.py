@@ -26,6 +26,8 @@ from idfra.agents.offline.diagnosis import (
 )
 from idfra.agents.offline.parts import GAP_MM
 
+WARNINGS = {"overhang", "com_outside_support"}
+
 RESEMBLANCE_NOT_ASSESSED = (
     "Not assessed: the offline judge has no vision or language model, so it cannot tell "
     "whether the build looks like a {target}. This feedback covers physical facts only."
@@ -62,6 +64,17 @@ class OfflineJudge:
         missing = [i for i in issues if i.kind == MISSING]
         problems = [i for i in issues if i.kind != UNUSED]
         unused = [i for i in issues if i.kind == UNUSED]
+        # an overhang that stood in the check and in the build is a design choice: a note
+        sound = (
+            record.check.ok
+            and record.check.stable_in_order is not False
+            and (record.build is None or record.build.success)
+        )
+        if sound:
+            notes = [i for i in problems if i.kind in WARNINGS]
+            problems = [i for i in problems if i.kind not in WARNINGS]
+        else:
+            notes = []
         seen: set[tuple[str, int | None]] = set()
         suggestions = []
         for issue in problems:
@@ -72,6 +85,11 @@ class OfflineJudge:
             suggestions.append(suggestion(issue))
         if not problems:
             suggestions.append("keep the structure: it has no missing blocks and no physical issue")
+            suggestions.extend(
+                f"note {i.step} ({i.name}): {i.detail}, yet it stood in the check"
+                + (" and in the build" if record.build is not None else "")
+                for i in notes
+            )
             suggestions.extend(suggestion(i) for i in unused)
         return Feedback(
             unavailable_blocks=self._unavailable(ctx, missing),

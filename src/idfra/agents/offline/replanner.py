@@ -83,7 +83,14 @@ def _issues_of(record: IterationRecord, blockset: BlockSet) -> list[Issue]:
         parsed = parse_suggestion(text)
         if parsed and parsed[1] not in named and 0 <= parsed[1] < len(record.plan.blocks):
             issues.append(Issue(UNSTABLE, parsed[1], record.plan.blocks[parsed[1]].name, text))
-    return [i for i in issues if i.kind != UNUSED]
+    sound = (
+        record.check.ok
+        and record.check.stable_in_order is not False
+        and (record.build is None or record.build.success)
+    )
+    # an overhang that stood everywhere is a design choice, not something to repair
+    ignore = {UNUSED} | ({"overhang", "com_outside_support"} if sound else set())
+    return [i for i in issues if i.kind not in ignore]
 
 
 def _times_flagged(history: list[IterationRecord], name: str) -> int:
