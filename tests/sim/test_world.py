@@ -67,3 +67,35 @@ def test_spawned_blocks_rest_on_the_table_at_half_height():
         world.settle(max_seconds=0.5)
         for body, spec in zip(bodies, JUNGLE, strict=True):
             assert abs(world.pose(body)[2, 3] - spec.extents_m[2] / 2) < 1e-3
+
+
+def test_posts_under_a_slab_do_not_creep_while_kept_awake():
+    """Four posts pressed between table and slab once yawed ~0.1 rad in 20 s (solver drift)."""
+    from idfra.bullet import pybullet
+    from idfra.sim.world import yaw_rotation
+
+    post = BlockSpec(Shape.CUBOID, (0.025, 0.025, 0.05))
+    slab = BlockSpec(Shape.CUBOID, (0.09, 0.07, 0.02))
+    with World() as world:
+        bodies = [
+            world.add_block(post, (x, -0.5 + y, 0.025), np.eye(3))
+            for x in (0.0325, -0.0325)
+            for y in (0.0225, -0.0225)
+        ]
+        bodies.append(world.add_block(slab, (0.0, -0.5, 0.061), yaw_rotation(0.0)))
+        world.step(240)
+        before = [world.pose(b) for b in bodies]
+        for _ in range(10):  # the robot working nearby keeps the stack awake
+            for b in bodies:
+                pybullet.changeDynamics(
+                    b,
+                    -1,
+                    activationState=pybullet.ACTIVATION_STATE_WAKE_UP,
+                    physicsClientId=world.cid,
+                )
+            world.step(480)
+        for b, pose in zip(bodies, before, strict=True):
+            now = world.pose(b)
+            cos = (np.trace(pose[:3, :3].T @ now[:3, :3]) - 1) / 2
+            assert np.arccos(np.clip(cos, -1, 1)) < 0.01
+            assert np.linalg.norm(now[:3, 3] - pose[:3, 3]) < 5e-4

@@ -275,6 +275,10 @@ class World:
             spinningFriction=self.params.spinning_friction,
             # blocks at rest sleep (and cost nothing) until something touches them
             activationState=pybullet.ACTIVATION_STATE_ENABLE_SLEEPING,
+            # anchored friction: without it a block pressed between two others (a post under
+            # a slab) creeps about its vertical axis while the robot keeps the stack awake,
+            # ~0.02 rad/s, a solver artefact; Coulomb limits (sliding, toppling) are unchanged
+            frictionAnchor=1,
         )
         self.blocks[body] = BlockBody(body, spec)
         return body
