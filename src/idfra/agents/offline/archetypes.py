@@ -613,12 +613,18 @@ def boat(scene: Scene, variant: int) -> None:
         scene.try_put(native(funnel), holder.x, holder.y, "funnel", "funnel")
     # masts on the fore deck, on the hull itself
     fore_start = (upper_placed.x + upper_placed.part.dx / 2.0) if upper_placed else 0.0
-    mast_spots = [((fore_start + hx / 2.0) / 2.0, 0.0), (hx / 2.0 - 14.0, 0.0)]
+    fore_x = (fore_start + hx / 2.0) / 2.0
+    pair = pick_post(scene, max_width=30, n=2)
+    if pair is not None and 2 * width(pair) + GAP_MM + 2.0 <= hy:
+        offset = width(pair) / 2.0 + GAP_MM / 2.0 + 1.0
+        mast_spots = [(fore_x, -offset), (fore_x, offset)]
+    else:
+        mast_spots = [(fore_x, 0.0)]
     for k, (x, y) in enumerate(mast_spots):
         mast = pick_post(scene, max_width=30)
         if mast is None:
             break
-        scene.try_put(native(mast), x, y, ["mast", "bow mast"][k], "mast", on=hull)
+        scene.try_put(native(mast), x, y, ["foremast", "mainmast"][k], "mast", on=hull)
     cargo = pick_cube(scene, max_width=30)
     if cargo is not None:
         scene.try_put(native(cargo), back + 14.0, 0.0, "lifeboat", "detail", on=hull)
