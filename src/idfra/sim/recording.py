@@ -3,45 +3,96 @@
 Rendering is the expensive part of a build, so nothing is rendered unless asked: keyframes
 only when recording, GIF frames (one per ``gif_frame_period_s`` of sim time, the paper's
 8 fps) only with ``gif=True``. TinyRenderer, headless, no shadows.
+
+TinyRenderer's cost is mostly the pixels it fills, and the table fills most of every view
+(~70 % of a 240 × 240 frame's time). So the table is rendered once per camera and process,
+alone (``_background``), and each frame renders the world with the table hidden and lays
+what it drew (segmentation mask ≥ 0) over that background: the same image, as nothing in
+the scene is below the table top. View and projection matrices are computed once per
+camera. GIF frames share one palette (median cut of a few frames) applied through a 32³
+lookup table, instead of quantising every frame on its own.
 """
 
 from __future__ import annotations
 
+import functools
 import time
 from pathlib import Path
 
 import numpy as np
 
 from idfra.bullet import pybullet
-from idfra.config import RECORDING, RecordingParams
+from idfra.config import RECORDING, TABLE_RGBA, RecordingParams
 from idfra.sim.cameras import DIAGONAL, FINAL_VIEWS, Camera
 from idfra.sim.world import World
 
 
-def render(world: World, camera: Camera) -> np.ndarray:
-    """An RGB image (H, W, 3) uint8 of the world from the camera."""
-    view = pybullet.computeViewMatrix(
-        camera.position, camera.target, camera.up, physicsClientId=world.cid
-    )
+@functools.lru_cache(maxsize=16)
+def _matrices(camera: Camera) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    view = pybullet.computeViewMatrix(camera.position, camera.target, camera.up)
     projection = pybullet.computeProjectionMatrixFOV(
-        camera.fov_deg,
-        camera.width / camera.height,
-        camera.near,
-        camera.far,
-        physicsClientId=world.cid,
+        camera.fov_deg, camera.width / camera.height, camera.near, camera.far
     )
-    _, _, rgba, _, _ = pybullet.getCameraImage(
+    return tuple(view), tuple(projection)
+
+
+def _camera_image(cid: int, camera: Camera, *, mask: bool) -> tuple[np.ndarray, np.ndarray | None]:
+    view, projection = _matrices(camera)
+    _, _, rgba, _, seg = pybullet.getCameraImage(
         camera.width,
         camera.height,
         view,
         projection,
         shadow=0,
         renderer=pybullet.ER_TINY_RENDERER,
-        flags=pybullet.ER_NO_SEGMENTATION_MASK,
-        physicsClientId=world.cid,
+        flags=0 if mask else pybullet.ER_NO_SEGMENTATION_MASK,
+        physicsClientId=cid,
     )
-    image = np.asarray(rgba, dtype=np.uint8).reshape(camera.height, camera.width, 4)
-    return image[:, :, :3].copy()
+    shape = (camera.height, camera.width)
+    image = np.asarray(rgba, dtype=np.uint8).reshape(*shape, 4)[:, :, :3]
+    return image, (np.asarray(seg).reshape(shape) if mask else None)
+
+
+@functools.lru_cache(maxsize=16)
+def _background(camera: Camera) -> np.ndarray:
+    """The empty table from ``camera`` (rendered in a world of its own, once per process)."""
+    with World() as empty:
+        image, _ = _camera_image(empty.cid, camera, mask=False)
+    image = image.copy()
+    image.setflags(write=False)
+    return image
+
+
+def render(world: World, camera: Camera) -> np.ndarray:
+    """An RGB image (H, W, 3) uint8 of the world from the camera."""
+    background = _background(camera)
+    cid = world.cid
+    pybullet.changeVisualShape(world.table, -1, rgbaColor=(1.0, 1.0, 1.0, 0.0), physicsClientId=cid)
+    try:
+        image, seg = _camera_image(cid, camera, mask=True)
+    finally:
+        pybullet.changeVisualShape(world.table, -1, rgbaColor=TABLE_RGBA, physicsClientId=cid)
+    assert seg is not None
+    return np.where((seg >= 0)[:, :, None], image, background)
+
+
+def _palette(frames: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """One 256-colour palette for all frames, and its 32³ lookup table (5 bits a channel)."""
+    from PIL import Image
+
+    picks = [frames[i] for i in np.linspace(0, len(frames) - 1, min(8, len(frames))).astype(int)]
+    sample = Image.fromarray(np.concatenate(picks, axis=0))
+    quantised = sample.quantize(256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+    raw = quantised.getpalette() or []
+    palette = np.asarray(raw[: 3 * 256], dtype=np.int32).reshape(-1, 3)
+    levels = (np.arange(32) * 8 + 4).astype(np.int32)
+    grid = np.stack(np.meshgrid(levels, levels, levels, indexing="ij"), axis=-1).reshape(-1, 3)
+    lut = np.empty(len(grid), dtype=np.uint8)
+    for start in range(0, len(grid), 4096):  # bounded memory: 4096 × 256 distances at a time
+        chunk = grid[start : start + 4096]
+        distance = ((chunk[:, None, :] - palette[None, :, :]) ** 2).sum(axis=-1)
+        lut[start : start + 4096] = np.argmin(distance, axis=1)
+    return palette.astype(np.uint8), lut.reshape(32, 32, 32)
 
 
 def save_png(image: np.ndarray, path: Path) -> Path:
@@ -108,14 +159,29 @@ class Recorder:
     def write_gif(self) -> Path | None:
         if self.out_dir is None or not self.frames:
             return None
-        import imageio.v2 as imageio
+        from PIL import Image
 
         path = self.out_dir / "execution.gif"
         tmp = self.out_dir / "execution.gif.tmp"
         self.out_dir.mkdir(parents=True, exist_ok=True)
-        imageio.mimsave(
-            tmp, self.frames, format="GIF", duration=1000.0 / self.params.gif_fps, loop=0
+        start = time.perf_counter()
+        palette, lut = _palette(self.frames)
+        images = []
+        for frame in self.frames:
+            shifted = frame >> 3
+            image = Image.fromarray(lut[shifted[:, :, 0], shifted[:, :, 1], shifted[:, :, 2]], "P")
+            image.putpalette(palette.tobytes())
+            images.append(image)
+        images[0].save(
+            tmp,
+            format="GIF",
+            save_all=True,
+            append_images=images[1:],
+            duration=round(1000.0 / self.params.gif_fps),
+            loop=0,
+            optimize=False,
         )
         tmp.replace(path)
+        self.render_seconds += time.perf_counter() - start
         self.gif_path = path
         return path
