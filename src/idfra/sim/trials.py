@@ -1,20 +1,32 @@
 """Repeated builds of one plan from different spawn layouts (the paper's Table II).
 
-Each trial is a fresh world in its own process (spawn start method: safe on every platform,
-and PyBullet state never crosses a fork); nothing is rendered.
+Each trial is a fresh world (its own PyBullet client, created inside the worker); nothing is
+rendered. With ``workers > 1`` the trials go to one process pool per call, one trial at a
+time to whichever worker is free. The workers are forked from the parent when that is safe
+(Linux, one thread, no live PyBullet client here): imports are inherited, and a worker starts
+in milliseconds. Otherwise they come from a forkserver that imported ``idfra.sim`` once per
+session, and only where neither exists from ``spawn`` (paying the imports per worker).
+A trial's outcome depends on its seed only, never on the worker count.
 """
 
 from __future__ import annotations
 
 import multiprocessing
+import sys
+import threading
+import time
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 from pydantic import BaseModel
 
 from idfra.blocks import BlockSet
+from idfra.bullet import pybullet
 from idfra.plan import AssemblyPlan
 from idfra.sim.executor import ExecutionResult, execute_plan
+
+_MAX_CLIENT_IDS = 1024  # PyBullet's MAX_PHYSICS_CLIENTS
+_PRELOAD = ["idfra.sim.executor"]
 
 
 class TrialOutcome(BaseModel):
@@ -22,6 +34,9 @@ class TrialOutcome(BaseModel):
     success: bool
     blocks_correct: int
     blocks_total: int
+    # not in the issue's JSON: facts for tests and reports
+    events: list[str] = []  # event types, in order
+    errors_mm: list[float | None] = []  # per plan block (None: missing)
 
 
 class TrialsResult(BaseModel):
@@ -33,7 +48,10 @@ class TrialsResult(BaseModel):
 
     def to_json(self) -> dict[str, Any]:
         """The issue's ``trials`` object."""
-        return self.model_dump(mode="json", exclude={"wall_seconds"})
+        return self.model_dump(
+            mode="json",
+            exclude={"wall_seconds": True, "per_trial": {"__all__": {"events", "errors_mm"}}},
+        )
 
 
 def _one_trial(plan: AssemblyPlan, blockset: BlockSet, seed: int) -> TrialOutcome:
@@ -43,23 +61,46 @@ def _one_trial(plan: AssemblyPlan, blockset: BlockSet, seed: int) -> TrialOutcom
         success=result.success,
         blocks_correct=result.blocks_correct,
         blocks_total=result.blocks_total,
+        events=[e.type for e in result.events],
+        errors_mm=[b.error_mm for b in result.blocks],
     )
+
+
+def live_bullet_clients() -> int:
+    """How many PyBullet clients this process has connected now."""
+    return sum(
+        bool(pybullet.getConnectionInfo(physicsClientId=i)["isConnected"])
+        for i in range(_MAX_CLIENT_IDS)
+    )
+
+
+def _context() -> multiprocessing.context.BaseContext:
+    methods = multiprocessing.get_all_start_methods()
+    if (
+        sys.platform.startswith("linux")
+        and "fork" in methods
+        and threading.active_count() == 1
+        and live_bullet_clients() == 0
+    ):
+        return multiprocessing.get_context("fork")
+    if "forkserver" in methods:
+        context = multiprocessing.get_context("forkserver")
+        context.set_forkserver_preload(_PRELOAD)
+        return context
+    return multiprocessing.get_context("spawn")
 
 
 def run_trials(
     plan: AssemblyPlan, blockset: BlockSet, *, n: int = 10, seed: int = 0, workers: int = 1
 ) -> TrialsResult:
     """Build ``plan`` ``n`` times with seeds ``seed .. seed + n - 1``, ``workers`` at a time."""
-    import time
-
     start = time.perf_counter()
     seeds = [seed + i for i in range(n)]
     if workers <= 1 or n <= 1:
         outcomes = [_one_trial(plan, blockset, s) for s in seeds]
     else:
-        context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=min(workers, n), mp_context=context) as pool:
-            outcomes = list(pool.map(_one_trial, [plan] * n, [blockset] * n, seeds))
+        with ProcessPoolExecutor(max_workers=min(workers, n), mp_context=_context()) as pool:
+            outcomes = list(pool.map(_one_trial, [plan] * n, [blockset] * n, seeds, chunksize=1))
     correct = sum(o.blocks_correct for o in outcomes)
     total = sum(o.blocks_total for o in outcomes)
     return TrialsResult(
