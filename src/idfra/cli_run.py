@@ -133,7 +133,9 @@ def run_command(
         RobotBuilder(),
         store,
         Progress(say=say),
-        fallback_designer=offline_agents().designer if config.agent == "llm" else None,
+        fallback_designer=offline_agents(seed=config.seed).designer
+        if config.agent == "llm"
+        else None,
     )
     try:
         summary = loop.run(records)
@@ -161,7 +163,7 @@ def build_agents(config, run_dir: Path):
     if config.agent == "offline":
         from idfra.agents.offline import offline_agents
 
-        return offline_agents()
+        return offline_agents(seed=config.seed)
     from idfra.agents.llm import llm_agents
     from idfra.llm import LLMClient
 
