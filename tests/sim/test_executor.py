@@ -141,3 +141,20 @@ def test_a_tiny_custom_blockset_is_enough():
     result = execute_plan(_plan(_cuboid(20, 10, 30, yaw=90.0)), blockset, seed=9, record=False)
     assert result.success, result.events
     json.dumps(result.to_json())
+
+
+def test_arm_clearance_probe_sees_a_block_and_moves_nothing():
+    from idfra.sim import kinematics
+
+    with World() as world:
+        robot = UR5e(world)
+        spec = BlockSpec(Shape.CUBOID, (0.09, 0.07, 0.02))
+        body = world.add_block(spec, (0.0, -0.45, 0.01), np.eye(3))
+        touching = kinematics.solve_tip(
+            pose_matrix((0.0, -0.45, 0.021), down_orientation(0)), robot.home
+        )
+        assert touching is not None
+        before = robot.joint_positions()
+        assert robot.clearance(touching, [body]) < 1e-3
+        assert robot.clearance(robot.home, [body]) > 0.05
+        assert np.array_equal(robot.joint_positions(), before)

@@ -59,6 +59,13 @@ from idfra.sim.world import (
 Z = np.array([0.0, 0.0, 1.0])
 PARK_TIP = np.array([0.3, -0.05, 0.35])  # beside the robot, out of the cameras' way
 COS_AXIS_TOL = math.cos(PLACE_TOL_RAD)
+# a staging spot inside the build area keeps this far from every block placed so far
+STAGING_STRUCTURE_CLEARANCE_M = 0.04
+STAGING_ARM_CLEARANCE_M = 0.015  # the arm turning a block keeps this far from other blocks
+# after setting a block down sideways, the cup backs off this far before rising (further,
+# at that height, and the wrist sweeps over the blocks between the spot and the base)
+STAGING_BACK_OFF_M = 0.025
+STAGING_CANDIDATES = 120  # spots tried per turn (IK and clearance first: a rejection is cheap)
 
 
 # --- results ---------------------------------------------------------------------------
@@ -407,18 +414,32 @@ class Build:
         return wanted
 
     def _staging_spots(self, body: int, new_radius: float) -> list[np.ndarray]:
-        """Free table spots (outside the build area) with a free corridor towards the base."""
+        """Free table spots with a free corridor towards the base, nearest first.
+
+        Spots outside the build area come first; then spots inside it that keep
+        ``STAGING_STRUCTURE_CLEARANCE_M`` from every block placed so far (the spawn ring is
+        often too crowded for a long block's turning disc, and the build area is only
+        reserved for the plan's blocks: the staged block is picked up again at once); last,
+        spots whose corridor towards the base holds a block, which ``turn`` accepts only if
+        the arm keeps its distance from every block there.
+        """
         m, table, area = self.motion, _table_polygon(SPAWN), build_area()
         others = [self.world.footprint(b) for b in self.world.blocks if b != body]
+        placed = [self.world.footprint(p.body) for p in self.placed.values() if p.body != body]
         here = self.world.pose(body)[:2, 3]
-        spots = []
+        outside, inside, blocked = [], [], []
         for x in np.arange(-0.26, 0.261, 0.02):
             for y in np.arange(-0.76, -0.239, 0.02):
                 radius = math.hypot(x, y)
                 if not (m.staging_min_reach_m <= radius <= m.staging_max_reach_m):
                     continue
                 disc = Point(x, y).buffer(new_radius + SPAWN.footprint_gap_m / 2)
-                if not table.contains(disc) or disc.intersects(area):
+                if not table.contains(disc):
+                    continue
+                in_area = disc.intersects(area)
+                if in_area and any(
+                    disc.distance(o) < STAGING_STRUCTURE_CLEARANCE_M for o in placed
+                ):
                     continue
                 inward = np.array([-x, -y]) / radius
                 corridor = LineString(
@@ -430,11 +451,15 @@ class Build:
                         ),
                     ]
                 ).buffer(m.staging_corridor_half_width_m)
-                if any(disc.intersects(o) or corridor.intersects(o) for o in others):
+                if any(disc.intersects(o) for o in others):
                     continue
-                spots.append(np.array([x, y]))
-        spots.sort(key=lambda s: float(np.linalg.norm(s - here)))
-        return spots
+                if any(corridor.intersects(o) for o in others):
+                    blocked.append(np.array([x, y]))
+                    continue
+                (inside if in_area else outside).append(np.array([x, y]))
+        for spots in (outside, inside, blocked):
+            spots.sort(key=lambda s: float(np.linalg.norm(s - here)))
+        return outside + inside + blocked
 
     def turn(self, task: BlockTask, body: int, axis: np.ndarray) -> bool:
         """Lay the held block on the face that puts ``axis`` vertical, in a staging spot."""
@@ -450,7 +475,8 @@ class Build:
         horizontal /= np.linalg.norm(horizontal)
         new_height = float(np.abs(axis) @ extents)
         new_radius = float(np.linalg.norm(extents)) / 2.0
-        for spot in self._staging_spots(body, new_radius)[: m.staging_candidates]:
+        bystanders = [b for b in self.world.blocks if b != body]
+        for spot in self._staging_spots(body, new_radius)[:STAGING_CANDIDATES]:
             n = np.array([-spot[0], -spot[1], 0.0]) / math.hypot(*spot)  # towards the base
             angle_h = math.atan2(horizontal[1], horizontal[0])
             angle_n = math.atan2(n[1], n[0])
@@ -477,6 +503,16 @@ class Build:
             )
             if not q_air.all_ok:
                 continue
+            tip_back = tip_release.copy()
+            tip_back[:3, 3] -= tip_release[:3, 2] * STAGING_BACK_OFF_M
+            q_back = solve_tip_path(tip_back[None], q_release, max_jump_rad=np.inf)
+            if not q_back.all_ok:
+                continue
+            if any(
+                self.robot.clearance(q, bystanders) < STAGING_ARM_CLEARANCE_M
+                for q in (q_air.joints[0], q_release, q_back.joints[0])
+            ):
+                continue
             carry = pose_matrix([spot[0], spot[1], pose[2, 3]], upright)
             if not self._move(
                 carry, task.index, "carry to the staging spot", attached=grip
@@ -500,7 +536,9 @@ class Build:
             self.world.step(round(0.05 / self.world.params.dt))
             tip = self.robot.tip_pose()
             back = tip.copy()
-            back[:3, 3] -= tip[:3, 2] * m.retreat_m  # along the cup's axis, away from the face
+            back[:3, 3] -= (
+                tip[:3, 2] * STAGING_BACK_OFF_M
+            )  # along the cup's axis, away from the face
             self._move(back, task.index, "back off the block", speed=m.approach_speed_m_s * 2)
             up = self.robot.tip_pose()
             up[2, 3] = max(up[2, 3] + m.clearance_m, self._transit_tip_z(None))

@@ -258,6 +258,28 @@ class UR5e:
         joints = q0 + s[:, None] * (q_target - q0)
         return self.follow(joints, kinematics.forward_tip(q_target))
 
+    def clearance(self, q: np.ndarray, bodies: list[int], within: float = 0.1) -> float:
+        """Smallest distance (m, up to ``within``) from the arm at ``q`` to ``bodies``.
+
+        The arm is put at ``q`` for the query only, and put back exactly (positions and
+        velocities) before anything steps: nothing moves in the simulation.
+        """
+        cid = self.cid
+        saved = pybullet.getJointStates(self.body, self.joints, physicsClientId=cid)
+        try:
+            for j, value in zip(self.joints, q, strict=True):
+                pybullet.resetJointState(self.body, j, float(value), 0.0, physicsClientId=cid)
+            best = within
+            for other in bodies:
+                for point in pybullet.getClosestPoints(
+                    self.body, other, within, physicsClientId=cid
+                ):
+                    best = min(best, float(point[8]))
+            return best
+        finally:
+            for j, state in zip(self.joints, saved, strict=True):
+                pybullet.resetJointState(self.body, j, state[0], state[1], physicsClientId=cid)
+
     def hold(self) -> None:
         """Stop where the arm is now."""
         self.command(self.joint_positions(), np.zeros(6))
