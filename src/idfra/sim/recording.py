@@ -73,7 +73,9 @@ def render(world: World, camera: Camera) -> np.ndarray:
     finally:
         pybullet.changeVisualShape(world.table, -1, rgbaColor=TABLE_RGBA, physicsClientId=cid)
     assert seg is not None
-    return np.where((seg >= 0)[:, :, None], image, background)
+    out = background.copy()
+    np.copyto(out, image, where=(seg >= 0)[:, :, None])
+    return out
 
 
 def _palette(frames: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
@@ -85,13 +87,12 @@ def _palette(frames: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     quantised = sample.quantize(256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
     raw = quantised.getpalette() or []
     palette = np.asarray(raw[: 3 * 256], dtype=np.int32).reshape(-1, 3)
-    levels = (np.arange(32) * 8 + 4).astype(np.int32)
+    levels = (np.arange(32) * 8 + 4).astype(np.float32)
     grid = np.stack(np.meshgrid(levels, levels, levels, indexing="ij"), axis=-1).reshape(-1, 3)
-    lut = np.empty(len(grid), dtype=np.uint8)
-    for start in range(0, len(grid), 4096):  # bounded memory: 4096 × 256 distances at a time
-        chunk = grid[start : start + 4096]
-        distance = ((chunk[:, None, :] - palette[None, :, :]) ** 2).sum(axis=-1)
-        lut[start : start + 4096] = np.argmin(distance, axis=1)
+    colours = palette.astype(np.float32)
+    # nearest palette colour of every bin: |g - c|² = |g|² - 2 g·c + |c|², |g|² is common
+    distance = (colours**2).sum(axis=1)[None, :] - 2.0 * (grid @ colours.T)
+    lut = np.argmin(distance, axis=1).astype(np.uint8)
     return palette.astype(np.uint8), lut.reshape(32, 32, 32)
 
 
