@@ -10,6 +10,7 @@ Instances are named ``{X}x{Y}x{Z}-{shape}_{n}`` with the type's own dimensions a
 from __future__ import annotations
 
 import itertools
+import warnings
 from collections import Counter
 from dataclasses import dataclass
 
@@ -89,7 +90,10 @@ class AllocatedBlock:
     @property
     def rotation_deg(self) -> tuple[float, float, float]:
         """Extrinsic x-y-z Euler angles (roll, pitch, yaw) in degrees, as PyBullet uses."""
-        roll, pitch, yaw = Rotation.from_matrix(self.orientation).as_euler("xyz", degrees=True)
+        with warnings.catch_warnings():  # a laid-down block sits at pitch ±90°: gimbal lock
+            warnings.simplefilter("ignore", UserWarning)
+            euler = Rotation.from_matrix(self.orientation).as_euler("xyz", degrees=True)
+        roll, pitch, yaw = euler
         return (_clean(roll), _clean(pitch), _clean(yaw))
 
     @property
