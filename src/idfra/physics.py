@@ -118,6 +118,8 @@ class StabilityWorld:
             -1,
             lateralFriction=self.params.lateral_friction,
             spinningFriction=self.params.spinning_friction,
+            # as in the robot world: stops a block pressed between two others creeping in yaw
+            frictionAnchor=1,
         )
         self.bodies.append(body)
         self.poses.append((position, orientation))
