@@ -12,7 +12,6 @@ errors).
 
 from __future__ import annotations
 
-import itertools
 import math
 import time
 from dataclasses import dataclass, field
@@ -35,7 +34,7 @@ from idfra.config import (
     MotionParams,
 )
 from idfra.geometry import resolve_heights
-from idfra.inventory import allocate
+from idfra.inventory import AXIS_ROTATIONS, allocate
 from idfra.plan import AssemblyPlan
 from idfra.sim.kinematics import (
     lowest_joint_z,
@@ -153,25 +152,10 @@ def tasks_from_plan(plan: AssemblyPlan, blockset: BlockSet) -> tuple[list[BlockT
 
 
 # --- symmetry ----------------------------------------------------------------------------
-def _signed_permutations() -> list[np.ndarray]:
-    out = []
-    for perm in itertools.permutations(range(3)):
-        for signs in itertools.product((1.0, -1.0), repeat=3):
-            m = np.zeros((3, 3))
-            for row, col in enumerate(perm):
-                m[row, col] = signs[row]
-            if np.linalg.det(m) > 0:
-                out.append(m)
-    return out
-
-
-_AXIS_ROTATIONS = _signed_permutations()
-
-
 def box_symmetries(extents: tuple[float, float, float], tol: float = 1e-6) -> list[np.ndarray]:
     """Rotations S (block frame) with the box looking the same after R -> R @ S."""
     e = np.asarray(extents)
-    return [s for s in _AXIS_ROTATIONS if np.all(np.abs(np.abs(s) @ e - e) <= tol)]
+    return [s for s in AXIS_ROTATIONS if np.all(np.abs(np.abs(s) @ e - e) <= tol)]
 
 
 def orientation_error(spec: BlockSpec, final: np.ndarray, target: np.ndarray) -> float:
