@@ -17,27 +17,10 @@ import time
 
 from idfra.agents.base import Context, IterationRecord
 from idfra.agents.offline import archetype_for, offline_agents
-from idfra.blocks import load_blockset
+from idfra.blocks import PAPER_TARGETS, load_blockset
 from idfra.check import check_plan
 from idfra.plan import AssemblyPlan
 
-PAPER_TARGETS = [
-    ("bridge", "bridge"),
-    ("burger", "burger"),
-    ("ceiling fan", "ceilingfan"),
-    ("couch", "couch"),
-    ("dining table set", "dining"),
-    ("Eiffel Tower", "eiffel_tower"),
-    ("giraffe", "giraffe"),
-    ("house", "house"),
-    ("jungle", "jungle"),
-    ("piano", "piano"),
-    ("robot", "robot"),
-    ("shark", "shark"),
-    ("sheep", "sheep"),
-    ("ship", "ship"),
-    ("Taj Mahal", "tajmahal"),
-]
 UNSEEN_TARGETS = [
     ("lighthouse", "printed"),
     ("dragon", "mixed"),

@@ -19,29 +19,12 @@ from pathlib import Path
 
 from idfra.agents.base import Context
 from idfra.agents.offline import offline_agents
-from idfra.blocks import load_blockset
+from idfra.blocks import PAPER_TARGETS, load_blockset
 from idfra.plan import AssemblyPlan, parse_plan
 from idfra.sim.executor import execute_plan
 from idfra.sim.trials import run_trials
 
 ROOT = Path(__file__).resolve().parents[1]
-PAPER_TARGETS = [
-    ("bridge", "bridge"),
-    ("burger", "burger"),
-    ("ceiling fan", "ceilingfan"),
-    ("couch", "couch"),
-    ("dining table set", "dining"),
-    ("Eiffel Tower", "eiffel_tower"),
-    ("giraffe", "giraffe"),
-    ("house", "house"),
-    ("jungle", "jungle"),
-    ("piano", "piano"),
-    ("robot", "robot"),
-    ("shark", "shark"),
-    ("sheep", "sheep"),
-    ("ship", "ship"),
-    ("Taj Mahal", "tajmahal"),
-]
 
 
 def _box(x, y, z, px, py, yaw=0.0, pz=None):

@@ -108,6 +108,25 @@ class BlockSet:
         return {t.key: t.describe() for t in self.types}
 
 
+# The paper's 15 evaluated targets (Table I) with the block set each was built from.
+PAPER_TARGETS: tuple[tuple[str, str], ...] = (
+    ("bridge", "bridge"),
+    ("burger", "burger"),
+    ("ceiling fan", "ceilingfan"),
+    ("couch", "couch"),
+    ("dining table set", "dining"),
+    ("Eiffel Tower", "eiffel_tower"),
+    ("giraffe", "giraffe"),
+    ("house", "house"),
+    ("jungle", "jungle"),
+    ("piano", "piano"),
+    ("robot", "robot"),
+    ("shark", "shark"),
+    ("sheep", "sheep"),
+    ("ship", "ship"),
+    ("Taj Mahal", "tajmahal"),
+)
+
 _KEY_SIZE = re.compile(r"(\d+(?:\.\d+)?)x(\d+(?:\.\d+)?)x(\d+(?:\.\d+)?)")
 
 

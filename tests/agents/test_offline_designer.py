@@ -7,29 +7,11 @@ import pytest
 from idfra.agents.base import Context
 from idfra.agents.offline import OfflineDesigner, archetype_for, offline_agents
 from idfra.agents.offline.parts import GAP_MM, MAX_TOP_MM
-from idfra.blocks import Shape, load_blockset, parse_blockset
+from idfra.blocks import PAPER_TARGETS, Shape, load_blockset, parse_blockset
 from idfra.check import check_plan
 from idfra.config import BUILD_AREA_HALF_MM
 from idfra.geometry import footprint
 from idfra.inventory import allocate
-
-PAPER_TARGETS = [
-    ("bridge", "bridge"),
-    ("burger", "burger"),
-    ("ceiling fan", "ceilingfan"),
-    ("couch", "couch"),
-    ("dining table set", "dining"),
-    ("Eiffel Tower", "eiffel_tower"),
-    ("giraffe", "giraffe"),
-    ("house", "house"),
-    ("jungle", "jungle"),
-    ("piano", "piano"),
-    ("robot", "robot"),
-    ("shark", "shark"),
-    ("sheep", "sheep"),
-    ("ship", "ship"),
-    ("Taj Mahal", "tajmahal"),
-]
 
 
 def assert_buildable(plan, blockset, min_blocks: int = 5) -> None:
