@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import re
-from datetime import UTC, datetime
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -12,6 +10,7 @@ from rich.table import Table
 
 from idfra.cli import BlocksOption, JsonOption, app, print_json, stderr, stdout
 from idfra.errors import InputError
+from idfra.storage import default_run_dir
 
 PlanArgument = Annotated[Path, typer.Argument(metavar="PLAN", help="Plan file (JSON)")]
 SeedOption = Annotated[int, typer.Option("--seed", help="Seed of the spawn layout")]
@@ -41,13 +40,8 @@ BLOCK_KEYS = (
 )
 
 
-def _slug(text: str) -> str:
-    return re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-") or "plan"
-
-
 def default_out_dir(plan_path: Path, target: str | None) -> Path:
-    stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
-    return Path("runs") / f"{stamp}-execute-{_slug(target or plan_path.stem)}"
+    return default_run_dir(target or plan_path.stem, kind="execute")
 
 
 def execute_json(full: dict[str, Any]) -> dict[str, Any]:

@@ -83,9 +83,9 @@ def run_command(
         Progress,
         RunConfig,
         RunStore,
-        default_run_dir,
         resume_records,
     )
+    from idfra.storage import default_run_dir
 
     if resume is not None:
         store = RunStore(resume)

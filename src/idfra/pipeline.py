@@ -6,11 +6,9 @@ complete iteration.
 from __future__ import annotations
 
 import json
-import re
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -51,16 +49,6 @@ class Builder(Protocol):
     def build(
         self, plan: AssemblyPlan, blockset: BlockSet, *, seed: int, out_dir: Path, gif: bool
     ) -> BuildSummary: ...
-
-
-def slugify(text: str) -> str:
-    slug = re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-")
-    return slug or "target"
-
-
-def default_run_dir(target: str, root: Path = Path("runs")) -> Path:
-    stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
-    return root / f"{stamp}-{slugify(target)}"
 
 
 def iteration_seed(seed: int, index: int) -> int:

@@ -4,9 +4,25 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import tempfile
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
+
+RUNS_ROOT = Path("runs")
+
+
+def slugify(text: str, fallback: str = "run") -> str:
+    """A file-name-safe form of a target name ("Taj Mahal's" -> "taj-mahal-s")."""
+    return re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-") or fallback
+
+
+def default_run_dir(name: str, kind: str | None = None) -> Path:
+    """``runs/<utc-time>[-<kind>]-<slug>`` (DESIGN §6)."""
+    stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
+    middle = f"-{kind}" if kind else ""
+    return RUNS_ROOT / f"{stamp}{middle}-{slugify(name)}"
 
 
 def write_bytes_atomic(path: Path, data: bytes) -> None:
