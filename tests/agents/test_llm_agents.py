@@ -155,12 +155,13 @@ def test_designer_sends_the_plan_parser_error_back_and_accepts_the_fix(fake_open
     assert "block 2" in reask["messages"][-1]["content"]
 
 
-def test_designer_keeps_a_prose_description_when_no_json_comes(fake_openai, client, ctx):
+def test_designer_keeps_any_description_without_asking_again(fake_openai, client, ctx):
     prose = "A tall animal: four legs, a body, a long neck and a small head."
-    fake_openai.push(prose, prose, prose, "plan", "order", json.dumps(giraffe(False)))
+    fake_openai.push(prose, "plan", "order", json.dumps(giraffe(False)))
     plan = llm_agents(client).designer.design(ctx)
     assert len(plan.blocks) == 7
-    assert fake_openai.requests[3]["messages"][2] == {"role": "assistant", "content": prose}
+    assert len(fake_openai.requests) == 4
+    assert fake_openai.requests[1]["messages"][2] == {"role": "assistant", "content": prose}
 
 
 def test_designer_replays_from_the_cache_on_resume(fake_openai, client, ctx, tmp_path):

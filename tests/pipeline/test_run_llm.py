@@ -121,11 +121,12 @@ def all_files_text(root: Path) -> str:
 def test_three_iteration_llm_run(fake_openai, tmp_path: Path):
     good = json.dumps({"blocks": giraffe_blocks(with_z=True)})
     with_missing = json.dumps(giraffe_blocks(with_z=True, extra_cube=True))
+    truncated = with_missing[: len(with_missing) // 2]  # an answer cut off mid-plan
     fake_openai.default = script(
-        [with_missing, "```json\n" + good + "\n```"], json.dumps(giraffe_blocks(with_z=False))
+        [truncated, with_missing, "```json\n" + good + "\n```"],
+        json.dumps(giraffe_blocks(with_z=False)),
     )
-    # the first design answer is cut off: the client must re-ask with the error
-    fake_openai.push(Status(429, headers={"Retry-After": "0.01"}), '{"description": "a gir')
+    fake_openai.push(Status(429, headers={"Retry-After": "0.01"}))  # the very first call
     out = tmp_path / "run"
     code, stdout, stderr = finish(
         run_cli(
@@ -150,6 +151,10 @@ def test_three_iteration_llm_run(fake_openai, tmp_path: Path):
     assert summary["usage"]["calls"] >= 3 * 4
     assert summary["usage"]["cost_usd"] > 0
 
+    # the cut-off plan was asked again, with the error, at the Position temperature
+    positions = [r for r in fake_openai.requests if r.get("temperature") == 0.25]
+    assert len(positions) == 3
+    assert positions[1]["messages"][-2]["content"] == truncated
     temperatures = {r.get("temperature") for r in fake_openai.requests}
     assert {0.5, 0.25, 0.4} <= temperatures
     judge_requests = [r for r in fake_openai.requests if r.get("temperature") == 0.4]

@@ -131,22 +131,6 @@ class PlanAnswer(BaseModel):
         return plan.model_copy(update={"target": target}) if target else plan
 
 
-class DescriptionAnswer(BaseModel):
-    """The design's first stage: the target's features, as any non-empty JSON value.
-
-    Only its text is used (it stays in the conversation), so any shape of JSON will do.
-    """
-
-    model_config = ConfigDict(extra="allow")
-
-    @model_validator(mode="before")
-    @classmethod
-    def _any_json(cls, value: Any) -> Any:
-        if value in ({}, [], None, ""):
-            raise ValueError("the description is empty; describe the features as JSON")
-        return value if isinstance(value, dict) else {"features": value}
-
-
 def _as_text(value: Any) -> str:
     if value is None:
         return ""
