@@ -16,6 +16,7 @@ lookup table, instead of quantising every frame on its own.
 from __future__ import annotations
 
 import functools
+import io
 import time
 from pathlib import Path
 
@@ -23,8 +24,10 @@ import numpy as np
 
 from idfra.bullet import pybullet
 from idfra.config import RECORDING, TABLE_RGBA, RecordingParams
+from idfra.render import save_png
 from idfra.sim.cameras import DIAGONAL, FINAL_VIEWS, Camera
 from idfra.sim.world import World
+from idfra.storage import write_bytes_atomic
 
 
 @functools.lru_cache(maxsize=16)
@@ -96,16 +99,6 @@ def _palette(frames: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     return palette.astype(np.uint8), lut.reshape(32, 32, 32)
 
 
-def save_png(image: np.ndarray, path: Path) -> Path:
-    from PIL import Image
-
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    Image.fromarray(image).save(tmp, format="PNG")
-    tmp.replace(path)
-    return path
-
-
 class Recorder:
     """Collects keyframes, final views and GIF frames of one build, and the time they cost."""
 
@@ -141,10 +134,8 @@ class Recorder:
     def keyframe(self, label: str) -> Path | None:
         if self.out_dir is None:
             return None
-        image = self._render(DIAGONAL)
-        path = save_png(
-            image, self.out_dir / "keyframes" / f"{len(self.keyframes):02d}_{label}.png"
-        )
+        path = self.out_dir / "keyframes" / f"{len(self.keyframes):02d}_{label}.png"
+        save_png(self._render(DIAGONAL), path)
         self.keyframes.append(path)
         return path
 
@@ -152,9 +143,9 @@ class Recorder:
         if self.out_dir is None:
             return {}
         for camera in FINAL_VIEWS:
-            self.views[camera.name] = save_png(
-                self._render(camera), self.out_dir / f"final_{camera.name}.png"
-            )
+            path = self.out_dir / f"final_{camera.name}.png"
+            save_png(self._render(camera), path)
+            self.views[camera.name] = path
         return self.views
 
     def write_gif(self) -> Path | None:
@@ -163,8 +154,6 @@ class Recorder:
         from PIL import Image
 
         path = self.out_dir / "execution.gif"
-        tmp = self.out_dir / "execution.gif.tmp"
-        self.out_dir.mkdir(parents=True, exist_ok=True)
         start = time.perf_counter()
         palette, lut = _palette(self.frames)
         images = []
@@ -173,8 +162,9 @@ class Recorder:
             image = Image.fromarray(lut[shifted[:, :, 0], shifted[:, :, 1], shifted[:, :, 2]], "P")
             image.putpalette(palette.tobytes())
             images.append(image)
+        buffer = io.BytesIO()
         images[0].save(
-            tmp,
+            buffer,
             format="GIF",
             save_all=True,
             append_images=images[1:],
@@ -182,7 +172,7 @@ class Recorder:
             loop=0,
             optimize=False,
         )
-        tmp.replace(path)
+        write_bytes_atomic(path, buffer.getvalue())
         self.render_seconds += time.perf_counter() - start
         self.gif_path = path
         return path

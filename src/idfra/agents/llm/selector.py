@@ -101,7 +101,6 @@ class LLMSelector:
         folder = Path(ctx.work_dir) / SELECTOR_RENDER_DIR if ctx.work_dir else scratch
         path = folder / f"render_{record.index:02d}.png"
         if not path.is_file():
-            folder.mkdir(parents=True, exist_ok=True)
             save_png(render_plan(record.plan, settle=True), path)
         return path
 
