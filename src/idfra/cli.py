@@ -14,6 +14,7 @@ from typing import Annotated, Any
 import typer
 from rich.console import Console
 from rich.table import Table
+from rich.text import Text
 
 from idfra.errors import IdfraError, InputError
 
@@ -27,8 +28,9 @@ app = typer.Typer(
 schema_app = typer.Typer(help="Print JSON Schemas of idfra's file formats.", no_args_is_help=True)
 app.add_typer(schema_app, name="schema")
 
-stderr = Console(stderr=True)
-stdout = Console()
+# user text (block names, paths, error messages) is never read as rich markup
+stderr = Console(stderr=True, markup=False, highlight=False)
+stdout = Console(markup=False, highlight=False)
 
 BlocksOption = Annotated[
     str, typer.Option("--blocks", "-b", help="Bundled block set name or path to a block set file")
@@ -41,6 +43,11 @@ class View(StrEnum):
     front = "front"
     side = "side"
     top = "top"
+
+
+def verdict(good: bool, yes: str, no: str) -> Text:
+    """A bold green or red closing line."""
+    return Text(yes, style="bold green") if good else Text(no, style="bold red")
 
 
 def print_json(value: Any) -> None:
@@ -112,7 +119,7 @@ def _print_check(result: Any) -> None:
         f"stable: {report.stable}   stable in build order: {report.stable_in_order}   "
         f"max displacement: {report.max_displacement_mm} mm"
     )
-    stdout.print("[bold green]OK[/]" if report.ok else "[bold red]NOT OK[/]")
+    stdout.print(verdict(report.ok, "OK", "NOT OK"))
 
 
 @app.command("render")

@@ -8,7 +8,7 @@ from typing import Annotated, Any
 import typer
 from rich.table import Table
 
-from idfra.cli import BlocksOption, JsonOption, app, print_json, stderr, stdout
+from idfra.cli import BlocksOption, JsonOption, app, print_json, stderr, stdout, verdict
 from idfra.errors import InputError
 from idfra.storage import default_run_dir
 
@@ -114,7 +114,7 @@ def _print_execution(full: dict[str, Any], out_dir: Path) -> None:
         f"{full['blocks_correct']}/{full['blocks_total']} blocks placed correctly; "
         f"sim {full['sim_seconds']:.1f} s, wall {full['wall_seconds']:.1f} s; written to {out_dir}"
     )
-    stdout.print("[bold green]SUCCESS[/]" if full["success"] else "[bold red]FAILED[/]")
+    stdout.print(verdict(full["success"], "SUCCESS", "FAILED"))
 
 
 @app.command("trials")

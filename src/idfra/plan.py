@@ -203,7 +203,8 @@ class AssemblyPlan(BaseModel):
 
 def _field_path(loc: tuple[int | str, ...]) -> str:
     parts = [str(p) for p in loc if not str(p).startswith("function-")]
-    return ".".join(parts) if parts else "(block)"
+    # the only whole-block check is that the dimensions fit the shape
+    return ".".join(parts) if parts else "dimensions"
 
 
 def parse_plan(data: Any, *, source: str) -> AssemblyPlan:

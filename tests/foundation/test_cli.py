@@ -102,3 +102,11 @@ def test_schema_and_blocksets_print_json():
     assert "blocks" in schema["properties"]
     sets = json.loads(idfra("blocksets", "--json").stdout)
     assert sets["giraffe"]["small-25x25x25-cuboid"]["number_available"] == 6
+
+
+def test_error_text_keeps_brackets(tmp_path):
+    plan = tmp_path / "p.json"
+    plan.write_text(json.dumps([{**cuboid(0, 0, 12.5, (25, 25, 25)), "color": [1, 2]}]))
+    result = idfra("check", str(plan), "--blocks", "giraffe")
+    assert result.returncode == 2
+    assert "[r, g, b] or [r, g, b, a]" in result.stderr
