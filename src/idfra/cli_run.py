@@ -99,8 +99,10 @@ def run_command(
         if not target.strip():
             raise InputError("TARGET is empty: say what to build, e.g. 'giraffe'")
         kind = choose_agent(agent, base_url, quiet=json_out)
-        if initial_plan is not None and not initial_plan.is_file():
-            raise InputError(f"{initial_plan}: no such plan file")
+        if initial_plan is not None:
+            from idfra.plan import load_plan
+
+            load_plan(initial_plan)  # bad input fails now, before a run directory exists
         config = RunConfig(
             target=target.strip(),
             blockset=blocks,
