@@ -9,12 +9,13 @@ import numpy as np
 import pytest
 
 from idfra.blocks import BlockSet, BlockType, Shape, load_blockset
+from idfra.inventory import yaw_matrix
 from idfra.plan import parse_plan
 from idfra.sim.executor import execute_plan
 from idfra.sim.kinematics import rotation_angle
 from idfra.sim.robot import UR5e, down_orientation
 from idfra.sim.suction import Suction
-from idfra.sim.world import BlockSpec, World, pose_matrix, yaw_rotation
+from idfra.sim.world import BlockSpec, World, pose_matrix
 
 
 def _plan(*blocks: dict):
@@ -39,7 +40,7 @@ def test_attach_keeps_the_blocks_pose_relative_to_the_tip():
         robot = UR5e(world)
         suction = Suction(world, robot)
         spec = BlockSpec(Shape.CUBOID, (0.05, 0.025, 0.025))
-        body = world.add_block(spec, (0.1, -0.6, 0.0125), yaw_rotation(0.7))
+        body = world.add_block(spec, (0.1, -0.6, 0.0125), yaw_matrix(40.0))
         world.settle(max_seconds=0.3)
         above = pose_matrix((0.105, -0.598, 0.06), down_orientation(0.2))
         assert robot.move_line(above).status.ok

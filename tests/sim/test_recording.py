@@ -7,17 +7,18 @@ from pathlib import Path
 import numpy as np
 
 from idfra.blocks import Shape
+from idfra.inventory import yaw_matrix
 from idfra.sim.cameras import FINAL_VIEWS
 from idfra.sim.recording import Recorder, _camera_image, render
 from idfra.sim.robot import UR5e
-from idfra.sim.world import BlockSpec, World, yaw_rotation
+from idfra.sim.world import BlockSpec, World
 
 
 def test_composited_render_matches_a_plain_render():
     with World() as world:
         UR5e(world)
         spec = BlockSpec(Shape.CUBOID, (0.05, 0.025, 0.025))
-        world.add_block(spec, (0.02, -0.5, 0.0125), yaw_rotation(0.4))
+        world.add_block(spec, (0.02, -0.5, 0.0125), yaw_matrix(23.0))
         world.add_block(
             BlockSpec(Shape.CYLINDER, (0.04, 0.04, 0.04)), (-0.05, -0.6, 0.02), np.eye(3)
         )

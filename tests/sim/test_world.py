@@ -72,7 +72,6 @@ def test_spawned_blocks_rest_on_the_table_at_half_height():
 def test_posts_under_a_slab_do_not_creep_while_kept_awake():
     """Four posts pressed between table and slab once yawed ~0.1 rad in 20 s (solver drift)."""
     from idfra.bullet import pybullet
-    from idfra.sim.world import yaw_rotation
 
     post = BlockSpec(Shape.CUBOID, (0.025, 0.025, 0.05))
     slab = BlockSpec(Shape.CUBOID, (0.09, 0.07, 0.02))
@@ -82,7 +81,7 @@ def test_posts_under_a_slab_do_not_creep_while_kept_awake():
             for x in (0.0325, -0.0325)
             for y in (0.0225, -0.0225)
         ]
-        bodies.append(world.add_block(slab, (0.0, -0.5, 0.061), yaw_rotation(0.0)))
+        bodies.append(world.add_block(slab, (0.0, -0.5, 0.061), np.eye(3)))
         world.step(240)
         before = [world.pose(b) for b in bodies]
         for _ in range(10):  # the robot working nearby keeps the stack awake

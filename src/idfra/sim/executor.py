@@ -34,7 +34,7 @@ from idfra.config import (
     MotionParams,
 )
 from idfra.geometry import resolve_heights
-from idfra.inventory import AXIS_ROTATIONS, allocate
+from idfra.inventory import AXIS_ROTATIONS, allocate, yaw_matrix
 from idfra.plan import AssemblyPlan
 from idfra.sim.kinematics import (
     lowest_joint_z,
@@ -52,7 +52,6 @@ from idfra.sim.world import (
     _table_polygon,
     build_area,
     pose_matrix,
-    yaw_rotation,
 )
 
 Z = np.array([0.0, 0.0, 1.0])
@@ -333,7 +332,7 @@ class Build:
         target = task.target[:3, :3]
         if task.spec.shape is Shape.CYLINDER:
             # yaw-free: keep the block's yaw as held, only its axis must be the planned one
-            candidates = [target @ yaw_rotation(a) for a in np.linspace(-math.pi, math.pi, 73)]
+            candidates = [target @ yaw_matrix(a) for a in np.linspace(-180.0, 180.0, 73)]
         else:
             candidates = [target @ s for s in box_symmetries(task.spec.extents_m)]
         best, best_cost = None, math.inf
@@ -465,7 +464,7 @@ class Build:
             angle_h = math.atan2(horizontal[1], horizontal[0])
             angle_n = math.atan2(n[1], n[0])
             beta = min((_wrap(angle_n - angle_h), _wrap(angle_n + math.pi - angle_h)), key=abs)
-            upright = yaw_rotation(beta) @ rot
+            upright = yaw_matrix(math.degrees(beta)) @ rot
             tilted = _rot_axis_angle(np.cross(Z, n), math.pi / 2) @ upright
             # the cup must stay high enough for the wrist to clear the table
             probe = pose_matrix([spot[0], spot[1], 0.0], tilted) @ np.linalg.inv(grip)

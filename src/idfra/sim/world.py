@@ -30,6 +30,7 @@ from idfra.config import (
     SpawnParams,
 )
 from idfra.errors import SimulationError
+from idfra.inventory import yaw_matrix
 
 BUILD_AREA_HALF_M = BUILD_AREA_HALF_MM / 1000.0
 
@@ -68,11 +69,6 @@ def pose_matrix(position: Sequence[float], rotation: np.ndarray) -> np.ndarray:
     out[:3, :3] = rotation
     out[:3, 3] = position
     return out
-
-
-def yaw_rotation(yaw_rad: float) -> np.ndarray:
-    c, s = math.cos(yaw_rad), math.sin(yaw_rad)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 @dataclass(frozen=True)
@@ -288,9 +284,10 @@ class World:
     ) -> tuple[list[int], bool]:
         """Blocks resting upright on the table at sampled poses (z = half height)."""
         layout, sampled = sample_spawn_layout(specs, rng, params)
-        bodies = []
-        for spec, (x, y, yaw) in zip(specs, layout, strict=True):
-            bodies.append(self.add_block(spec, (x, y, spec.extents_m[2] / 2), yaw_rotation(yaw)))
+        bodies = [
+            self.add_block(spec, (x, y, spec.extents_m[2] / 2), yaw_matrix(math.degrees(yaw)))
+            for spec, (x, y, yaw) in zip(specs, layout, strict=True)
+        ]
         return bodies, sampled
 
     # --- stepping -----------------------------------------------------------------------
