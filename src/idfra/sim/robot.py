@@ -21,7 +21,7 @@ from idfra.bullet import pybullet
 from idfra.config import MOTION, UR5E_JOINT_EFFORT_NM, MotionParams
 from idfra.sim import kinematics
 from idfra.sim.urdf import ASSET_PATH, JOINT_NAMES
-from idfra.sim.world import World
+from idfra.sim.world import World, pose_matrix, quat_to_matrix
 
 TIP_LINK = "suction_tip"
 TOOL_LINK = "suction_tool"
@@ -117,10 +117,7 @@ class UR5e:
         state = pybullet.getLinkState(
             self.body, self.tip_link, computeForwardKinematics=True, physicsClientId=self.cid
         )
-        out = np.eye(4)
-        out[:3, :3] = np.asarray(pybullet.getMatrixFromQuaternion(state[1])).reshape(3, 3)
-        out[:3, 3] = state[0]
-        return out
+        return pose_matrix(state[0], quat_to_matrix(state[1]))
 
     def command(self, q: np.ndarray, qd: np.ndarray) -> None:
         m = self.motion

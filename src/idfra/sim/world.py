@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from shapely import affinity
-from shapely.geometry import Point, Polygon, box
+from shapely.geometry import MultiPoint, Point, Polygon, box
 
 from idfra.blocks import Shape
 from idfra.bullet import BulletClient, pybullet
@@ -352,13 +352,8 @@ class World:
 
     def footprint(self, body: int) -> Polygon:
         """The body's shadow on the table (convex hull of its box corners)."""
-        from shapely.geometry import MultiPoint
-
         return MultiPoint([tuple(c[:2]) for c in self.corners(body)]).convex_hull
 
     def highest_top(self, exclude: Sequence[int] = ()) -> float:
         tops = [self.top_z(b) for b in self.blocks if b not in exclude]
         return max(tops, default=0.0)
-
-    def contacts(self, body: int) -> list[tuple]:
-        return list(pybullet.getContactPoints(bodyA=body, physicsClientId=self.cid))
