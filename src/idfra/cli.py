@@ -29,7 +29,7 @@ schema_app = typer.Typer(help="Print JSON Schemas of idfra's file formats.", no_
 app.add_typer(schema_app, name="schema")
 
 # user text (block names, paths, error messages) is never read as rich markup
-stderr = Console(stderr=True, markup=False, highlight=False)
+stderr = Console(stderr=True, markup=False, highlight=False, soft_wrap=True)
 stdout = Console(markup=False, highlight=False)
 
 BlocksOption = Annotated[

@@ -11,7 +11,7 @@ import typer
 
 from idfra.cli import JsonOption, app, print_json, stderr
 from idfra.config import DEFAULT_ITERATIONS, DEFAULT_MODEL
-from idfra.errors import ConfigError, InputError
+from idfra.errors import ConfigError, InputError, LLMError
 
 
 class AgentKind(StrEnum):
@@ -144,6 +144,9 @@ def run_command(
     except KeyboardInterrupt:
         stderr.print(f"interrupted: resume with  idfra run --resume {store.root}")
         raise typer.Exit(130) from None
+    except LLMError as exc:
+        stderr.print(f"error: {exc}; resume with  idfra run --resume {store.root}")
+        raise typer.Exit(1) from None
     if json_out:
         print_json(summary)
     else:

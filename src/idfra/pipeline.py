@@ -19,7 +19,7 @@ from idfra.agents.base import Agents, BuildSummary, Context, Feedback, Iteration
 from idfra.blocks import BlockSet, load_blockset
 from idfra.check import CheckReport, check_plan
 from idfra.config import DEFAULT_ITERATIONS
-from idfra.errors import IdfraError, InputError, LLMError
+from idfra.errors import IdfraError, InputError, LLMAnswerError
 from idfra.geometry import resolve_heights
 from idfra.plan import AssemblyPlan, load_plan, parse_plan
 from idfra.render import render_plan, save_png
@@ -222,7 +222,12 @@ def usage_of(agents: Agents) -> dict[str, Any]:
 
 
 class Loop:
-    """One IDfRA run: the agents, the robot and the run directory."""
+    """One IDfRA run: the agents, the robot and the run directory.
+
+    An agent whose answers stay invalid after the re-asks fails its iteration and the run
+    goes on; a model server that cannot be reached (``LLMError``) stops the run, which
+    can then be resumed.
+    """
 
     def __init__(
         self,
@@ -282,7 +287,7 @@ class Loop:
                 return load_plan(self.config.initial_plan), None
             try:
                 return self._timed("agents", lambda: self.agents.designer.design(self.ctx)), None
-            except LLMError as exc:
+            except LLMAnswerError as exc:
                 if self.fallback_designer is None:
                     raise
                 note = f"designer failed ({exc}); used the offline designer"
@@ -291,7 +296,7 @@ class Loop:
         try:
             plan = self._timed("agents", lambda: self.agents.replanner.replan(self.ctx, history))
             return plan, None
-        except LLMError as exc:
+        except LLMAnswerError as exc:
             note = f"replanner failed ({exc}); kept the previous plan"
             self.progress.say(note)
             return history[-1].plan, note
@@ -334,7 +339,7 @@ class Loop:
             record.feedback = self._timed(
                 "agents", lambda: self.agents.judge.judge(self.ctx, record)
             )
-        except LLMError as exc:
+        except LLMAnswerError as exc:
             record.failed = f"judge failed ({exc})"
             self.progress.say(record.failed)
         return record
