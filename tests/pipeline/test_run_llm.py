@@ -214,3 +214,37 @@ def test_interrupted_run_resumes(fake_openai, tmp_path: Path):
     resumed = fake_openai.requests[before:]
     assert sum(1 for r in resumed if r.get("temperature") == 0.4) == 2
     assert SECRET not in all_files_text(out)
+
+
+@pytest.mark.timeout(600)
+def test_a_judge_that_never_answers_json_fails_its_iterations_not_the_run(fake_openai, tmp_path):
+    fake_openai.default = by_temperature(
+        {
+            0.5: json.dumps(giraffe_blocks(with_z=False)),
+            0.25: json.dumps(giraffe_blocks(with_z=True)),
+            0.4: "I like it a lot.",
+            0.0: '{"winner": "A"}',
+        }
+    )
+    out = tmp_path / "run"
+    code, stdout, stderr = finish(
+        run_cli(
+            "giraffe",
+            "--blocks",
+            "giraffe",
+            "--iterations",
+            "2",
+            "--out",
+            str(out),
+            "--json",
+            url=fake_openai.url,
+        )
+    )
+    assert code == 0, stderr
+    summary = json.loads(stdout)
+    assert [it["feedback"] for it in summary["iterations"]] == [None, None]
+    for index in (0, 1):
+        meta = json.loads((out / "iterations" / f"{index:02d}" / "iteration.json").read_text())
+        assert meta["failed"].startswith("judge failed")
+    # three tries per Judge call: the answer and two re-asks with the error
+    assert sum(1 for r in fake_openai.requests if r.get("temperature") == 0.4) == 6
