@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 from pydantic import BaseModel
+from scipy.spatial.transform import Rotation
 from shapely.geometry import LineString, Point
 
 from idfra.blocks import BlockSet, Shape
@@ -63,6 +64,7 @@ STAGING_ARM_CLEARANCE_M = 0.015  # the arm turning a block keeps this far from o
 # after setting a block down sideways, the cup backs off this far before rising (further,
 # at that height, and the wrist sweeps over the blocks between the spot and the base)
 STAGING_BACK_OFF_M = 0.025
+RELEASE_PAUSE_S = 0.05  # after a release, before the cup moves away
 STAGING_CANDIDATES = 120  # spots tried per turn (IK and clearance first: a rejection is cheap)
 
 
@@ -169,12 +171,6 @@ def _wrap(angle: float) -> float:
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
-def _rot_axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
-    axis = axis / np.linalg.norm(axis)
-    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    return np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * (k @ k)
-
-
 # --- the build ---------------------------------------------------------------------------
 @dataclass
 class _Placed:
@@ -240,8 +236,10 @@ class Build:
             self._event("timeout", block, f"{what}: {outcome.detail}")
         return outcome.status.ok
 
-    def _tip_at(self, position: np.ndarray, rotation: np.ndarray) -> np.ndarray:
-        return pose_matrix(position, rotation)
+    def _release(self) -> None:
+        """Let go of the held block and give it a moment to settle before the cup moves."""
+        self.suction.release()
+        self.world.step(round(RELEASE_PAUSE_S / self.world.params.dt))
 
     def _support_touch(self, body: int) -> bool:
         """The held block rests on something below it (a contact with a vertical normal)."""
@@ -288,13 +286,13 @@ class Build:
             yaw = tool_yaw(self.robot.tip_pose()[:3, :3]) if grasp_yaw is None else grasp_yaw
             down = down_orientation(yaw)
             transit_z = self._transit_tip_z(None)
-            above = self._tip_at(np.array([top[0], top[1], transit_z]), down)
+            above = pose_matrix([top[0], top[1], transit_z], down)
             if not self._move(above, index, "move above the block").status.ok:
                 return False
-            hover = self._tip_at(top + Z * m.hover_m, down)
+            hover = pose_matrix(top + Z * m.hover_m, down)
             if not self._move(hover, index, "hover above the block").status.ok:
                 return False
-            touch = self._tip_at(top - Z * m.approach_overshoot_m, down)
+            touch = pose_matrix(top - Z * m.approach_overshoot_m, down)
             outcome = self._move(
                 touch,
                 index,
@@ -375,8 +373,7 @@ class Build:
             attached=grip,
             stop=lambda: self._support_touch(body),
         )
-        self.suction.release()
-        self.world.step(round(0.05 / self.world.params.dt))
+        self._release()
         retreat = self.robot.tip_pose()
         retreat[2, 3] += m.retreat_m
         self._move(retreat, task.index, "retreat", speed=m.approach_speed_m_s * 2)
@@ -458,14 +455,14 @@ class Build:
         horizontal /= np.linalg.norm(horizontal)
         new_height = float(np.abs(axis) @ extents)
         new_radius = float(np.linalg.norm(extents)) / 2.0
+        angle_h = math.atan2(horizontal[1], horizontal[0])
         bystanders = [b for b in self.world.blocks if b != body]
         for spot in self._staging_spots(body, new_radius)[:STAGING_CANDIDATES]:
             n = np.array([-spot[0], -spot[1], 0.0]) / math.hypot(*spot)  # towards the base
-            angle_h = math.atan2(horizontal[1], horizontal[0])
             angle_n = math.atan2(n[1], n[0])
             beta = min((_wrap(angle_n - angle_h), _wrap(angle_n + math.pi - angle_h)), key=abs)
             upright = yaw_matrix(math.degrees(beta)) @ rot
-            tilted = _rot_axis_angle(np.cross(Z, n), math.pi / 2) @ upright
+            tilted = Rotation.from_rotvec(np.cross(Z, n) * (math.pi / 2)).as_matrix() @ upright
             # the cup must stay high enough for the wrist to clear the table
             probe = pose_matrix([spot[0], spot[1], 0.0], tilted) @ np.linalg.inv(grip)
             centre_z = max(
@@ -515,13 +512,10 @@ class Build:
                 attached=grip,
                 stop=lambda: self._support_touch(body),
             )
-            self.suction.release()
-            self.world.step(round(0.05 / self.world.params.dt))
+            self._release()
             tip = self.robot.tip_pose()
             back = tip.copy()
-            back[:3, 3] -= (
-                tip[:3, 2] * STAGING_BACK_OFF_M
-            )  # along the cup's axis, away from the face
+            back[:3, 3] -= tip[:3, 2] * STAGING_BACK_OFF_M  # along the cup's axis, off the face
             self._move(back, task.index, "back off the block", speed=m.approach_speed_m_s * 2)
             up = self.robot.tip_pose()
             up[2, 3] = max(up[2, 3] + m.clearance_m, self._transit_tip_z(None))
