@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -132,9 +133,13 @@ def test_missing_blocks_are_reported_and_not_built():
 def test_keyframes_and_views_are_written(tmp_path):
     result = execute_plan(_plan(_cuboid(25, 25, 50)), HOUSE, seed=8, out_dir=tmp_path)
     assert len(result.keyframes) == 2  # after the block, and the final frame
-    assert all((tmp_path / "keyframes").glob("*.png"))
+    written = sorted((tmp_path / "keyframes").glob("*.png"))
+    assert [Path(p) for p in result.keyframes] == written
+    assert [p.name for p in written] == ["00_block00.png", "01_final.png"]
     assert set(result.views) == {"diagonal", "front", "side"}
-    assert result.gif is None
+    assert all(Path(p) == tmp_path / f"final_{v}.png" for v, p in result.views.items())
+    assert all(Path(p).is_file() for p in result.views.values())
+    assert result.gif is None and not (tmp_path / "execution.gif").exists()
 
 
 def test_a_tiny_custom_blockset_is_enough():

@@ -22,15 +22,16 @@ def test_composited_render_matches_a_plain_render():
         world.add_block(
             BlockSpec(Shape.CYLINDER, (0.04, 0.04, 0.04)), (-0.05, -0.6, 0.02), np.eye(3)
         )
+        plains = []
         for camera in FINAL_VIEWS:
             plain, _ = _camera_image(world.cid, camera, mask=False)
+            plains.append(plain)
             fast = render(world, camera)
             assert fast.shape == (camera.height, camera.width, 3)
             assert np.mean(np.any(fast != plain, axis=2)) < 1e-3
-        # the table is visible again afterwards
+        # the table is visible again afterwards: a plain render is the one from before
         again, _ = _camera_image(world.cid, FINAL_VIEWS[0], mask=False)
-        assert np.array_equal(again, _camera_image(world.cid, FINAL_VIEWS[0], mask=False)[0])
-        assert np.mean(np.any(again != render(world, FINAL_VIEWS[0]), axis=2)) < 1e-3
+        assert np.array_equal(again, plains[0])
 
 
 def test_gif_frames_at_the_papers_rate(tmp_path: Path):
