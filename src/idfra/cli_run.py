@@ -10,13 +10,19 @@ from typing import Annotated
 import typer
 
 from idfra.cli import JsonOption, app, print_json, stderr
-from idfra.config import DEFAULT_ITERATIONS, DEFAULT_MODEL
+from idfra.config import DEFAULT_ITERATIONS, DEFAULT_MODEL, JUDGE_MAX_KEYFRAMES
 from idfra.errors import ConfigError, InputError, LLMError
 
 
 class AgentKind(StrEnum):
     llm = "llm"
     offline = "offline"
+
+
+class ImageDetail(StrEnum):
+    auto = "auto"
+    low = "low"
+    high = "high"
 
 
 CONFIGURE_HINT = (
@@ -51,16 +57,25 @@ def run_command(
         str | None, typer.Option("--blocks", "-b", help="Bundled block set name or file")
     ] = None,
     iterations: Annotated[
-        int | None, typer.Option("--iterations", "-n", min=1, max=100, help="Iterations (10)")
+        int | None,
+        typer.Option(
+            "--iterations", "-n", min=1, max=100, envvar="IDFRA_ITERATIONS", help="Iterations (10)"
+        ),
     ] = None,
-    agent: Annotated[AgentKind | None, typer.Option("--agent", help="llm or offline")] = None,
-    model: Annotated[str | None, typer.Option("--model", help="Model name (gpt-4o)")] = None,
+    agent: Annotated[
+        AgentKind | None, typer.Option("--agent", envvar="IDFRA_AGENT", help="llm or offline")
+    ] = None,
+    model: Annotated[
+        str | None, typer.Option("--model", envvar="IDFRA_MODEL", help="Model name (gpt-4o)")
+    ] = None,
     base_url: Annotated[
         str | None,
         typer.Option("--base-url", envvar="OPENAI_BASE_URL", help="OpenAI-compatible server"),
     ] = None,
     out: Annotated[Path | None, typer.Option("--out", "-o", help="Run directory")] = None,
-    seed: Annotated[int, typer.Option("--seed", help="Seed of every random choice")] = 0,
+    seed: Annotated[
+        int, typer.Option("--seed", envvar="IDFRA_SEED", help="Seed of every random choice")
+    ] = 0,
     resume: Annotated[
         Path | None, typer.Option("--resume", help="Continue the run in this directory")
     ] = None,
@@ -75,6 +90,14 @@ def run_command(
     snap: Annotated[
         bool, typer.Option("--snap/--no-snap", help="Snap replanned z onto supports")
     ] = True,
+    image_detail: Annotated[
+        ImageDetail,
+        typer.Option("--image-detail", envvar="IDFRA_IMAGE_DETAIL", help="Detail of images sent"),
+    ] = ImageDetail.auto,
+    max_keyframes: Annotated[
+        int,
+        typer.Option("--max-keyframes", min=1, max=64, help="Placement keyframes the Judge sees"),
+    ] = JUDGE_MAX_KEYFRAMES,
     json_out: JsonOption = False,
 ) -> None:
     """Run the IDfRA loop: design, build with the robot, judge, replan; then select."""
@@ -114,6 +137,8 @@ def run_command(
             gif=gif,
             build_facts=build_facts,
             snap=snap,
+            image_detail=image_detail.value,
+            max_keyframes=max_keyframes,
             initial_plan=str(initial_plan) if initial_plan else None,
         )
         store = RunStore(out or default_run_dir(config.target))
@@ -177,4 +202,10 @@ def build_agents(config, run_dir: Path):
     client = LLMClient(
         model=config.model or DEFAULT_MODEL, base_url=config.base_url, run_dir=run_dir
     )
-    return llm_agents(client, build_facts=config.build_facts, snap=config.snap)
+    return llm_agents(
+        client,
+        build_facts=config.build_facts,
+        snap=config.snap,
+        image_detail=config.image_detail,
+        max_keyframes=config.max_keyframes,
+    )

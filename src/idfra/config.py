@@ -65,6 +65,7 @@ class Temperatures:
 
 PHYSICS = PhysicsParams()
 TEMPERATURES = Temperatures()
+JUDGE_MAX_KEYFRAMES = 8  # placement keyframes shown to the Judge (the final views come on top)
 DEFAULT_ITERATIONS = 10
 DEFAULT_MODEL = "gpt-4o"
 

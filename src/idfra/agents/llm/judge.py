@@ -20,13 +20,13 @@ from idfra.agents.base import BuildSummary, Context, Feedback, IterationRecord
 from idfra.agents.llm.history import missing_with_steps, number
 from idfra.agents.llm.prompts import available_blocks_json, render_prompt
 from idfra.agents.llm.schemas import FeedbackAnswer
-from idfra.config import PLACE_TOL_MM, PLACE_TOL_RAD, TEMPERATURES
+from idfra.config import JUDGE_MAX_KEYFRAMES, PLACE_TOL_MM, PLACE_TOL_RAD, TEMPERATURES
 from idfra.inventory import allocate
 from idfra.llm import LLMClient, image_part, system_message, text_part
 from idfra.llm.messages import ImageDetail, Message
 from idfra.plan import AssemblyPlan
 
-DEFAULT_MAX_KEYFRAMES = 8
+DEFAULT_MAX_KEYFRAMES = JUDGE_MAX_KEYFRAMES
 MAX_EVENTS = 20  # events quoted to the Judge; a long build's tail is summarised by count
 FINAL_MARK = "final"  # a keyframe whose file name holds this is a final view
 KEYFRAME_BLOCK = re.compile(r"block(\d+)$")  # the executor names placements NN_block<plan index>
