@@ -15,19 +15,24 @@ from dataclasses import asdict, dataclass
 from idfra.agents.base import IterationRecord
 from idfra.blocks import BlockSet
 from idfra.config import PLACE_TOL_MM, PLACE_TOL_RAD
+from idfra.geometry import (
+    COM_OUTSIDE_SUPPORT,
+    FLOATING,
+    OUT_OF_WORKSPACE,
+    OVERHANG,
+    OVERLAP,
+)
 from idfra.inventory import allocate
+from idfra.plan import AssemblyPlan
 
 MISSING = "missing"
-FLOATING = "floating"
-OVERLAP = "overlap"
-OUT_OF_WORKSPACE = "out_of_workspace"
-OVERHANG = "overhang"
-COM_OUTSIDE_SUPPORT = "com_outside_support"
 UNSTABLE = "unstable"  # drifted under gravity in the check
 MOVED = "moved"  # the robot's build left it off its pose
 FELL = "fell"  # ... turned over
 EVENT = "event"  # something the executor reported
 UNUSED = "unused"
+# geometry warnings: a design choice, not a defect, once the plan stood everywhere
+WARNINGS = frozenset({OVERHANG, COM_OUTSIDE_SUPPORT})
 
 # the repair verb each issue asks for (the first word of its suggestion)
 ACTIONS = {
@@ -104,15 +109,29 @@ def diagnose(record: IterationRecord, blockset: BlockSet) -> list[Issue]:
     return issues
 
 
-def unused_types(record: IterationRecord, blockset: BlockSet) -> list[Issue]:
-    allocation = allocate(record.plan, blockset)
+def stood_everywhere(record: IterationRecord) -> bool:
+    """No geometry error, stable as a whole and at each build step, and built if it was."""
+    return (
+        record.check.ok
+        and record.check.stable_in_order is not False
+        and (record.build is None or record.build.success)
+    )
+
+
+def free_counts(plan: AssemblyPlan, blockset: BlockSet) -> Counter[str]:
+    """How many of each type the plan leaves free (missing uses take none)."""
+    allocation = allocate(plan, blockset)
     used = Counter(b.block_type.key for b in allocation.placed if b.block_type is not None)
-    out = []
-    for t in blockset.types:
-        left = t.count - used[t.key]
-        if left > 0:
-            out.append(Issue(UNUSED, None, t.label, f"{left} of {t.count} unused"))
-    return out
+    return Counter({t.key: t.count - used[t.key] for t in blockset.types})
+
+
+def unused_types(record: IterationRecord, blockset: BlockSet) -> list[Issue]:
+    free = free_counts(record.plan, blockset)
+    return [
+        Issue(UNUSED, None, t.label, f"{free[t.key]} of {t.count} unused")
+        for t in blockset.types
+        if free[t.key] > 0
+    ]
 
 
 _SUGGESTION = re.compile(r"^(?P<action>\w+)\b[^\d]*?\bstep (?P<step>\d+)", re.IGNORECASE)

@@ -21,12 +21,13 @@ from idfra.agents.offline.diagnosis import (
     OVERLAP,
     UNSTABLE,
     UNUSED,
+    WARNINGS,
     Issue,
     diagnose,
+    stood_everywhere,
 )
 from idfra.agents.offline.parts import GAP_MM
-
-WARNINGS = {"overhang", "com_outside_support"}
+from idfra.geometry import COM_OUTSIDE_SUPPORT, OVERHANG
 
 RESEMBLANCE_NOT_ASSESSED = (
     "Not assessed: the offline judge has no vision or language model, so it cannot tell "
@@ -38,8 +39,8 @@ _ADVICE = {
     FLOATING: "lower it onto the block or table below it",
     OVERLAP: f"move it clear of its neighbour, leaving a {GAP_MM:g} mm gap",
     OUT_OF_WORKSPACE: "move it inside the build area (|x|, |y| <= 110 mm)",
-    "overhang": "move it back over its support",
-    "com_outside_support": "move its centre back over its support",
+    OVERHANG: "move it back over its support",
+    COM_OUTSIDE_SUPPORT: "move its centre back over its support",
     UNSTABLE: "centre it on its support, or lower it",
     MOVED: f"widen the gap to its neighbours to {GAP_MM:g} mm or more, centre it on its "
     "support, or drop it",
@@ -65,12 +66,7 @@ class OfflineJudge:
         problems = [i for i in issues if i.kind != UNUSED]
         unused = [i for i in issues if i.kind == UNUSED]
         # an overhang that stood in the check and in the build is a design choice: a note
-        sound = (
-            record.check.ok
-            and record.check.stable_in_order is not False
-            and (record.build is None or record.build.success)
-        )
-        if sound:
+        if stood_everywhere(record):
             notes = [i for i in problems if i.kind in WARNINGS]
             problems = [i for i in problems if i.kind not in WARNINGS]
         else:

@@ -18,7 +18,7 @@ from shapely.ops import unary_union
 
 from idfra.blocks import BlockSet, BlockType, Shape
 from idfra.config import BUILD_AREA_HALF_MM, MIN_CONTACT_AREA_MM2
-from idfra.geometry import footprint
+from idfra.geometry import GROUND, footprint
 from idfra.plan import AssemblyPlan, Dimensions, PlacedBlock, Position
 
 # Free space between neighbours side by side: the robot places within ~1-2 mm, and a
@@ -34,9 +34,6 @@ SUPPORT_MARGIN_MM = 3.0
 LEVEL_TOL_MM = 0.5
 
 RGBA = tuple[float, float, float, float]
-
-
-GROUND = "ground"
 
 
 class Unbuildable(Exception):

@@ -12,6 +12,7 @@ from collections.abc import Iterable
 
 from shapely.ops import unary_union
 
+from idfra.agents.offline.diagnosis import free_counts
 from idfra.agents.offline.parts import GAP_MM, Part, make_block
 from idfra.blocks import BlockSet, BlockType, Shape
 from idfra.config import BUILD_AREA_HALF_MM, CONTACT_TOL_MM
@@ -200,13 +201,6 @@ def lower_top(plan: AssemblyPlan) -> AssemblyPlan:
 
 
 # --- substitution ---------------------------------------------------------------------------
-
-
-def free_counts(plan: AssemblyPlan, blockset: BlockSet) -> Counter[str]:
-    """How many of each type the plan leaves free (missing uses take none)."""
-    allocation = allocate(plan, blockset)
-    used = Counter(b.block_type.key for b in allocation.placed if b.block_type is not None)
-    return Counter({t.key: t.count - used[t.key] for t in blockset.types})
 
 
 def orientations(t: BlockType) -> list[Part]:

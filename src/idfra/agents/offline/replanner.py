@@ -26,9 +26,11 @@ from idfra.agents.offline.diagnosis import (
     OVERLAP,
     UNSTABLE,
     UNUSED,
+    WARNINGS,
     Issue,
     diagnose,
     parse_suggestion,
+    stood_everywhere,
 )
 from idfra.agents.offline.repairs import (
     bottom_up,
@@ -83,13 +85,8 @@ def _issues_of(record: IterationRecord, blockset: BlockSet) -> list[Issue]:
         parsed = parse_suggestion(text)
         if parsed and parsed[1] not in named and 0 <= parsed[1] < len(record.plan.blocks):
             issues.append(Issue(UNSTABLE, parsed[1], record.plan.blocks[parsed[1]].name, text))
-    sound = (
-        record.check.ok
-        and record.check.stable_in_order is not False
-        and (record.build is None or record.build.success)
-    )
     # an overhang that stood everywhere is a design choice, not something to repair
-    ignore = {UNUSED} | ({"overhang", "com_outside_support"} if sound else set())
+    ignore = {UNUSED} | (WARNINGS if stood_everywhere(record) else set())
     return [i for i in issues if i.kind not in ignore]
 
 
@@ -132,7 +129,7 @@ class OfflineReplanner:
                 and i.index is not None
                 and _times_flagged(history, i.name) > 0
             }
-            tried = self._candidates(current, current_report, issues, blockset, escalate)
+            tried = self._candidates(current, issues, blockset, escalate)
             round_best: Candidate | None = None
             for label, make in tried[:MAX_CANDIDATES_PER_ROUND]:
                 try:
@@ -167,7 +164,6 @@ class OfflineReplanner:
     def _candidates(
         self,
         plan: AssemblyPlan,
-        report: CheckReport,
         issues: list[Issue],
         blockset: BlockSet,
         escalate: set[int | None],
@@ -184,7 +180,7 @@ class OfflineReplanner:
             for _ in range(2):
                 check = check_plan(fixed, blockset, physics=False).report
                 for b in check.blocks:
-                    if "overhang" in b.warnings or "com_outside_support" in b.warnings:
+                    if WARNINGS.intersection(b.warnings):
                         fixed = recentre_on_support(fixed, b.index)
                 check = check_plan(fixed, blockset, physics=False).report
                 for b in check.blocks:
@@ -228,7 +224,6 @@ class OfflineReplanner:
                 )
         if any(i.kind not in ROBOT_KINDS for i in issues) or escalate:
             out.append(("lower the top", lambda: lower_top(plan)))
-        del report
         return out
 
 
