@@ -27,7 +27,8 @@ MAX_BUILD_HEIGHT_MM = 400.0
 TABLE_CENTER_M = (0.0, -0.5)  # plan origin in the world, on the table top (z = 0)
 TABLE_HALF_EXTENT_M = 0.3
 TABLE_THICKNESS_M = 0.02
-TABLE_RGBA = (0.2, 0.2, 0.2, 1.0)
+TABLE_RGBA = (0.2, 0.2, 0.2, 1.0)  # the robot world's table (paper)
+RENDER_TABLE_RGBA = (0.78, 0.78, 0.76, 1.0)  # plan renders: planned colours stand out on it
 
 # --- tolerances for "it stayed where it was planned" ---------------------------
 PLACE_TOL_MM = 10.0

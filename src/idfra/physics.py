@@ -21,8 +21,8 @@ from idfra.config import (
     PHYSICS,
     PLACE_TOL_MM,
     PLACE_TOL_RAD,
+    RENDER_TABLE_RGBA,
     TABLE_HALF_EXTENT_M,
-    TABLE_RGBA,
     PhysicsParams,
 )
 from idfra.plan import AssemblyPlan, PlacedBlock
@@ -85,7 +85,7 @@ class StabilityWorld:
         if visual:
             table = [TABLE_HALF_EXTENT_M, TABLE_HALF_EXTENT_M, 0.05]
             ground_visual = self.client.createVisualShape(
-                pybullet.GEOM_BOX, halfExtents=table, rgbaColor=TABLE_RGBA
+                pybullet.GEOM_BOX, halfExtents=table, rgbaColor=RENDER_TABLE_RGBA
             )
         self.ground = self.client.createMultiBody(
             0.0, ground_shape, ground_visual, [0.0, 0.0, -0.05]
