@@ -154,15 +154,8 @@ def _as_items(value: Any) -> list[str]:
     return [_as_text(value)]
 
 
-class FeedbackAnswer(BaseModel):
+class FeedbackAnswer(Feedback):
     """The Judge's assessment (paper §III-B); extra keys a model adds are kept."""
-
-    model_config = ConfigDict(extra="allow")
-
-    unavailable_blocks: str = ""
-    missing_block_impact: str = ""
-    resemblance: str = ""
-    suggestions: list[str] = Field(default_factory=list)
 
     @model_validator(mode="before")
     @classmethod

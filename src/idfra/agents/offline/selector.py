@@ -7,6 +7,8 @@ equals the later iteration wins. The ranking is recorded as the ``bracket``.
 
 from __future__ import annotations
 
+from dataclasses import asdict
+
 from idfra.agents.base import Context, IterationRecord, Selection
 from idfra.agents.offline.score import score_record
 
@@ -21,14 +23,7 @@ class OfflineSelector:
         ranking = sorted(scored, key=lambda item: (item[0], item[1]), reverse=True)
         best_score, best_index = ranking[0]
         bracket = [
-            {
-                "rank": rank + 1,
-                "iteration": index,
-                "no_missing": score.no_missing,
-                "stable": score.stable,
-                "robot_success": score.robot_success,
-                "blocks_used": score.blocks_used,
-            }
+            {"rank": rank + 1, "iteration": index, **asdict(score)}
             for rank, (score, index) in enumerate(ranking)
         ]
         ties = [i for s, i in ranking if s == best_score]
