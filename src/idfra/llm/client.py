@@ -39,7 +39,7 @@ from idfra.llm.cache import CachedAnswer, ResponseCache, cache_key
 from idfra.llm.jsonparse import JSONExtractError, json_candidates
 from idfra.llm.messages import Message, assistant_message, count_images, user_message
 from idfra.llm.pricing import PriceOverrides, PriceTable
-from idfra.llm.transcript import CallUsage, Transcript, TranscriptEntry
+from idfra.llm.transcript import REDACTED, CallUsage, Transcript, TranscriptEntry
 from idfra.llm.usage import CallRecord, ResponseFormatKind, Usage
 
 T = TypeVar("T")
@@ -507,7 +507,7 @@ class LLMClient:
 
     def _redacted(self, text: str) -> str:
         for secret in self._secrets:
-            text = text.replace(secret, "[redacted]")
+            text = text.replace(secret, REDACTED)
         return text
 
     def _record(
