@@ -75,9 +75,14 @@ def test_cylinders_stay_upright_and_neighbours_keep_a_gap():
     blockset = load_blockset("burger")
     plan = OfflineDesigner().design(Context(target="burger", blockset=blockset))
     resolved = check_plan(plan, blockset).plan
-    for block in resolved.blocks:
-        if block.shape is Shape.CYLINDER:
-            assert block.dimensions.radius is not None
+    allocation = allocate(resolved, blockset)
+    cylinders = [
+        alloc
+        for alloc, block in zip(allocation.blocks, resolved.blocks, strict=True)
+        if block.shape is Shape.CYLINDER
+    ]
+    assert cylinders, "the burger set's buns and patties are cylinders"
+    assert not any(c.missing or c.needs_reorientation for c in cylinders)
     # blocks side by side at overlapping heights are at least the gap apart
     blocks = resolved.blocks
     for i, a in enumerate(blocks):
