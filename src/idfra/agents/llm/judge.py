@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 from idfra.agents.base import BuildSummary, Context, Feedback, IterationRecord
-from idfra.agents.llm.history import missing_with_steps, number
+from idfra.agents.llm.history import compact_block, missing_with_steps, number
 from idfra.agents.llm.prompts import available_blocks_json, render_prompt
 from idfra.agents.llm.schemas import FeedbackAnswer
 from idfra.config import JUDGE_MAX_KEYFRAMES, PLACE_TOL_MM, PLACE_TOL_RAD, TEMPERATURES
@@ -224,11 +224,7 @@ def keyframe_step(frame: Path) -> int | None:
 
 def _plan_lines(plan: AssemblyPlan) -> str:
     """The plan without names and colours, one step per line."""
-    steps = plan.without_semantics()
-    for step in steps:
-        step["dimensions"] = {k: number(v) for k, v in step["dimensions"].items() if v is not None}
-        step["position"] = {k: number(v) for k, v in step["position"].items()}
-        step["yaw"] = number(step["yaw"])
+    steps = [compact_block(i + 1, b, semantics=False) for i, b in enumerate(plan.blocks)]
     return "[\n" + ",\n".join(f"  {json.dumps(s)}" for s in steps) + "\n]"
 
 
