@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from shapely.geometry import Point, Polygon
 from shapely.ops import unary_union
 
+from idfra.agents.offline.keywords import normalise
 from idfra.blocks import BlockSet, BlockType, Shape
 from idfra.config import BUILD_AREA_HALF_MM, MIN_CONTACT_AREA_MM2
 from idfra.geometry import GROUND, footprint
@@ -269,7 +270,7 @@ BUN_TOP: RGBA = (0.88, 0.65, 0.32, 1.0)
 
 
 def theme_for(target: str) -> dict[str, RGBA]:
-    text = " ".join(target.lower().split())
+    text = normalise(target)  # as the keyword table reads it: "Ceiling-Fan" is a ceiling fan
     for keyword, theme in THEMES.items():
         if keyword in text:
             return theme
