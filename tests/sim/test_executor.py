@@ -139,6 +139,7 @@ def test_keyframes_and_views_are_written(tmp_path):
     assert set(result.views) == {"diagonal", "front", "side"}
     assert all(Path(p) == tmp_path / f"final_{v}.png" for v, p in result.views.items())
     assert all(Path(p).is_file() for p in result.views.values())
+    assert written[-1].read_bytes() == Path(result.views["diagonal"]).read_bytes()
     assert result.gif is None and not (tmp_path / "execution.gif").exists()
 
 

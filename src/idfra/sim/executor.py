@@ -613,9 +613,7 @@ class Build:
         self.park()
         self.world.settle()
         self._check_knocked(-1)
-        if self.recorder.out_dir is not None:
-            self.recorder.keyframe("final")
-            self.recorder.final_views()
+        self.recorder.final()
         gif = self.recorder.write_gif()
         outcomes = [self._outcome(t, placed_ok.get(t.index, False)) for t in self.tasks]
         correct = sum(o.ok for o in outcomes)

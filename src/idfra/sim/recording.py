@@ -131,20 +131,25 @@ class Recorder:
     def _gif_frame(self, _steps: int) -> None:
         self.frames.append(self._render(DIAGONAL))
 
-    def keyframe(self, label: str) -> Path | None:
+    def keyframe(self, label: str, image: np.ndarray | None = None) -> Path | None:
+        """Save a diagonal keyframe (``image`` if it was just rendered from ``DIAGONAL``)."""
         if self.out_dir is None:
             return None
         path = self.out_dir / "keyframes" / f"{len(self.keyframes):02d}_{label}.png"
-        save_png(self._render(DIAGONAL), path)
+        save_png(self._render(DIAGONAL) if image is None else image, path)
         self.keyframes.append(path)
         return path
 
-    def final_views(self) -> dict[str, Path]:
+    def final(self) -> dict[str, Path]:
+        """The ``final`` keyframe and the final views (the diagonal rendered once for both)."""
         if self.out_dir is None:
             return {}
         for camera in FINAL_VIEWS:
+            image = self._render(camera)
+            if camera == DIAGONAL:
+                self.keyframe("final", image)
             path = self.out_dir / f"final_{camera.name}.png"
-            save_png(self._render(camera), path)
+            save_png(image, path)
             self.views[camera.name] = path
         return self.views
 
