@@ -16,6 +16,8 @@ from idfra.config import SUCTION_MAX_FORCE_N, SUCTION_TOUCH_DISTANCE_M
 from idfra.sim.robot import UR5e
 from idfra.sim.world import World, matrix_to_quat
 
+GRASP_SLIP_TOL_M = 0.005  # a held block this far from where it was gripped has slipped
+
 
 class Suction:
     """The cup at the robot's ``suction_tip``."""
@@ -91,7 +93,7 @@ class Suction:
             return None
         return np.linalg.inv(self.robot.tip_com_pose()) @ self.world.pose(self.held)
 
-    def check_grasp(self, tol_m: float = 0.005) -> bool:
+    def check_grasp(self, tol_m: float = GRASP_SLIP_TOL_M) -> bool:
         """The block is still gripped where it was gripped."""
         offset = self.held_offset()
         if offset is None or self.grip is None:
