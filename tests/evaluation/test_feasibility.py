@@ -1,0 +1,44 @@
+"""`idfra evaluate feasibility`: the paper's Table II over several plans."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from tests.evaluation.helpers import idfra, one_error_line, write_run
+
+GIRAFFE_PLAN = Path(__file__).parents[2] / "examples" / "giraffe_plan.json"
+
+
+def test_giraffe_plan_gives_one_row_and_the_mean_row_in_percent():
+    done = idfra(
+        "evaluate", "feasibility", str(GIRAFFE_PLAN), "--blocks", "giraffe", "--n", "2", "--json"
+    )
+    assert done.returncode == 0, done.stderr
+    table = json.loads(done.stdout)
+    assert set(table) == {"rows", "mean"}
+    [row] = table["rows"]
+    assert set(row) == {"name", "source", "blockset", "trials", "blocks_correct_pct", "success_pct"}
+    assert row["trials"] == 2 and row["blockset"] == "giraffe"
+    assert 0 <= row["blocks_correct_pct"] <= 100 and row["success_pct"] in (0, 50, 100)
+    assert table["mean"] == {
+        "blocks_correct_pct": row["blocks_correct_pct"],
+        "success_pct": row["success_pct"],
+    }
+
+
+def test_plan_file_without_blocks_and_missing_inputs_exit_2(tmp_path):
+    assert "--blocks" in one_error_line(idfra("evaluate", "feasibility", str(GIRAFFE_PLAN)))
+    assert "no such plan" in one_error_line(
+        idfra("evaluate", "feasibility", str(tmp_path / "none.json"), "--blocks", "giraffe")
+    )
+    assert "not an idfra run directory" in one_error_line(
+        idfra("evaluate", "feasibility", str(tmp_path))
+    )
+
+
+def test_unfinished_run_directory_is_bad_input(tmp_path):
+    run = write_run(tmp_path / "run")
+    summary = json.loads((run / "run.json").read_text())
+    (run / "run.json").write_text(json.dumps({**summary, "final_plan": None}))
+    assert "no final plan" in one_error_line(idfra("evaluate", "feasibility", str(run)))
