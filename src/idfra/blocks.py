@@ -40,6 +40,14 @@ def size_label(extents_mm: tuple[float, float, float], shape: Shape | str) -> st
     return f"{format_mm(x)}x{format_mm(y)}x{format_mm(z)}-{Shape(shape).value}"
 
 
+def volume_m3(shape: Shape | str, extents_m: tuple[float, float, float]) -> float:
+    """Volume of a cuboid or an upright cylinder from its x, y, z extents in metres."""
+    x, y, z = extents_m
+    if Shape(shape) is Shape.CYLINDER:
+        return math.pi * (x / 2.0) ** 2 * z
+    return x * y * z
+
+
 @dataclass(frozen=True)
 class BlockType:
     """One kind of block and how many of it exist.
@@ -70,10 +78,8 @@ class BlockType:
 
     @property
     def volume_m3(self) -> float:
-        x, y, z = (e / 1000.0 for e in self.extents_mm)
-        if self.shape is Shape.CYLINDER:
-            return math.pi * (x / 2.0) ** 2 * z
-        return x * y * z
+        x, y, z = self.extents_mm
+        return volume_m3(self.shape, (x / 1000.0, y / 1000.0, z / 1000.0))
 
     @property
     def mass_kg(self) -> float:

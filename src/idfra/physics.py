@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from idfra.blocks import Shape
+from idfra.blocks import Shape, volume_m3
 from idfra.bullet import BulletClient, pybullet
 from idfra.config import (
     PHYSICS,
@@ -61,10 +61,8 @@ def planned_pose(block: PlacedBlock) -> tuple[tuple[float, float, float], tuple[
 
 
 def block_mass_kg(block: PlacedBlock, density: float) -> float:
-    ex, ey, ez = (e / 1000.0 for e in block.extents_mm)
-    if block.shape is Shape.CYLINDER:
-        return density * math.pi * (ex / 2.0) ** 2 * ez
-    return density * ex * ey * ez
+    ex, ey, ez = block.extents_mm
+    return density * volume_m3(block.shape, (ex / 1000.0, ey / 1000.0, ez / 1000.0))
 
 
 class StabilityWorld:

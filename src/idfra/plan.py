@@ -185,16 +185,6 @@ class AssemblyPlan(BaseModel):
     def to_json(self) -> dict[str, Any]:
         return {"target": self.target, "blocks": [b.to_json() for b in self.blocks]}
 
-    def without_semantics(self) -> list[dict[str, Any]]:
-        """The plan as the Judge sees it: no semantic names, no colours (paper §III-B)."""
-        out = []
-        for i, block in enumerate(self.blocks):
-            item = block.to_json()
-            item.pop("name")
-            item.pop("color")
-            out.append({"step": i + 1, **item})
-        return out
-
     def save(self, path: Path) -> None:
         from idfra.storage import write_json_atomic
 

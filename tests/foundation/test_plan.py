@@ -75,10 +75,3 @@ def test_schema_describes_blocks():
     schema = plan_json_schema()
     assert "blocks" in schema["properties"]
     assert "PlacedBlock" in schema["$defs"]
-
-
-def test_without_semantics_drops_names_and_colours():
-    plan = parse_plan([cuboid(0, 0, None, (25, 25, 25), name="giraffe head")], source="p")
-    view = plan.without_semantics()
-    assert "giraffe head" not in str(view)
-    assert "color" not in view[0]

@@ -15,7 +15,7 @@ import numpy as np
 from shapely import affinity
 from shapely.geometry import MultiPoint, Point, Polygon, box
 
-from idfra.blocks import Shape
+from idfra.blocks import Shape, volume_m3
 from idfra.bullet import BulletClient, pybullet
 from idfra.config import (
     BUILD_AREA_HALF_MM,
@@ -80,8 +80,7 @@ class BlockSpec:
 
     @property
     def volume_m3(self) -> float:
-        x, y, z = self.extents_m
-        return math.pi * (x / 2) ** 2 * z if self.shape is Shape.CYLINDER else x * y * z
+        return volume_m3(self.shape, self.extents_m)
 
     def upright_footprint(self, x: float, y: float, yaw: float) -> Polygon:
         if self.shape is Shape.CYLINDER:
