@@ -36,6 +36,13 @@ BlocksOption = Annotated[
     str, typer.Option("--blocks", "-b", help="Bundled block set name or path to a block set file")
 ]
 JsonOption = Annotated[bool, typer.Option("--json", help="Print exactly one JSON object")]
+ModelOption = Annotated[
+    str | None, typer.Option("--model", envvar="IDFRA_MODEL", help="Model name (gpt-4o)")
+]
+BaseUrlOption = Annotated[
+    str | None,
+    typer.Option("--base-url", envvar="OPENAI_BASE_URL", help="OpenAI-compatible server"),
+]
 
 
 class View(StrEnum):

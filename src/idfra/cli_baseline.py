@@ -14,7 +14,7 @@ from idfra.baseline.bloxnet import (
     MAX_CANDIDATES,
     MAX_CORRECTIONS,
 )
-from idfra.cli import BlocksOption, JsonOption, app, print_json, stderr
+from idfra.cli import BaseUrlOption, BlocksOption, JsonOption, ModelOption, app, print_json, stderr
 from idfra.cli_run import CONFIGURE_HINT, AgentKind, choose_agent
 from idfra.config import DEFAULT_MODEL
 from idfra.errors import ConfigError, InputError, LLMError
@@ -35,13 +35,8 @@ def bloxnet_command(
         ),
     ] = DEFAULT_CORRECTIONS,
     agent: Annotated[AgentKind | None, typer.Option("--agent", help="llm or offline")] = None,
-    model: Annotated[
-        str | None, typer.Option("--model", envvar="IDFRA_MODEL", help="Model name (gpt-4o)")
-    ] = None,
-    base_url: Annotated[
-        str | None,
-        typer.Option("--base-url", envvar="OPENAI_BASE_URL", help="OpenAI-compatible server"),
-    ] = None,
+    model: ModelOption = None,
+    base_url: BaseUrlOption = None,
     out: Annotated[Path | None, typer.Option("--out", "-o", help="Output directory")] = None,
     seed: Annotated[int, typer.Option("--seed", help="Seed of the offline designs")] = 0,
     json_out: JsonOption = False,

@@ -9,7 +9,7 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from idfra.cli import JsonOption, app, print_json, stderr, stdout
+from idfra.cli import BaseUrlOption, JsonOption, ModelOption, app, print_json, stderr, stdout
 from idfra.config import DEFAULT_MODEL
 from idfra.errors import ConfigError
 from idfra.evaluation.feasibility import DEFAULT_TRIALS as DEFAULT_BUILDS
@@ -36,13 +36,6 @@ DistractorsOption = Annotated[
 ]
 TrialsOption = Annotated[int, typer.Option("--trials", min=1, max=100, help="Trials per image")]
 SeedOption = Annotated[int, typer.Option("--seed", help="Seed of the distractor samples")]
-ModelOption = Annotated[
-    str | None, typer.Option("--model", envvar="IDFRA_MODEL", help="Model name (gpt-4o)")
-]
-BaseUrlOption = Annotated[
-    str | None,
-    typer.Option("--base-url", envvar="OPENAI_BASE_URL", help="OpenAI-compatible server"),
-]
 TemperatureOption = Annotated[
     float, typer.Option("--temperature", min=0.0, max=2.0, help="Sampling temperature")
 ]

@@ -9,7 +9,7 @@ from typing import Annotated
 
 import typer
 
-from idfra.cli import JsonOption, app, print_json, stderr
+from idfra.cli import BaseUrlOption, JsonOption, ModelOption, app, print_json, stderr
 from idfra.config import DEFAULT_ITERATIONS, DEFAULT_MODEL, JUDGE_MAX_KEYFRAMES
 from idfra.errors import ConfigError, InputError, LLMError
 
@@ -65,13 +65,8 @@ def run_command(
     agent: Annotated[
         AgentKind | None, typer.Option("--agent", envvar="IDFRA_AGENT", help="llm or offline")
     ] = None,
-    model: Annotated[
-        str | None, typer.Option("--model", envvar="IDFRA_MODEL", help="Model name (gpt-4o)")
-    ] = None,
-    base_url: Annotated[
-        str | None,
-        typer.Option("--base-url", envvar="OPENAI_BASE_URL", help="OpenAI-compatible server"),
-    ] = None,
+    model: ModelOption = None,
+    base_url: BaseUrlOption = None,
     out: Annotated[Path | None, typer.Option("--out", "-o", help="Run directory")] = None,
     seed: Annotated[
         int, typer.Option("--seed", envvar="IDFRA_SEED", help="Seed of every random choice")
