@@ -109,6 +109,25 @@ def finish(proc: subprocess.Popen, timeout: float = 600) -> tuple[int, str, str]
     return proc.returncode, out, err
 
 
+def run_giraffe(url: str, out: Path, iterations: int) -> dict:
+    """`idfra run giraffe` to the end; its run.json as printed with --json."""
+    code, stdout, stderr = finish(
+        run_cli(
+            "giraffe",
+            "--blocks",
+            "giraffe",
+            "--iterations",
+            str(iterations),
+            "--out",
+            str(out),
+            "--json",
+            url=url,
+        )
+    )
+    assert code == 0, stderr
+    return json.loads(stdout)
+
+
 def all_files_text(root: Path) -> str:
     chunks = []
     for path in root.rglob("*"):
@@ -128,21 +147,7 @@ def test_three_iteration_llm_run(fake_openai, tmp_path: Path):
     )
     fake_openai.push(Status(429, headers={"Retry-After": "0.01"}))  # the very first call
     out = tmp_path / "run"
-    code, stdout, stderr = finish(
-        run_cli(
-            "giraffe",
-            "--blocks",
-            "giraffe",
-            "--iterations",
-            "3",
-            "--out",
-            str(out),
-            "--json",
-            url=fake_openai.url,
-        )
-    )
-    assert code == 0, stderr
-    summary = json.loads(stdout)
+    summary = run_giraffe(fake_openai.url, out, iterations=3)
     assert summary["agent"] == "llm" and summary["model"] == "gpt-4o"
     assert [it["index"] for it in summary["iterations"]] == [0, 1, 2]
     # iteration 1 used a block that does not exist: named missing, and never selected
@@ -227,21 +232,7 @@ def test_a_judge_that_never_answers_json_fails_its_iterations_not_the_run(fake_o
         }
     )
     out = tmp_path / "run"
-    code, stdout, stderr = finish(
-        run_cli(
-            "giraffe",
-            "--blocks",
-            "giraffe",
-            "--iterations",
-            "2",
-            "--out",
-            str(out),
-            "--json",
-            url=fake_openai.url,
-        )
-    )
-    assert code == 0, stderr
-    summary = json.loads(stdout)
+    summary = run_giraffe(fake_openai.url, out, iterations=2)
     assert [it["feedback"] for it in summary["iterations"]] == [None, None]
     for index in (0, 1):
         meta = json.loads((out / "iterations" / f"{index:02d}" / "iteration.json").read_text())
