@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from idfra.blocks import BlockSet, BlockType, Shape, load_blockset
+from idfra.blocks import BlockSet, BlockType, Shape, load_blockset, parse_blockset
 from idfra.inventory import yaw_matrix
 from idfra.plan import parse_plan
 from idfra.sim.executor import execute_plan
@@ -165,3 +165,31 @@ def test_arm_clearance_probe_sees_a_block_and_moves_nothing():
         assert robot.clearance(touching, [body]) < 1e-3
         assert robot.clearance(robot.home, [body]) > 0.05
         assert np.array_equal(robot.joint_positions(), before)
+
+
+def test_more_blocks_than_the_table_holds_is_a_failed_build_not_a_crash():
+    cubes = parse_blockset(
+        {
+            "cube": {
+                "dimensions": {"x": 25, "y": 25, "z": 25},
+                "shape": "cuboid",
+                "number_available": 200,
+            }
+        },
+        name="many",
+        source="test",
+    )
+    plan = parse_plan(
+        [
+            {
+                "shape": "cuboid",
+                "dimensions": {"x": 25, "y": 25, "z": 25},
+                "position": {"x": -90 + 30 * (i % 7), "y": -90 + 30 * ((i // 7) % 7)},
+            }
+            for i in range(150)
+        ],
+        source="test",
+    )
+    result = execute_plan(plan, cubes, seed=0, record=False)
+    assert not result.success and result.blocks_correct == 0 and result.blocks_total == 150
+    assert [e.type for e in result.events] == ["spawn_failed"]

@@ -34,6 +34,7 @@ from idfra.config import (
     TABLE_CENTER_M,
     MotionParams,
 )
+from idfra.errors import SimulationError
 from idfra.geometry import resolve_heights
 from idfra.inventory import AXIS_ROTATIONS, allocate, yaw_matrix
 from idfra.plan import AssemblyPlan
@@ -197,9 +198,13 @@ class Build:
         self.recorder = Recorder(self.world, self.out_dir, gif=self.gif)
         rng = np.random.default_rng(self.seed)
         present = [t for t in self.tasks if t.spec is not None]
-        bodies, self.spawn_sampled = self.world.spawn_upright(
-            [t.spec for t in present if t.spec is not None], rng
-        )
+        try:
+            bodies, self.spawn_sampled = self.world.spawn_upright(
+                [t.spec for t in present if t.spec is not None], rng
+            )
+        except SimulationError:
+            self.world.close()  # the caller never gets a Build to close
+            raise
         self.bodies = {t.index: b for t, b in zip(present, bodies, strict=True)}
         self.placed: dict[int, _Placed] = {}
         self.world.settle(max_seconds=0.5)
@@ -670,6 +675,40 @@ class Build:
         )
 
 
+def _unbuilt(
+    tasks: list[BlockTask], missing_blocks: list[str], seed: int, reason: str, wall: float
+) -> ExecutionResult:
+    """The result of a build that could not start: every block unplaced, one event."""
+    outcomes = [
+        BlockOutcome(
+            index=t.index,
+            name=t.name,
+            instance=t.instance,
+            planned_mm=[round(v, 3) for v in t.planned_mm],
+            final_mm=None,
+            error_mm=None,
+            orientation_error_rad=None,
+            ok=False,
+            missing=t.spec is None,
+        )
+        for t in tasks
+    ]
+    return ExecutionResult(
+        success=False,
+        blocks_correct=0,
+        blocks_total=len(tasks),
+        missing_blocks=list(missing_blocks),
+        blocks=outcomes,
+        events=[Event(type="spawn_failed", detail=reason)],
+        sim_seconds=0.0,
+        wall_seconds=round(wall, 4),
+        keyframes=[],
+        gif=None,
+        seed=seed,
+        spawn_sampled=False,
+    )
+
+
 def execute_tasks(
     tasks: list[BlockTask],
     missing_blocks: list[str],
@@ -682,7 +721,10 @@ def execute_tasks(
 ) -> ExecutionResult:
     """Build prepared tasks in a fresh world (see ``execute_plan``)."""
     start = time.perf_counter()
-    build = Build(tasks, seed, out_dir if record else None, gif and record, motion)
+    try:
+        build = Build(tasks, seed, out_dir if record else None, gif and record, motion)
+    except SimulationError as exc:  # e.g. more blocks than the table can hold: nothing built
+        return _unbuilt(tasks, missing_blocks, seed, str(exc), time.perf_counter() - start)
     try:
         result = build.run(missing_blocks)
     finally:
