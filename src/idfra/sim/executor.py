@@ -195,7 +195,7 @@ class Build:
         self.world = World()
         self.robot = UR5e(self.world, self.motion)
         self.suction = Suction(self.world, self.robot)
-        self.recorder = Recorder(self.world, self.out_dir, gif=self.gif)
+        self.recorder = Recorder(self.world, self.out_dir, gif=self.gif, robot=self.robot.body)
         rng = np.random.default_rng(self.seed)
         present = [t for t in self.tasks if t.spec is not None]
         try:

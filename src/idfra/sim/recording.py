@@ -15,9 +15,11 @@ lookup table, instead of quantising every frame on its own.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import io
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -99,6 +101,23 @@ def _palette(frames: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     return palette.astype(np.uint8), lut.reshape(32, 32, 32)
 
 
+@contextlib.contextmanager
+def _hidden(cid: int, body: int | None) -> Iterator[None]:
+    """Make a body invisible to the cameras for a while (alpha 0), then restore its colours."""
+    if body is None:
+        yield
+        return
+    shapes = pybullet.getVisualShapeData(body, physicsClientId=cid)
+    for shape in shapes:
+        r, g, b, _ = shape[7]
+        pybullet.changeVisualShape(body, shape[1], rgbaColor=(r, g, b, 0.0), physicsClientId=cid)
+    try:
+        yield
+    finally:
+        for shape in shapes:
+            pybullet.changeVisualShape(body, shape[1], rgbaColor=shape[7], physicsClientId=cid)
+
+
 class Recorder:
     """Collects keyframes, final views and GIF frames of one build, and the time they cost."""
 
@@ -109,8 +128,14 @@ class Recorder:
         *,
         gif: bool = False,
         params: RecordingParams = RECORDING,
+        robot: int | None = None,
     ) -> None:
+        """Args:
+        robot: the arm's body; hidden in the front and side final views, where its parked
+            wrist would stand behind the structure and read as more blocks.
+        """
         self.world = world
+        self.robot = robot
         self.out_dir = out_dir
         self.params = params
         self.keyframes: list[Path] = []
@@ -145,7 +170,11 @@ class Recorder:
         if self.out_dir is None:
             return {}
         for camera in FINAL_VIEWS:
-            image = self._render(camera)
+            if camera == DIAGONAL:
+                image = self._render(camera)  # the paper's camera sees the arm too
+            else:
+                with _hidden(self.world.cid, self.robot):
+                    image = self._render(camera)
             if camera == DIAGONAL:
                 self.keyframe("final", image)
             path = self.out_dir / f"final_{camera.name}.png"
