@@ -48,3 +48,22 @@ def test_gif_frames_at_the_papers_rate(tmp_path: Path):
     with Image.open(path) as gif:
         assert gif.size == (240, 240)
         assert gif.n_frames >= 2
+
+
+def test_the_arm_is_hidden_in_the_front_and_side_final_views(tmp_path: Path):
+    from PIL import Image
+
+    with World() as world:
+        robot = UR5e(world)
+        world.add_block(BlockSpec(Shape.CUBOID, (0.025,) * 3), (0.0, -0.5, 0.0125), np.eye(3))
+        Recorder(world, tmp_path, robot=robot.body).final()
+        with World() as bare:  # the same scene without an arm
+            bare.add_block(BlockSpec(Shape.CUBOID, (0.025,) * 3), (0.0, -0.5, 0.0125), np.eye(3))
+            for camera in FINAL_VIEWS:
+                shown = np.asarray(Image.open(tmp_path / f"final_{camera.name}.png").convert("RGB"))
+                without_arm = render(bare, camera)
+                differs = np.mean(np.any(shown != without_arm, axis=2))
+                if camera.name == "diagonal":
+                    assert differs > 0.01  # the paper's camera keeps the arm in view
+                else:
+                    assert differs < 1e-3
