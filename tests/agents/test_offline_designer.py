@@ -130,3 +130,12 @@ def test_a_single_cube_is_the_last_resort():
     plan = OfflineDesigner().design(Context(target="Eiffel Tower", blockset=blockset))
     assert len(plan.blocks) == 1
     assert check_plan(plan, blockset).report.ok
+
+
+def test_seed_picks_another_variant_of_the_archetype():
+    giraffe = load_blockset("giraffe")
+    designs = [OfflineDesigner(seed=seed).design_for("giraffe", giraffe) for seed in (0, 1, 3)]
+    assert designs[0] == designs[2]  # three variants: seed 3 comes round to seed 0's
+    assert designs[1] != designs[0]
+    for plan in designs[:2]:
+        assert_buildable(plan, giraffe)

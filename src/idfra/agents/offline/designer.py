@@ -60,11 +60,13 @@ class OfflineDesigner:
         arche, _ = match(target)
         builder, variants = ARCHETYPES[arche]
         order = list(range(variants))
-        if arche == FALLBACK and variants > 1:
+        if arche == FALLBACK:
             # unknown names: the seed and the name pick where to start (no global randomness)
             digest = hashlib.sha256(f"{self.seed}:{target}".encode()).digest()
             shift = digest[0] % variants
-            order = order[shift:] + order[:shift]
+        else:
+            shift = self.seed % variants  # seed 0: the archetype's first variant
+        order = order[shift:] + order[:shift]
         tries = [(f"{arche}/{v}", builder, v) for v in order]
         tries += [(label, b, 0) for label, b in FALLBACKS if label != arche]
         return tries
