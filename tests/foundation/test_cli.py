@@ -41,9 +41,7 @@ def test_check_json_is_one_object_with_the_contract_keys():
         "displacement_mm",
         "rotation_change_rad",
     }
-    assert report["blocks"][4]["supports"] == [3, 1, 2, 0] or set(
-        report["blocks"][4]["supports"]
-    ) == {0, 1, 2, 3}
+    assert set(report["blocks"][4]["supports"]) == {0, 1, 2, 3}  # the body on four legs
 
 
 def test_failing_plan_exits_one(tmp_path):

@@ -93,10 +93,11 @@ def test_missing_z_comes_from_earlier_supports():
     assert [b.position.z for b in resolved.blocks] == pytest.approx([10, 40, 12.5])
 
 
-def test_hundreds_of_blocks_analyse_quickly():
+def test_hundreds_of_blocks_are_analysed_one_report_each():
     many = [
-        cuboid(-100 + 30 * (i % 7), -100 + 30 * ((i // 7) % 7), 12.5 + 25 * (i // 49), CUBE)
+        cuboid(-90 + 30 * (i % 7), -90 + 30 * ((i // 7) % 7), 12.5 + 25 * (i // 49), CUBE)
         for i in range(300)
     ]
     reports = report(*many)
-    assert len(reports) == 300
+    assert [r.index for r in reports] == list(range(300))
+    assert all(r.supports and not r.errors for r in reports)
