@@ -52,6 +52,49 @@ class View(StrEnum):
     top = "top"
 
 
+def load_option_defaults(path: Path, group: Any) -> dict[str, dict[str, Any]]:
+    """Option defaults per command from a TOML file (``[run] model = "gpt-4o-mini"``).
+
+    Precedence (DESIGN §7): built-in defaults <- this file <- environment <- command line.
+    """
+    import tomllib
+
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read the config file ({exc.strerror})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{path}: not valid TOML ({exc})") from None
+    defaults: dict[str, dict[str, Any]] = {}
+    for section, values in data.items():
+        command = group.commands.get(section) if hasattr(group, "commands") else None
+        if command is None or not isinstance(values, dict):
+            raise InputError(f"{path}: [{section}] is not an idfra command with options")
+        known = {param.name for param in command.params}
+        for key in values:
+            if key.replace("-", "_") not in known:
+                raise InputError(f"{path}: [{section}] has no option {key!r}")
+        defaults[section] = {k.replace("-", "_"): v for k, v in values.items()}
+    return defaults
+
+
+@app.callback()
+def root(
+    ctx: typer.Context,
+    config: Annotated[
+        Path | None,
+        typer.Option(
+            "--config",
+            envvar="IDFRA_CONFIG",
+            help="TOML file of option defaults, one table per command (e.g. a run table)",
+        ),
+    ] = None,
+) -> None:
+    """Iterative Design for Robotic Assembly: plan, build with a simulated UR5e, judge, replan."""
+    if config is not None:
+        ctx.default_map = load_option_defaults(config, ctx.command)
+
+
 def verdict(good: bool, yes: str, no: str) -> Text:
     """A bold green or red closing line."""
     return Text(yes, style="bold green") if good else Text(no, style="bold red")

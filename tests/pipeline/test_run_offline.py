@@ -100,3 +100,32 @@ def test_resume_of_a_finished_offline_run_adds_iterations(tmp_path: Path):
     assert [it["index"] for it in summary["iterations"]] == [0, 1]
     plan0 = (out / "iterations" / "00" / "plan.json").read_text()
     assert json.loads(plan0)["blocks"], "the first iteration was kept"
+
+
+def test_config_file_sets_defaults_and_the_environment_overrides_it(tmp_path: Path):
+    config = tmp_path / "idfra.toml"
+    config.write_text('[run]\niterations = 3\nagent = "offline"\ngif = false\n')
+    out = tmp_path / "run"
+    result = idfra(
+        "--config",
+        str(config),
+        "run",
+        "giraffe",
+        "--blocks",
+        "giraffe",
+        "--out",
+        str(out),
+        "--json",
+        env={"IDFRA_ITERATIONS": "1"},
+    )
+    assert result.returncode == 0, result.stderr
+    assert len(json.loads(result.stdout)["iterations"]) == 1  # environment beats the file
+    assert not list(out.rglob("*.gif"))  # the file's gif = false held
+
+
+def test_config_file_with_an_unknown_option_exits_two(tmp_path: Path):
+    config = tmp_path / "idfra.toml"
+    config.write_text("[run]\nitertions = 3\n")
+    result = idfra("--config", str(config), "run", "giraffe", "--blocks", "giraffe")
+    assert result.returncode == 2 and "itertions" in result.stderr
+    assert "Traceback" not in result.stderr
