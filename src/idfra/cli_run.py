@@ -108,6 +108,13 @@ def run_command(
     if resume is not None:
         store = RunStore(resume)
         config = store.load_config()
+        if (target is not None and target != config.target) or (
+            blocks is not None and blocks != config.blockset
+        ):
+            raise InputError(
+                f"{resume}: this run builds {config.target!r} from {config.blockset!r}; "
+                "resume it without TARGET and --blocks, or start a new run"
+            )
         if iterations is not None:
             config = config.model_copy(update={"iterations": iterations})
         records = resume_records(store)
