@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-from idfra.agents.base import BlockOutcome, BuildSummary, Context, IterationRecord
+from idfra.agents.base import Context, IterationRecord
 from idfra.agents.offline import OfflineJudge
 from idfra.agents.offline.diagnosis import parse_suggestion
 from idfra.blocks import load_blockset
 from idfra.check import check_plan
 from idfra.plan import parse_plan
+from tests.agents.builds import build_of, outcome
 from tests.foundation.helpers import cuboid
 
 GIRAFFE = load_blockset("giraffe")
@@ -39,32 +40,11 @@ def test_blocks_that_moved_in_the_build_are_reported():
         cuboid(0, 0, None, (25, 25, 50), name="neck"),
         cuboid(50, 0, None, (25, 25, 25), name="head"),
     ]
-    build = BuildSummary(
-        success=False,
-        blocks_correct=1,
-        blocks_total=2,
-        blocks=[
-            BlockOutcome(
-                index=0,
-                name="neck",
-                instance="25x25x50-cuboid_1",
-                planned_mm=(0, 0, 25),
-                final_mm=(0, 0, 25),
-                error_mm=0.2,
-                orientation_error_rad=0.0,
-                ok=True,
-            ),
-            BlockOutcome(
-                index=1,
-                name="head",
-                instance="25x25x25-cuboid_1",
-                planned_mm=(50, 0, 12.5),
-                final_mm=(70, 0, 12.5),
-                error_mm=20.0,
-                orientation_error_rad=1.2,
-                ok=False,
-            ),
-        ],
+    build = build_of(
+        outcome(0, "neck", (0, 0, 25), (0, 0, 25.2), instance="25x25x50-cuboid_1"),
+        outcome(
+            1, "head", (50, 0, 12.5), (70, 0, 12.5), turned_rad=1.2, instance="25x25x25-cuboid_1"
+        ),
         events=[{"type": "knocked_over", "block": 1, "detail": "turned 1.2 rad"}],
     )
     feedback = OfflineJudge().judge(Context("giraffe", GIRAFFE), record_of(blocks, build))

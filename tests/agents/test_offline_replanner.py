@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-from idfra.agents.base import BlockOutcome, BuildSummary, Context, IterationRecord
+from idfra.agents.base import Context, IterationRecord
 from idfra.agents.offline import OfflineJudge, OfflineReplanner, score_check, score_record
 from idfra.blocks import load_blockset
 from idfra.check import check_plan
 from idfra.plan import AssemblyPlan, parse_plan
+from tests.agents.builds import build_of, outcome
 from tests.foundation.helpers import cuboid
 
 HOUSE = load_blockset("house")
@@ -79,32 +80,9 @@ def test_a_block_the_robot_knocked_is_moved_or_dropped():
         cuboid(26, 0, None, (25, 25, 50), name="close post"),
     ]
     plan = parse_plan({"blocks": blocks}, source="test")
-    build = BuildSummary(
-        success=False,
-        blocks_correct=1,
-        blocks_total=2,
-        blocks=[
-            BlockOutcome(
-                index=0,
-                name="post",
-                instance="a",
-                planned_mm=(0, 0, 25),
-                final_mm=(0, 0, 25),
-                error_mm=0.1,
-                orientation_error_rad=0.0,
-                ok=True,
-            ),
-            BlockOutcome(
-                index=1,
-                name="close post",
-                instance="b",
-                planned_mm=(26, 0, 25),
-                final_mm=(40, 0, 10),
-                error_mm=25.0,
-                orientation_error_rad=1.4,
-                ok=False,
-            ),
-        ],
+    build = build_of(
+        outcome(0, "post", (0, 0, 25), (0, 0, 25.1), instance="a"),
+        outcome(1, "close post", (26, 0, 25), (40, 0, 10), turned_rad=1.4, instance="b"),
     )
     history: list[IterationRecord] = []
     iterate(plan, history, build)
