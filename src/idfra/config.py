@@ -18,6 +18,11 @@ MIN_CONTACT_AREA_MM2 = 1.0  # smaller footprint intersections are edge touches, 
 OVERHANG_FRACTION = 0.01  # warn when more than this share of the bottom face is over nothing
 COM_MARGIN_MM = 0.5  # a centre of mass this far inside the support hull's edge is still inside
 DISC_SEGMENTS = 64  # polygon resolution of a cylinder's footprint
+# statics: side faces this close touch; a touching edge shorter than this is a corner
+SIDE_CONTACT_TOL_MM = 0.5
+MIN_SIDE_CONTACT_MM = 1.0
+FRICTION_CONE_FACETS = 8  # edges of the pyramid inscribed in each Coulomb cone
+STATICS_RESIDUAL_TOL = 1e-6  # a block whose normalised force + moment residual exceeds this
 # Reachable build area: the part of the table the spawn ring leaves free (DESIGN §4:
 # spawns avoid the central 55 % of x in [-200, 200], y in [-200, 200] mm around the centre).
 BUILD_AREA_HALF_MM = 110.0
@@ -45,8 +50,15 @@ class PhysicsParams:
     lateral_friction: float = 0.5
     spinning_friction: float = 0.2
     settle_seconds: float = 2.0
-    # early stop of settling once everything has been at rest this long (after min time)
+    # settling stops early (after the min time) once every body stayed within
+    # rest_drift_mm / rest_drift_rad of its pose for the last rest_drift_window_seconds
     rest_min_seconds: float = 0.25
+    rest_drift_window_seconds: float = 0.25
+    rest_drift_mm: float = 0.05
+    rest_drift_rad: float = 0.001
+    rest_check_seconds: float = 1.0 / 60.0
+    sleep_speed: float = 0.001  # bodies slower than this (m/s, rad/s) may sleep
+    # the robot world's speed rule (at rest this long below these speeds)
     rest_window_seconds: float = 0.05
     rest_linear_speed: float = 0.005  # m/s
     rest_angular_speed: float = 0.05  # rad/s

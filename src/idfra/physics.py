@@ -10,12 +10,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from idfra.blocks import Shape, volume_m3
+from idfra.blocks import volume_m3
 from idfra.bullet import BulletClient, pybullet
 from idfra.config import (
     PHYSICS,
@@ -26,6 +25,8 @@ from idfra.config import (
     PhysicsParams,
 )
 from idfra.plan import AssemblyPlan, PlacedBlock
+from idfra.sim.bodies import create_block_body
+from idfra.sim.settle import settle
 
 GROUND_HALF_EXTENT_M = 5.0
 # Beyond this many blocks the prefix-by-prefix check is skipped (reported as unknown).
@@ -94,30 +95,15 @@ class StabilityWorld:
 
     def add(self, block: PlacedBlock) -> int:
         ex, ey, ez = (e / 1000.0 for e in block.extents_mm)
-        if block.shape is Shape.CYLINDER:
-            geometry: dict[str, Any] = {"radius": ex / 2.0, "length": ez}
-            kind = pybullet.GEOM_CYLINDER
-        else:
-            geometry = {"halfExtents": [ex / 2.0, ey / 2.0, ez / 2.0]}
-            kind = pybullet.GEOM_BOX
-        collision_geometry = dict(geometry)
-        if "length" in collision_geometry:
-            collision_geometry["height"] = collision_geometry.pop("length")
-        shape = self.client.createCollisionShape(kind, **collision_geometry)
-        visual = -1
-        if self.visual:
-            visual = self.client.createVisualShape(kind, rgbaColor=list(block.color), **geometry)
         position, orientation = planned_pose(block)
-        body = self.client.createMultiBody(
-            block_mass_kg(block, self.params.density_kg_m3), shape, visual, position, orientation
-        )
-        self.client.changeDynamics(
-            body,
-            -1,
-            lateralFriction=self.params.lateral_friction,
-            spinningFriction=self.params.spinning_friction,
-            # as in the robot world: stops a block pressed between two others creeping in yaw
-            frictionAnchor=1,
+        body = create_block_body(
+            self.client,
+            block.shape,
+            (ex, ey, ez),
+            position,
+            orientation,
+            self.params,
+            rgba=block.color if self.visual else None,
         )
         self.bodies.append(body)
         self.poses.append((position, orientation))
@@ -138,38 +124,25 @@ class StabilityWorld:
         return result
 
     def settle(self, *, stop_when_unstable: bool) -> StabilityResult:
-        """Step until everything rests (after a minimum time), a block leaves tolerance
-        (when asked to stop then), or the settle time runs out."""
-        p = self.params
-        max_steps = round(p.settle_seconds / p.dt)
-        min_steps = round(p.rest_min_seconds / p.dt)
-        window = max(1, round(p.rest_window_seconds / p.dt))
-        check_every = 8
-        at_rest_since = 0
-        step = 0
-        while step < max_steps:
-            for _ in range(check_every):
-                self.client.stepSimulation()
-            step += check_every
-            if stop_when_unstable and not all(d.stayed for d in self.drifts()):
-                break
-            if self._all_at_rest():
-                at_rest_since += check_every
-                if step >= min_steps and at_rest_since >= window:
-                    break
-            else:
-                at_rest_since = 0
-        drifts = self.drifts()
-        return StabilityResult(all(d.stayed for d in drifts), drifts, step * p.dt)
+        """Step until everything rests (the drift rule of ``sim.settle``), a block leaves
+        tolerance (when asked to stop then), or the settle time runs out."""
 
-    def _all_at_rest(self) -> bool:
-        for body in self.bodies:
-            linear, angular = self.client.getBaseVelocity(body)
-            if np.linalg.norm(linear) > self.params.rest_linear_speed:
-                return False
-            if np.linalg.norm(angular) > self.params.rest_angular_speed:
-                return False
-        return True
+        def left_tolerance() -> bool:
+            return not all(d.stayed for d in self.drifts())
+
+        outcome = settle(
+            self.client,
+            self.bodies,
+            self.params,
+            self._step,
+            stop=left_tolerance if stop_when_unstable else None,
+        )
+        drifts = self.drifts()
+        return StabilityResult(all(d.stayed for d in drifts), drifts, outcome.seconds)
+
+    def _step(self, n: int) -> None:
+        for _ in range(n):
+            self.client.stepSimulation()
 
     def close(self) -> None:
         self.client.disconnect()

@@ -1,0 +1,277 @@
+"""Rigid-block static equilibrium: do contact forces exist that hold every block still?
+
+The model (the classic rigid-block one, solved as a linear program):
+
+- Blocks are rigid, of uniform density (``PhysicsParams.density_kg_m3``), loaded by gravity.
+- Contacts come from the geometry: a block's bottom face on the ground or on the top face of
+  a block below (contact polygon = the intersection of the two footprints, DESIGN §3), and
+  side faces that touch (a vertical rectangle: the shared edge times the shared height).
+- At every vertex of a contact polygon acts one force, compressive only (no glue), inside a
+  Coulomb cone with μ = μ_a·μ_b, the product of the two bodies' lateral frictions as
+  PyBullet combines them (0.5 per block: 0.25 block–block and block–ground). The cone is
+  linearised by ``FRICTION_CONE_FACETS`` edges inscribed in it, so the LP never claims more
+  friction than Coulomb allows (at worst ``cos(π/facets)`` of it).
+- Equilibrium: for every block, the contact forces and its weight sum to zero force and
+  zero moment about its centre of mass. The LP minimises the per-block residual (force
+  residual over the block's weight, moment residual over weight times its size); the plan is
+  in equilibrium iff every residual vanishes, and blocks with a residual are the ones that
+  cannot be balanced.
+
+A rigid model admits internal forces a real stack never builds up (statically indeterminate
+squeezes); it says whether equilibrium *can* exist, not which forces the simulator will find.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import linprog
+from scipy.sparse import coo_matrix, hstack, identity
+from shapely import STRtree
+from shapely.geometry import Polygon
+
+from idfra.blocks import Shape, volume_m3
+from idfra.config import (
+    CONTACT_TOL_MM,
+    FRICTION_CONE_FACETS,
+    MIN_CONTACT_AREA_MM2,
+    MIN_SIDE_CONTACT_MM,
+    PHYSICS,
+    SIDE_CONTACT_TOL_MM,
+    STATICS_RESIDUAL_TOL,
+    PhysicsParams,
+)
+from idfra.errors import SimulationError
+from idfra.geometry import footprint
+from idfra.plan import AssemblyPlan
+
+GROUND_BODY = -1  # ``Contact.other`` for the table
+
+
+@dataclass(frozen=True)
+class RigidBlock:
+    """A block as the statics sees it: its mass, centre of mass (m) and size (m)."""
+
+    mass_kg: float
+    com_m: np.ndarray  # (3,)
+    size_m: float  # a characteristic length: moment residuals are scaled by weight × size
+
+
+@dataclass(frozen=True)
+class Contact:
+    """Where ``body`` is pushed by ``other`` (a block index, or ``GROUND_BODY``).
+
+    The force at each point acts on ``body`` along ``normal`` (and its reaction on ``other``).
+    """
+
+    body: int
+    other: int
+    points_m: np.ndarray  # (k, 3)
+    normal: np.ndarray  # (3,) unit, pointing into ``body``
+    friction: float
+
+
+@dataclass(frozen=True)
+class EquilibriumResult:
+    """Whether contact forces can hold every block; which blocks they cannot."""
+
+    equilibrium: bool
+    unbalanced: list[int]  # block indices, ascending
+    residuals: list[float]  # per block: normalised force + moment residual
+
+
+def _tangents(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    helper = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    t1 = np.cross(normal, helper)
+    t1 /= np.linalg.norm(t1)
+    return t1, np.cross(normal, t1)
+
+
+def cone_edges(normal: np.ndarray, friction: float, facets: int) -> np.ndarray:
+    """Edges (facets, 3) of the pyramid inscribed in the friction cone about ``normal``."""
+    t1, t2 = _tangents(np.asarray(normal, dtype=float))
+    angles = 2.0 * np.pi * np.arange(facets) / facets
+    return normal + friction * (np.outer(np.cos(angles), t1) + np.outer(np.sin(angles), t2))
+
+
+def solve_equilibrium(
+    blocks: Sequence[RigidBlock],
+    contacts: Sequence[Contact],
+    *,
+    gravity: float = PHYSICS.gravity,
+    facets: int = FRICTION_CONE_FACETS,
+) -> EquilibriumResult:
+    """The LP: non-negative cone-edge forces at every contact point, least residual.
+
+    Args:
+        blocks: the free bodies (indices into this list are the contacts' ``body``/``other``).
+        contacts: where forces may act.
+        gravity: vertical acceleration (m/s², negative is down).
+        facets: edges of the linearised friction cone.
+    """
+    n = len(blocks)
+    if n == 0:
+        return EquilibriumResult(True, [], [])
+    weights = np.array([b.mass_kg * abs(gravity) for b in blocks])
+    sizes = np.array([b.size_m for b in blocks])
+    # row scale per block equation: forces by weight, moments by weight × size
+    scale = np.concatenate(
+        [np.repeat(weights, 3).reshape(n, 3), np.repeat(weights * sizes, 3).reshape(n, 3)], axis=1
+    ).reshape(-1)
+    rows: list[np.ndarray] = []
+    cols: list[np.ndarray] = []
+    vals: list[np.ndarray] = []
+    column = 0
+    for contact in contacts:
+        edges = cone_edges(contact.normal, contact.friction, facets)  # (f, 3)
+        for point in contact.points_m:
+            for target, sign in ((contact.body, 1.0), (contact.other, -1.0)):
+                if target == GROUND_BODY:
+                    continue
+                force = sign * edges  # (f, 3)
+                moment = np.cross(point - blocks[target].com_m, force)  # (f, 3)
+                wrench = np.concatenate([force, moment], axis=1)  # (f, 6)
+                r = 6 * target + np.arange(6)
+                c = column + np.arange(facets)
+                rr, cc = np.meshgrid(r, c)
+                rows.append(rr.ravel())
+                cols.append(cc.ravel())
+                vals.append(wrench.ravel())
+            column += facets
+    m = 6 * n
+    if column:
+        forces = coo_matrix(
+            (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(m, column)
+        ).tocsr()
+    else:
+        forces = coo_matrix((m, 0)).tocsr()
+    scaled = coo_matrix(forces.multiply(1.0 / scale[:, None]))
+    # gravity on each block: force (0, 0, m g) about its own centre of mass, no moment
+    load = np.zeros(m)
+    load[6 * np.arange(n) + 2] = np.array([b.mass_kg for b in blocks]) * gravity
+    rhs = -load / scale
+    eye = identity(m, format="csr")
+    a_eq = hstack([scaled, eye, -eye], format="csr")
+    cost = np.concatenate([np.zeros(column), np.ones(2 * m)])
+    result = linprog(cost, A_eq=a_eq, b_eq=rhs, bounds=(0.0, None), method="highs")
+    if result.status != 0 or result.x is None:
+        raise SimulationError(f"the equilibrium LP could not be solved: {result.message}")
+    slack = result.x[column : column + m] + result.x[column + m :]
+    residuals = slack.reshape(n, 6).sum(axis=1)
+    unbalanced = [int(i) for i in np.flatnonzero(residuals > STATICS_RESIDUAL_TOL)]
+    return EquilibriumResult(not unbalanced, unbalanced, [float(r) for r in residuals])
+
+
+def _block_frames(
+    plan: AssemblyPlan, params: PhysicsParams
+) -> tuple[list[RigidBlock], list[Polygon], np.ndarray, np.ndarray]:
+    blocks = []
+    prints = []
+    bottoms = []
+    tops = []
+    for block in plan.blocks:
+        if block.position.z is None:
+            raise SimulationError(f"block {block.name!r} has no height: resolve heights first")
+        ex, ey, ez = block.extents_mm
+        shape = footprint(block)
+        mass = params.density_kg_m3 * volume_m3(block.shape, (ex / 1e3, ey / 1e3, ez / 1e3))
+        com = np.array([block.position.x, block.position.y, block.position.z]) / 1000.0
+        blocks.append(RigidBlock(mass, com, max(ex, ey, ez) / 1000.0))
+        prints.append(shape)
+        bottoms.append(block.position.z - ez / 2.0)
+        tops.append(block.position.z + ez / 2.0)
+    return blocks, prints, np.asarray(bottoms), np.asarray(tops)
+
+
+def _polygon_points(polygon: Polygon, z_mm: float) -> np.ndarray:
+    coords = np.asarray(polygon.exterior.coords)[:-1]
+    return np.column_stack([coords[:, 0], coords[:, 1], np.full(len(coords), z_mm)]) / 1000.0
+
+
+def _side_contact(
+    i: int,
+    j: int,
+    prints: list[Polygon],
+    centres: np.ndarray,
+    z_range: tuple[float, float],
+    curved: bool,
+    friction: float,
+) -> Contact | None:
+    """Side faces of ``i`` and ``j`` that touch: a vertical rectangle (a line if curved)."""
+    region = (
+        prints[i].buffer(SIDE_CONTACT_TOL_MM).intersection(prints[j].buffer(SIDE_CONTACT_TOL_MM))
+    )
+    if region.is_empty or region.area <= 0:
+        return None
+    rect = np.asarray(region.minimum_rotated_rectangle.exterior.coords)[:4]
+    sides = [np.linalg.norm(rect[k + 1] - rect[k]) for k in range(2)]
+    long_k = int(np.argmax(sides))
+    if sides[long_k] < MIN_SIDE_CONTACT_MM:
+        return None  # corners meeting: no face to push through
+    short_k = 1 - long_k
+    # the contact segment joins the midpoints of the rectangle's two short sides
+    a = (rect[short_k] + rect[short_k + 1]) / 2.0
+    b = (rect[(short_k + 2) % 4] + rect[(short_k + 3) % 4]) / 2.0
+    direction = (b - a) / np.linalg.norm(b - a)
+    normal = np.array([-direction[1], direction[0], 0.0])
+    middle = (a + b) / 2.0
+    if np.dot(normal[:2], centres[i] - middle) < 0:
+        normal = -normal
+    ends = [middle] if curved else [a, b]
+    points = [np.array([e[0], e[1], z]) for e in ends for z in z_range]
+    return Contact(i, j, np.asarray(points) / 1000.0, normal, friction)
+
+
+def plan_contacts(
+    plan: AssemblyPlan, params: PhysicsParams = PHYSICS
+) -> tuple[list[RigidBlock], list[Contact]]:
+    """Blocks and contacts of a plan whose heights are resolved (plan frame; metres)."""
+    blocks, prints, bottoms, tops = _block_frames(plan, params)
+    mu = params.lateral_friction * params.lateral_friction
+    up = np.array([0.0, 0.0, 1.0])
+    contacts: list[Contact] = []
+    for i in range(len(blocks)):
+        if abs(bottoms[i]) <= CONTACT_TOL_MM:
+            contacts.append(Contact(i, GROUND_BODY, _polygon_points(prints[i], 0.0), up, mu))
+    centres = np.array([[b.position.x, b.position.y] for b in plan.blocks])
+    curved = [b.shape is Shape.CYLINDER for b in plan.blocks]
+    tree = STRtree([p.buffer(SIDE_CONTACT_TOL_MM) for p in prints])
+    for i in range(len(blocks)):
+        for j in (int(k) for k in tree.query(prints[i].buffer(SIDE_CONTACT_TOL_MM))):
+            if j <= i:
+                continue
+            overlap = prints[i].intersection(prints[j])
+            if overlap.area > MIN_CONTACT_AREA_MM2 and overlap.geom_type == "Polygon":
+                for upper, lower in ((i, j), (j, i)):
+                    if abs(bottoms[upper] - tops[lower]) <= CONTACT_TOL_MM:
+                        z = (bottoms[upper] + tops[lower]) / 2.0
+                        points = _polygon_points(overlap, z)
+                        contacts.append(Contact(upper, lower, points, up, mu))
+                continue
+            low, high = max(bottoms[i], bottoms[j]), min(tops[i], tops[j])
+            if high - low <= CONTACT_TOL_MM or overlap.area > MIN_CONTACT_AREA_MM2:
+                continue
+            side = _side_contact(i, j, prints, centres, (low, high), curved[i] or curved[j], mu)
+            if side is not None:
+                contacts.append(side)
+    return blocks, contacts
+
+
+def check_equilibrium(plan: AssemblyPlan, params: PhysicsParams = PHYSICS) -> EquilibriumResult:
+    """Can contact forces hold the whole plan (heights resolved) in equilibrium?"""
+    blocks, contacts = plan_contacts(plan, params)
+    return solve_equilibrium(blocks, contacts, gravity=params.gravity)
+
+
+def prefix_equilibria(
+    plan: AssemblyPlan, params: PhysicsParams = PHYSICS
+) -> list[EquilibriumResult]:
+    """Equilibrium of every prefix of the build order: entry k holds blocks 0..k."""
+    blocks, contacts = plan_contacts(plan, params)
+    results = []
+    for k in range(1, len(blocks) + 1):
+        inside = [c for c in contacts if c.body < k and (c.other == GROUND_BODY or c.other < k)]
+        results.append(solve_equilibrium(blocks[:k], inside, gravity=params.gravity))
+    return results
