@@ -9,6 +9,7 @@ prefix of the build order is stable on its own (what the robot meets while build
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -163,20 +164,28 @@ def check_stability(plan: AssemblyPlan, params: PhysicsParams = PHYSICS) -> Stab
 
 
 def check_stable_in_order(
-    plan: AssemblyPlan, params: PhysicsParams = PHYSICS, *, skip_full: bool = True
+    plan: AssemblyPlan,
+    params: PhysicsParams = PHYSICS,
+    *,
+    skip_full: bool = True,
+    proven: Sequence[bool] | None = None,
 ) -> bool | None:
     """Is every prefix of the build order stable on its own? None for very large plans.
 
     Args:
         skip_full: the full plan is the last prefix; skip it when the caller checked it.
+        proven: per prefix (entry k: blocks 0..k), True where another check (statics)
+            already showed it stands; those prefixes are not simulated.
     """
     n = len(plan.blocks)
     if n > MAX_PREFIX_CHECK_BLOCKS:
         return None
     last = n - 1 if skip_full else n
     with StabilityWorld(params) as world:
-        for block in plan.blocks[:last]:
+        for k, block in enumerate(plan.blocks[:last]):
             world.add(block)
+            if proven is not None and proven[k]:
+                continue
             world.reset_to_plan()
             if not world.settle(stop_when_unstable=True).stable:
                 return False

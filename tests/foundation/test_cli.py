@@ -28,8 +28,12 @@ def test_check_json_is_one_object_with_the_contract_keys():
         "max_displacement_mm",
         "missing_blocks",
         "blocks",
+        "equilibrium",
+        "unbalanced_blocks",
+        "equilibrium_in_order",
     }
     assert report["ok"] and report["stable"] and report["stable_in_order"]
+    assert report["equilibrium"] and report["unbalanced_blocks"] == []
     assert set(report["blocks"][0]) == {
         "index",
         "name",
@@ -40,6 +44,7 @@ def test_check_json_is_one_object_with_the_contract_keys():
         "warnings",
         "displacement_mm",
         "rotation_change_rad",
+        "balanced",
     }
     assert set(report["blocks"][4]["supports"]) == {0, 1, 2, 3}  # the body on four legs
 
