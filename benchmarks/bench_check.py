@@ -1,4 +1,10 @@
-"""Physics check speed: a 10-block and a 20-block plan, full check and prefix check.
+"""Physics check speed: a 10-block and a 20-block plan, full check and prefix check, and
+``check_plan`` against the paper's baseline on the same plans, side by side in one run.
+
+The baseline is Blox-Net's check (reference §2.3): every prefix of the build order in a
+fresh world, 500 steps at 1/240 s, no early stop. ``check_plan`` with ``both`` solves the
+statics of every prefix, simulates the whole plan, and simulates only the prefixes statics
+could not prove.
 
 Run: .venv/bin/python benchmarks/bench_check.py   (pin to one core: taskset -c 0 ...)
 """
@@ -7,10 +13,18 @@ from __future__ import annotations
 
 import statistics
 import time
+from dataclasses import replace
 
+from idfra.blocks import load_blockset
+from idfra.check import check_plan
+from idfra.config import PHYSICS
 from idfra.geometry import analyse, resolve_heights
-from idfra.physics import check_stability, check_stable_in_order
+from idfra.physics import StabilityWorld, check_stability, check_stable_in_order
 from idfra.plan import AssemblyPlan, parse_plan
+from idfra.statics import prefix_equilibria
+
+BLOXNET_DT = 1.0 / 240.0
+BLOXNET_STEPS = 500
 
 
 def towers(n_blocks: int) -> AssemblyPlan:
@@ -41,6 +55,20 @@ def timed(fn, repeats: int = 5) -> float:
     return statistics.median(samples)
 
 
+def bloxnet_check(plan: AssemblyPlan) -> bool:
+    """Blox-Net: each prefix in a fresh world, 500 steps at 1/240 s, the newest block judged."""
+    params = replace(PHYSICS, dt=BLOXNET_DT)
+    for k in range(len(plan.blocks)):
+        with StabilityWorld(params) as world:
+            for block in plan.blocks[: k + 1]:
+                world.add(block)
+            for _ in range(BLOXNET_STEPS):
+                world.client.stepSimulation()
+            if not world.drifts()[k].stayed:
+                return False
+    return True
+
+
 def main() -> None:
     print(f"{'plan':>10} {'geometry s':>11} {'stable s':>9} {'in order s':>11} {'total s':>8}")
     for n in (10, 20):
@@ -50,6 +78,23 @@ def main() -> None:
         in_order = timed(lambda plan=plan: check_stable_in_order(plan))
         total = geometry + stable + in_order
         print(f"{n:>4} blocks {geometry:>11.4f} {stable:>9.3f} {in_order:>11.3f} {total:>8.3f}")
+    printed = load_blockset("printed")
+    print()
+    print(
+        f"{'plan':>10} {'bloxnet s':>10} {'statics s':>10} {'check sim s':>12} "
+        f"{'check both s':>13} {'sim speedup':>12} {'both speedup':>13}"
+    )
+    for n in (10, 20):
+        plan = resolve_heights(towers(n))
+        assert check_plan(plan, printed, stability="both").report.stable_in_order
+        baseline = timed(lambda plan=plan: bloxnet_check(plan), repeats=3)
+        statics = timed(lambda plan=plan: prefix_equilibria(plan))
+        sim = timed(lambda plan=plan: check_plan(plan, printed, stability="sim"))
+        both = timed(lambda plan=plan: check_plan(plan, printed, stability="both"))
+        print(
+            f"{n:>4} blocks {baseline:>10.3f} {statics:>10.3f} {sim:>12.3f} {both:>13.3f} "
+            f"{baseline / sim:>11.1f}x {baseline / both:>12.1f}x"
+        )
 
 
 if __name__ == "__main__":

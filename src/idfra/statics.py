@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import linprog
-from scipy.sparse import coo_matrix, hstack, identity
+from scipy.sparse import coo_matrix, csc_matrix, diags, hstack, identity
 from shapely import STRtree
 from shapely.geometry import Polygon
 
@@ -48,6 +48,7 @@ from idfra.geometry import footprint
 from idfra.plan import AssemblyPlan
 
 GROUND_BODY = -1  # ``Contact.other`` for the table
+DENSE_LP_ENTRIES = 400_000  # LPs up to this many matrix entries are passed dense
 
 
 @dataclass(frozen=True)
@@ -96,6 +97,80 @@ def cone_edges(normal: np.ndarray, friction: float, facets: int) -> np.ndarray:
     return normal + friction * (np.outer(np.cos(angles), t1) + np.outer(np.sin(angles), t2))
 
 
+def _wrench_matrix(
+    blocks: Sequence[RigidBlock], contacts: Sequence[Contact], facets: int
+) -> tuple[csc_matrix, np.ndarray]:
+    """Wrench per unit force of every cone edge at every contact point, on every block:
+    (6 n, columns) in block-major rows (force xyz, moment xyz), and each column's contact."""
+    rows: list[np.ndarray] = []
+    cols: list[np.ndarray] = []
+    vals: list[np.ndarray] = []
+    owner: list[np.ndarray] = []
+    column = 0
+    for index, contact in enumerate(contacts):
+        edges = cone_edges(contact.normal, contact.friction, facets)  # (f, 3)
+        k = len(contact.points_m)
+        width = k * facets
+        c = column + np.arange(width)
+        for target, sign in ((contact.body, 1.0), (contact.other, -1.0)):
+            if target == GROUND_BODY:
+                continue
+            arm = contact.points_m - blocks[target].com_m  # (k, 3)
+            force = np.broadcast_to(sign * edges, (k, facets, 3))
+            moment = np.cross(arm[:, None, :], force)  # (k, f, 3)
+            wrench = np.concatenate([force, moment], axis=2).reshape(width, 6)
+            rows.append(np.tile(6 * target + np.arange(6), width))
+            cols.append(np.repeat(c, 6))
+            vals.append(wrench.ravel())
+        owner.append(np.full(width, index))
+        column += width
+    shape = (6 * len(blocks), column)
+    if not vals:
+        return csc_matrix(shape), np.zeros(0, dtype=int)
+    matrix = coo_matrix(
+        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=shape
+    ).tocsc()
+    return matrix, np.concatenate(owner)
+
+
+def _least_residual(
+    blocks: Sequence[RigidBlock], wrenches: csc_matrix, gravity: float
+) -> EquilibriumResult:
+    n = len(blocks)
+    m = 6 * n
+    masses = np.array([b.mass_kg for b in blocks])
+    weights = masses * abs(gravity)
+    sizes = np.array([b.size_m for b in blocks])
+    # row scale per block equation: forces by weight, moments by weight × size
+    scale = np.column_stack(
+        [np.repeat(weights[:, None], 3, 1), np.repeat((weights * sizes)[:, None], 3, 1)]
+    ).ravel()
+    # contact forces must cancel gravity, (0, 0, m g) at each centre of mass
+    load = np.zeros(m)
+    load[6 * np.arange(n) + 2] = masses * gravity
+    columns = wrenches.shape[1]
+    a_eq: np.ndarray | csc_matrix
+    if m * (columns + 2 * m) <= DENSE_LP_ENTRIES:
+        # small problems: one dense matrix is cheaper than sparse assembly
+        eye = np.eye(m)
+        a_eq = np.hstack([wrenches.toarray() / scale[:, None], eye, -eye])
+    else:
+        sparse_eye = identity(m, format="csc")
+        a_eq = hstack([diags(1.0 / scale) @ wrenches, sparse_eye, -sparse_eye], format="csc")
+    cost = np.concatenate([np.zeros(columns), np.ones(2 * m)])
+    # presolve costs more than it saves on problems this small
+    options = {"presolve": False}
+    result = linprog(
+        cost, A_eq=a_eq, b_eq=-load / scale, bounds=(0.0, None), method="highs", options=options
+    )
+    if result.status != 0 or result.x is None:
+        raise SimulationError(f"the equilibrium LP could not be solved: {result.message}")
+    slack = result.x[columns : columns + m] + result.x[columns + m :]
+    residuals = slack.reshape(n, 6).sum(axis=1)
+    unbalanced = [int(i) for i in np.flatnonzero(residuals > STATICS_RESIDUAL_TOL)]
+    return EquilibriumResult(not unbalanced, unbalanced, [float(r) for r in residuals])
+
+
 def solve_equilibrium(
     blocks: Sequence[RigidBlock],
     contacts: Sequence[Contact],
@@ -111,57 +186,10 @@ def solve_equilibrium(
         gravity: vertical acceleration (m/s², negative is down).
         facets: edges of the linearised friction cone.
     """
-    n = len(blocks)
-    if n == 0:
+    if not blocks:
         return EquilibriumResult(True, [], [])
-    weights = np.array([b.mass_kg * abs(gravity) for b in blocks])
-    sizes = np.array([b.size_m for b in blocks])
-    # row scale per block equation: forces by weight, moments by weight × size
-    scale = np.concatenate(
-        [np.repeat(weights, 3).reshape(n, 3), np.repeat(weights * sizes, 3).reshape(n, 3)], axis=1
-    ).reshape(-1)
-    rows: list[np.ndarray] = []
-    cols: list[np.ndarray] = []
-    vals: list[np.ndarray] = []
-    column = 0
-    for contact in contacts:
-        edges = cone_edges(contact.normal, contact.friction, facets)  # (f, 3)
-        for point in contact.points_m:
-            for target, sign in ((contact.body, 1.0), (contact.other, -1.0)):
-                if target == GROUND_BODY:
-                    continue
-                force = sign * edges  # (f, 3)
-                moment = np.cross(point - blocks[target].com_m, force)  # (f, 3)
-                wrench = np.concatenate([force, moment], axis=1)  # (f, 6)
-                r = 6 * target + np.arange(6)
-                c = column + np.arange(facets)
-                rr, cc = np.meshgrid(r, c)
-                rows.append(rr.ravel())
-                cols.append(cc.ravel())
-                vals.append(wrench.ravel())
-            column += facets
-    m = 6 * n
-    if column:
-        forces = coo_matrix(
-            (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(m, column)
-        ).tocsr()
-    else:
-        forces = coo_matrix((m, 0)).tocsr()
-    scaled = coo_matrix(forces.multiply(1.0 / scale[:, None]))
-    # gravity on each block: force (0, 0, m g) about its own centre of mass, no moment
-    load = np.zeros(m)
-    load[6 * np.arange(n) + 2] = np.array([b.mass_kg for b in blocks]) * gravity
-    rhs = -load / scale
-    eye = identity(m, format="csr")
-    a_eq = hstack([scaled, eye, -eye], format="csr")
-    cost = np.concatenate([np.zeros(column), np.ones(2 * m)])
-    result = linprog(cost, A_eq=a_eq, b_eq=rhs, bounds=(0.0, None), method="highs")
-    if result.status != 0 or result.x is None:
-        raise SimulationError(f"the equilibrium LP could not be solved: {result.message}")
-    slack = result.x[column : column + m] + result.x[column + m :]
-    residuals = slack.reshape(n, 6).sum(axis=1)
-    unbalanced = [int(i) for i in np.flatnonzero(residuals > STATICS_RESIDUAL_TOL)]
-    return EquilibriumResult(not unbalanced, unbalanced, [float(r) for r in residuals])
+    wrenches, _ = _wrench_matrix(blocks, contacts, facets)
+    return _least_residual(blocks, wrenches, gravity)
 
 
 def _block_frames(
@@ -270,8 +298,11 @@ def prefix_equilibria(
 ) -> list[EquilibriumResult]:
     """Equilibrium of every prefix of the build order: entry k holds blocks 0..k."""
     blocks, contacts = plan_contacts(plan, params)
+    wrenches, owner = _wrench_matrix(blocks, contacts, FRICTION_CONE_FACETS)
+    # a contact belongs to the prefix that holds both of its bodies
+    needs = np.array([max(c.body, c.other) for c in contacts], dtype=int)
     results = []
     for k in range(1, len(blocks) + 1):
-        inside = [c for c in contacts if c.body < k and (c.other == GROUND_BODY or c.other < k)]
-        results.append(solve_equilibrium(blocks[:k], inside, gravity=params.gravity))
+        inside = np.flatnonzero(needs[owner] < k) if len(owner) else owner
+        results.append(_least_residual(blocks[:k], wrenches[: 6 * k][:, inside], params.gravity))
     return results
