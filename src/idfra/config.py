@@ -118,6 +118,24 @@ UR5E_DH_ALPHA = (1.5707963267948966, 0.0, 0.0, 1.5707963267948966, -1.5707963267
 UR5E_JOINT_LIMITS_RAD = (6.283185307179586,) * 2 + (3.141592653589793,) + (6.283185307179586,) * 3
 UR5E_JOINT_EFFORT_NM = (150.0, 150.0, 150.0, 28.0, 28.0, 28.0)
 UR5E_JOINT_SPEED_RAD_S = (3.14, 3.14, 3.14, 3.14, 3.14, 3.14)
+# Joint accelerations: the arm itself limits torques, not accelerations; these are the
+# values Universal Robots' MoveIt configuration (ur_moveit_config, joint_limits.yaml) uses
+# to time-parameterise UR5e motions.
+UR5E_JOINT_ACCEL_RAD_S2 = (5.0, 5.0, 5.0, 5.0, 5.0, 5.0)
+TCP_SPEED_LIMIT_M_S = 0.5
+
+
+@dataclass(frozen=True)
+class MotionLimits:
+    """What a real UR5e may do: joint speeds and accelerations, and the tool's speed."""
+
+    joint_speed_rad_s: tuple[float, ...] = UR5E_JOINT_SPEED_RAD_S
+    joint_accel_rad_s2: tuple[float, ...] = UR5E_JOINT_ACCEL_RAD_S2
+    tcp_speed_m_s: float = TCP_SPEED_LIMIT_M_S
+    min_segment_s: float = 1e-4  # a repeated waypoint still takes a moment
+
+
+MOTION_LIMITS = MotionLimits()
 SUCTION_TOOL_LENGTH_M = 0.12  # tool0 (flange) to suction_tip (the cup's face), along tool z
 SUCTION_CUP_RADIUS_M = 0.008
 IK_POSITION_TOL_M = 0.001  # an IK answer must put the tip this close...
