@@ -136,6 +136,20 @@ class MotionLimits:
 
 
 MOTION_LIMITS = MotionLimits()
+
+
+@dataclass(frozen=True)
+class ExportParams:
+    """A URScript program for a real UR5e: how its moves are given and the cup switched."""
+
+    joint_accel_rad_s2: float = 1.4  # movej's a (URScript's default), within the limits
+    joint_speed_rad_s: float = 1.05  # movej's v (URScript's default), within the limits
+    suction_output: int = 0  # the tool digital output that switches the vacuum
+    max_step_rad: float = 0.15  # a straight move is given as movej points this close
+    settle_after_switch_s: float = 0.3  # sleep after switching the vacuum
+
+
+EXPORT = ExportParams()
 SUCTION_TOOL_LENGTH_M = 0.12  # tool0 (flange) to suction_tip (the cup's face), along tool z
 SUCTION_CUP_RADIUS_M = 0.008
 IK_POSITION_TOL_M = 0.001  # an IK answer must put the tip this close...

@@ -53,6 +53,17 @@ class MotionOutcome:
     detail: str = ""
 
 
+@dataclass(frozen=True)
+class MotionRecord:
+    """One entry of the arm's log: a motion's joint waypoints as executed (a motion that
+    stopped early ends where it stopped), or a switch of the suction cup (``suction`` "on"
+    or "off", ``joints`` the one configuration it happened in, ``body`` the block)."""
+
+    joints: np.ndarray  # (N, 6)
+    suction: str | None = None
+    body: int | None = None
+
+
 def down_orientation(yaw: float) -> np.ndarray:
     """Tip orientation with the cup facing down and tool x at ``yaw`` from world x."""
     c, s = math.cos(yaw), math.sin(yaw)
@@ -96,6 +107,7 @@ class UR5e:
         home = kinematics.solve_tip(HOME_TIP, HOME_SEED)
         assert home is not None, "the home pose must be reachable"
         self.home = home
+        self.log: list[MotionRecord] = []
         self.reset(home)
 
     # --- state ----------------------------------------------------------------------------
@@ -209,14 +221,16 @@ class UR5e:
         dt_wp = self.world.params.dt * k
         previous = self.joint_positions()
         start_steps = self.world.steps
-        for q in joints:
+        for i, q in enumerate(joints):
             self.command(q, (q - previous) / dt_wp)
             previous = q
             for _ in range(k):
                 self.world.step(1)
                 if stop is not None and stop():
                     self.hold()
+                    self.log.append(MotionRecord(np.array(joints[: i + 1])))
                     return MotionOutcome(MotionStatus.STOPPED, self.world.steps - start_steps)
+        self.log.append(MotionRecord(np.array(joints)))
         self.command(joints[-1], np.zeros(6))
         budget = round(m.converge_budget_s / self.world.params.dt)
         pos_err = rot_err = math.inf

@@ -13,7 +13,7 @@ import numpy as np
 
 from idfra.bullet import pybullet
 from idfra.config import SUCTION_MAX_FORCE_N, SUCTION_TOUCH_DISTANCE_M
-from idfra.sim.robot import UR5e
+from idfra.sim.robot import MotionRecord, UR5e
 from idfra.sim.world import World, matrix_to_quat
 
 GRASP_SLIP_TOL_M = 0.005  # a held block this far from where it was gripped has slipped
@@ -73,9 +73,13 @@ class Suction:
             )
         self.held = target
         self.grip = grip
+        self.robot.log.append(MotionRecord(self.robot.joint_positions()[None], "on", target))
         return target
 
     def release(self) -> None:
+        if self.held is not None:
+            q = self.robot.joint_positions()[None]
+            self.robot.log.append(MotionRecord(q, "off", self.held))
         if self.constraint is not None:
             pybullet.removeConstraint(self.constraint, physicsClientId=self.cid)
         if self.held is not None:

@@ -58,6 +58,7 @@ def _node_accelerations(steps: np.ndarray, durations: np.ndarray) -> np.ndarray:
     return (after - before) / ((span_before + span_after) / 2.0)[:, None]
 
 
+UNBOUNDED_SPEED2 = 1e12  # x where nothing caps it (no joint moves)
 CURVATURE_SHARE = 0.5  # share of a joint's acceleration the path's bend may take
 
 
@@ -114,13 +115,13 @@ def time_parameterise(
     )
     cap = np.minimum(cap, bend_cap)
     cap[0] = cap[-1] = 0.0  # at rest at both ends
-    x = cap.copy()
+    x = np.minimum(cap, UNBOUNDED_SPEED2)  # a path that does not move has no speed cap
     for k in range(n - 1):  # accelerate
         room = _tangential_room(steps[k], bends[k], x[k], accel)
-        x[k + 1] = min(x[k + 1], x[k] + 2.0 * room)
+        x[k + 1] = min(x[k + 1], x[k] + 2.0 * min(room, UNBOUNDED_SPEED2))
     for k in range(n - 2, -1, -1):  # brake
         room = _tangential_room(steps[k], bends[k + 1], x[k + 1], accel)
-        x[k] = min(x[k], x[k + 1] + 2.0 * room)
+        x[k] = min(x[k], x[k + 1] + 2.0 * min(room, UNBOUNDED_SPEED2))
     root = np.sqrt(np.maximum(x, 0.0))
     speed_sum = root[:-1] + root[1:]
     durations = np.where(speed_sum > 0, 2.0 / np.maximum(speed_sum, 1e-300), limits.min_segment_s)
