@@ -26,7 +26,8 @@ def test_block_centred_on_a_block_is_in_equilibrium():
 
 
 def test_overhang_just_inside_the_edge_balances():
-    assert check_equilibrium(plan(cuboid(0, 0, 12.5, CUBE), cuboid(12.3, 0, 37.5, CUBE))).equilibrium
+    blocks = plan(cuboid(0, 0, 12.5, CUBE), cuboid(12.3, 0, 37.5, CUBE))
+    assert check_equilibrium(blocks).equilibrium
 
 
 def test_overhang_just_outside_the_edge_names_the_top_block():

@@ -65,3 +65,10 @@ def test_path_of_one_waypoint_takes_no_time():
 def test_path_must_be_two_dimensional():
     with pytest.raises(ValueError, match="shape"):
         time_parameterise(np.zeros(6))
+
+
+def test_path_is_never_faster_than_its_planned_pace():
+    joints = np.zeros((101, 6))
+    joints[:, 0] = np.linspace(0.0, 0.01, 101)  # slow enough for every limit
+    timed = time_parameterise(joints, min_segment_s=0.01)
+    assert np.all(np.diff(timed.times_s) >= 0.01 - 1e-12)

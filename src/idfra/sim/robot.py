@@ -18,8 +18,9 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from idfra.bullet import pybullet
-from idfra.config import MOTION, UR5E_JOINT_EFFORT_NM, MotionParams
+from idfra.config import MOTION, MOTION_LIMITS, UR5E_JOINT_EFFORT_NM, MotionLimits, MotionParams
 from idfra.sim import kinematics
+from idfra.sim.timing import TimedPath, time_parameterise
 from idfra.sim.urdf import ASSET_PATH, JOINT_NAMES
 from idfra.sim.world import World, pose_matrix, quat_to_matrix
 
@@ -75,6 +76,16 @@ def tool_yaw(rotation: np.ndarray) -> float:
     return math.atan2(rotation[1, 0], rotation[0, 0])
 
 
+def resample(timed: TimedPath, period: float) -> np.ndarray:
+    """Joint targets every ``period`` seconds along a timed path, ending on its last point."""
+    count = max(1, math.ceil(timed.duration_s / period - 1e-9))
+    at = np.minimum(period * np.arange(1, count + 1), timed.duration_s)
+    out = np.empty((count, timed.joints.shape[1]))
+    for j in range(timed.joints.shape[1]):
+        out[:, j] = np.interp(at, timed.times_s, timed.joints[:, j])
+    return out
+
+
 def _min_jerk(n: int) -> np.ndarray:
     t = np.linspace(0.0, 1.0, n + 1)[1:]
     return 10 * t**3 - 15 * t**4 + 6 * t**5
@@ -83,9 +94,19 @@ def _min_jerk(n: int) -> np.ndarray:
 class UR5e:
     """The arm, loaded fixed at the world origin, driven by joint position control."""
 
-    def __init__(self, world: World, motion: MotionParams = MOTION) -> None:
+    def __init__(
+        self, world: World, motion: MotionParams = MOTION, limits: MotionLimits = MOTION_LIMITS
+    ) -> None:
+        """Args:
+        limits: joint speeds and accelerations and the tool speed every motion keeps to.
+        """
         self.world = world
         self.motion = motion
+        self.limits = limits
+        # what the arm did: peaks measured in the simulation, and the time its motions take
+        self.peak_joint_speed = np.zeros(6)
+        self.peak_tcp_speed = 0.0
+        self.robot_seconds = 0.0
         self.cid = world.cid
         self.body = world.client.loadURDF(
             str(ASSET_PATH),
@@ -215,22 +236,34 @@ class UR5e:
     def follow(
         self, joints: np.ndarray, final_tip: np.ndarray, *, stop: Callable[[], bool] | None = None
     ) -> MotionOutcome:
-        """Track joint waypoints, then hold the last until the tip arrives (step budget)."""
+        """Track joint waypoints, timed within the arm's limits, then hold the last until the
+        tip arrives (step budget)."""
         m = self.motion
         k = self.steps_per_waypoint
         dt_wp = self.world.params.dt * k
         previous = self.joint_positions()
+        path = np.vstack([previous, joints])
+        tips = kinematics.forward_tip(path)[:, :3, 3]
+        # never faster than planned (one waypoint per control period), and within limits
+        timed = time_parameterise(path, tips, self.limits, min_segment_s=dt_wp)
+        self.robot_seconds += timed.duration_s
+        commands = resample(timed, dt_wp)
         start_steps = self.world.steps
-        for i, q in enumerate(joints):
-            self.command(q, (q - previous) / dt_wp)
-            previous = q
-            for _ in range(k):
-                self.world.step(1)
-                if stop is not None and stop():
-                    self.hold()
-                    self.log.append(MotionRecord(np.array(joints[: i + 1])))
-                    return MotionOutcome(MotionStatus.STOPPED, self.world.steps - start_steps)
-        self.log.append(MotionRecord(np.array(joints)))
+        measured = [previous]
+        try:
+            for i, q in enumerate(commands):
+                self.command(q, (q - previous) / dt_wp)
+                previous = q
+                for _ in range(k):
+                    self.world.step(1)
+                    if stop is not None and stop():
+                        self.hold()
+                        self.log.append(MotionRecord(np.array(commands[: i + 1])))
+                        return MotionOutcome(MotionStatus.STOPPED, self.world.steps - start_steps)
+                measured.append(self._measure_speed())
+        finally:
+            self._measure_tcp(np.asarray(measured), dt_wp)
+        self.log.append(MotionRecord(np.array(commands)))
         self.command(joints[-1], np.zeros(6))
         budget = round(m.converge_budget_s / self.world.params.dt)
         pos_err = rot_err = math.inf
@@ -256,6 +289,20 @@ class UR5e:
             rot_err,
             detail=f"tip still {pos_err * 1000:.1f} mm / {math.degrees(rot_err):.1f}° off",
         )
+
+    def _measure_speed(self) -> np.ndarray:
+        states = pybullet.getJointStates(self.body, self.joints, physicsClientId=self.cid)
+        q = np.array([st[0] for st in states])
+        speed = np.abs([st[1] for st in states])
+        np.maximum(self.peak_joint_speed, speed, out=self.peak_joint_speed)
+        return q
+
+    def _measure_tcp(self, measured: np.ndarray, dt: float) -> None:
+        if len(measured) < 2:
+            return
+        tips = kinematics.forward_tip(measured)[:, :3, 3]
+        speed = np.linalg.norm(np.diff(tips, axis=0), axis=1) / dt
+        self.peak_tcp_speed = max(self.peak_tcp_speed, float(speed.max()))
 
     def move_joints(self, q_target: np.ndarray, *, speed_rad_s: float = 1.5) -> MotionOutcome:
         """Joint-space move (minimum jerk) to a configuration: for branch changes in the air."""

@@ -72,13 +72,18 @@ def _tangential_room(tangent: np.ndarray, bend: np.ndarray, x: float, accel: np.
 
 
 def time_parameterise(
-    joints: np.ndarray, tips_m: np.ndarray | None = None, limits: MotionLimits = MOTION_LIMITS
+    joints: np.ndarray,
+    tips_m: np.ndarray | None = None,
+    limits: MotionLimits = MOTION_LIMITS,
+    *,
+    min_segment_s: float | None = None,
 ) -> TimedPath:
     """Times for a joint path that respect ``limits``, starting and ending at rest.
 
     Args:
         joints: (N, 6) waypoints; repeated waypoints are kept, and take ``min_segment_s``.
         tips_m: (N, 3) tool positions at the waypoints, for the tool speed limit.
+        min_segment_s: no segment faster than this (the pace the path was planned at).
     """
     joints = np.asarray(joints, dtype=float)
     if joints.ndim != 2 or len(joints) == 0:
@@ -92,6 +97,7 @@ def time_parameterise(
     bends = np.zeros_like(joints)
     bends[1:-1] = steps[1:] - steps[:-1]  # q'' at the inner waypoints
     # caps on x = ṡ² at every waypoint, from both segments around it
+    pace = limits.min_segment_s if min_segment_s is None else max(min_segment_s, 1e-9)
     seg_cap = np.min(
         np.where(np.abs(steps) > 1e-15, (speed / np.maximum(np.abs(steps), 1e-15)) ** 2, np.inf),
         axis=1,
@@ -102,6 +108,7 @@ def time_parameterise(
             seg_cap,
             np.where(travel > 0, (limits.tcp_speed_m_s / np.maximum(travel, 1e-15)) ** 2, np.inf),
         )
+    seg_cap = np.minimum(seg_cap, 1.0 / pace**2)
     cap = np.full(n, np.inf)
     cap[:-1] = seg_cap
     cap[1:] = np.minimum(cap[1:], seg_cap)
