@@ -5,6 +5,8 @@ Runs inventory allocation, geometry and the physics check, and reports per block
 
 from __future__ import annotations
 
+from typing import Any
+
 from pydantic import BaseModel
 
 from idfra.blocks import BlockSet
@@ -35,7 +37,7 @@ class CheckReport(BaseModel):
     missing_blocks: list[str]
     blocks: list[BlockCheck]
 
-    def json_object(self) -> dict:
+    def json_object(self) -> dict[str, Any]:
         return self.model_dump(mode="json")
 
 

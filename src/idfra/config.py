@@ -5,7 +5,42 @@ Units: plans are millimetres and degrees; the simulator works in metres and radi
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, fields
+from typing import ClassVar
+
+from idfra.errors import ParameterError
+
+
+class _Validated:
+    """Checks every numeric field at construction: a real, finite number of the declared kind.
+
+    Fields are positive unless named in ``NON_NEGATIVE`` (zero allowed) or ``SIGNED`` (any sign).
+    """
+
+    NON_NEGATIVE: ClassVar[frozenset[str]] = frozenset()
+    SIGNED: ClassVar[frozenset[str]] = frozenset()
+
+    def __post_init__(self) -> None:
+        name = type(self).__name__
+        for field in fields(self):  # type: ignore[arg-type]
+            value = getattr(self, field.name)
+            expects_int = field.type in ("int", int)
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                kind = "an integer" if expects_int else "a number"
+                raise ParameterError(f"{name}.{field.name}: expected {kind}, got {value!r}")
+            if expects_int and not isinstance(value, int):
+                raise ParameterError(f"{name}.{field.name}: expected an integer, got {value!r}")
+            if not math.isfinite(value):
+                raise ParameterError(f"{name}.{field.name}: expected a finite number, got {value}")
+            if field.name in self.SIGNED:
+                continue
+            if field.name in self.NON_NEGATIVE:
+                if value < 0:
+                    raise ParameterError(f"{name}.{field.name}: expected >= 0, got {value}")
+            elif value <= 0:
+                raise ParameterError(f"{name}.{field.name}: expected > 0, got {value}")
+
 
 # --- inventory ---------------------------------------------------------------
 DIM_MATCH_TOL_MM = 0.5  # a requested extent matches a block type's within this
@@ -36,8 +71,10 @@ PLACE_TOL_RAD = 0.1
 
 
 @dataclass(frozen=True)
-class PhysicsParams:
+class PhysicsParams(_Validated):
     """Paper defaults for the PyBullet world (DESIGN §4)."""
+
+    SIGNED: ClassVar[frozenset[str]] = frozenset({"gravity"})
 
     dt: float = 1.0 / 480.0
     gravity: float = -9.81
@@ -53,8 +90,12 @@ class PhysicsParams:
 
 
 @dataclass(frozen=True)
-class Temperatures:
+class Temperatures(_Validated):
     """Sampling temperatures per agent stage (paper §III-D)."""
+
+    NON_NEGATIVE: ClassVar[frozenset[str]] = frozenset(
+        {"judge", "replan", "order", "position", "selector", "design"}
+    )
 
     judge: float = 0.4
     replan: float = 0.5
@@ -113,7 +154,7 @@ IK_ORIENTATION_TOL_RAD = 0.017453292519943295  # ...and this well turned (1°)
 
 
 @dataclass(frozen=True)
-class MotionParams:
+class MotionParams(_Validated):
     """How the arm moves: Cartesian speeds, control gains and step budgets."""
 
     transit_speed_m_s: float = 0.6
@@ -150,7 +191,7 @@ class MotionParams:
 
 
 @dataclass(frozen=True)
-class SpawnParams:
+class SpawnParams(_Validated):
     """Where unused-yet blocks wait (DESIGN §4): paper sampling area minus the build area."""
 
     sample_half_m: float = 0.2  # centres in the table centre ± this (x and y)
@@ -162,7 +203,9 @@ class SpawnParams:
 
 
 @dataclass(frozen=True)
-class RecordingParams:
+class RecordingParams(_Validated):
+    """How builds are recorded: GIF frame rate and keyframe sizes."""
+
     gif_frame_period_s: float = 0.125  # paper: one diagonal frame per 60 steps at 1/480 s (8 fps)
     gif_fps: int = 8
     keyframe_size_px: int = 240

@@ -26,6 +26,10 @@ class ConfigError(InputError):
     """The configuration (API key, base URL, options) cannot work."""
 
 
+class ParameterError(InputError):
+    """A parameter object (physics, motion, spawn, run settings) holds a value it cannot mean."""
+
+
 class SimulationError(IdfraError):
     """The simulator could not do what was asked (not a failed build: that is a result)."""
 

@@ -85,7 +85,8 @@ class AllocatedBlock:
 
     @property
     def orientation(self) -> np.ndarray:
-        return yaw_matrix(self.yaw_deg) @ self.base_rotation
+        rotation: np.ndarray = yaw_matrix(self.yaw_deg) @ self.base_rotation
+        return rotation
 
     @property
     def rotation_deg(self) -> tuple[float, float, float]:

@@ -121,7 +121,7 @@ class StabilityWorld:
         )
         self.bodies.append(body)
         self.poses.append((position, orientation))
-        return body
+        return int(body)
 
     def reset_to_plan(self) -> None:
         for body, (position, orientation) in zip(self.bodies, self.poses, strict=True):

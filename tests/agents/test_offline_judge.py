@@ -9,7 +9,7 @@ from idfra.blocks import load_blockset
 from idfra.check import check_plan
 from idfra.plan import parse_plan
 from tests.agents.builds import build_of, outcome
-from tests.foundation.helpers import cuboid
+from tests.plans import cuboid
 
 GIRAFFE = load_blockset("giraffe")
 

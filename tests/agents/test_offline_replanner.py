@@ -8,7 +8,7 @@ from idfra.blocks import load_blockset
 from idfra.check import check_plan
 from idfra.plan import AssemblyPlan, parse_plan
 from tests.agents.builds import build_of, outcome
-from tests.foundation.helpers import cuboid
+from tests.plans import cuboid
 
 HOUSE = load_blockset("house")
 CTX = Context(target="house", blockset=HOUSE)

@@ -7,7 +7,7 @@ from idfra.agents.offline import OfflineSelector
 from idfra.blocks import load_blockset
 from idfra.check import check_plan
 from idfra.plan import parse_plan
-from tests.foundation.helpers import cuboid
+from tests.plans import cuboid
 
 GIRAFFE = load_blockset("giraffe")
 CTX = Context(target="giraffe", blockset=GIRAFFE)

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from .helpers import cuboid
+from tests.plans import cuboid
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "giraffe_plan.json"
 

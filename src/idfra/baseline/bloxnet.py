@@ -25,7 +25,7 @@ from idfra.baseline.selection import Contender, select_best
 from idfra.baseline.stability import Instability, first_unstable
 from idfra.check import CheckReport, check_plan
 from idfra.errors import LLMAnswerError
-from idfra.llm import LLMClient
+from idfra.llm import CallRecord, LLMClient
 from idfra.plan import AssemblyPlan
 from idfra.render import render_plan, save_png
 from idfra.storage import write_json_atomic
@@ -66,12 +66,14 @@ class SampleTagged:
     def _key(self, sample_key: str | int | None) -> str:
         return self.tag if sample_key is None else f"{sample_key}/{self.tag}"
 
-    def ask_text(self, messages: Any, *, sample_key: str | int | None = None, **kwargs: Any):
+    def ask_text(
+        self, messages: Any, *, sample_key: str | int | None = None, **kwargs: Any
+    ) -> tuple[str, CallRecord]:
         return self.client.ask_text(messages, sample_key=self._key(sample_key), **kwargs)
 
     def ask_json(
         self, messages: Any, schema: Any, *, sample_key: str | int | None = None, **kwargs: Any
-    ):
+    ) -> tuple[Any, CallRecord]:
         return self.client.ask_json(messages, schema, sample_key=self._key(sample_key), **kwargs)
 
 

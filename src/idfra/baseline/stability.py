@@ -9,6 +9,7 @@ so the correction can be told how far the block went.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -30,7 +31,7 @@ class Instability:
     displacement_mm: float
     rotation_change_rad: float
 
-    def to_json(self) -> dict:
+    def to_json(self) -> dict[str, Any]:
         return {
             "index": self.index,
             "name": self.name,

@@ -488,7 +488,7 @@ class LLMClient:
     def _backoff(self, retry: int) -> float:
         with self._lock:
             jitter = self._rng.uniform(0.5, 1.0)
-        return min(self.backoff_max_s, self.backoff_base_s * 2**retry) * jitter
+        return float(min(self.backoff_max_s, self.backoff_base_s * 2**retry) * jitter)
 
     def _key(self, conversation: list[Message], kind: ResponseFormatKind, spec: _AskSpec) -> str:
         return cache_key(

@@ -193,9 +193,10 @@ def _literal(node: ast.AST) -> Any:
     if isinstance(node, ast.List | ast.Tuple):
         return [_literal(item) for item in node.elts]
     if isinstance(node, ast.Dict):
-        if any(key is None for key in node.keys):
+        keys = [key for key in node.keys if key is not None]
+        if len(keys) != len(node.keys):
             raise ValueError("dict unpacking is not a literal")
-        return {str(_literal(k)): _literal(v) for k, v in zip(node.keys, node.values, strict=True)}
+        return {str(_literal(k)): _literal(v) for k, v in zip(keys, node.values, strict=True)}
     if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub | ast.UAdd):
         operand = _literal(node.operand)
         if isinstance(operand, int | float) and not isinstance(operand, bool):

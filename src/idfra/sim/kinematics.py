@@ -80,14 +80,15 @@ def forward(q: np.ndarray) -> np.ndarray:
 
 def forward_tip(q: np.ndarray) -> np.ndarray:
     """Pose of ``suction_tip`` in the base frame."""
-    return forward(q) @ TOOL
+    pose: np.ndarray = forward(q) @ TOOL
+    return pose
 
 
 def rotation_angle(r_a: np.ndarray, r_b: np.ndarray) -> np.ndarray:
     """Angle (rad) of the rotation between two orientations, for stacks of 3x3 matrices."""
     rel = np.swapaxes(r_a, -1, -2) @ r_b
     cos = (np.trace(rel, axis1=-2, axis2=-1) - 1.0) / 2.0
-    return np.arccos(np.clip(cos, -1.0, 1.0))
+    return np.asarray(np.arccos(np.clip(cos, -1.0, 1.0)), dtype=float)
 
 
 def _solve_all(t06: np.ndarray) -> np.ndarray:
@@ -145,7 +146,7 @@ def _wrap_near(candidates: np.ndarray, reference: np.ndarray) -> np.ndarray:
     over = shifted > LIMITS
     shifted = np.where(over, shifted - 2.0 * np.pi, shifted)
     under = shifted < -LIMITS
-    return np.where(under, shifted + 2.0 * np.pi, shifted)
+    return np.asarray(np.where(under, shifted + 2.0 * np.pi, shifted), dtype=float)
 
 
 @dataclass(frozen=True)

@@ -91,7 +91,8 @@ class Suction:
         """Measured pose of the held block in the tip frame."""
         if self.held is None:
             return None
-        return np.linalg.inv(self.robot.tip_com_pose()) @ self.world.pose(self.held)
+        relative: np.ndarray = np.linalg.inv(self.robot.tip_com_pose()) @ self.world.pose(self.held)
+        return relative
 
     def check_grasp(self, tol_m: float = GRASP_SLIP_TOL_M) -> bool:
         """The block is still gripped where it was gripped."""

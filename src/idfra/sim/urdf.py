@@ -105,7 +105,12 @@ def _link_xml(name: str, mass: float, shapes: list[Cylinder]) -> str:
 
 
 def _joint_xml(
-    name: str, parent: str, child: str, xyz: tuple, rpy: tuple, index: int | None
+    name: str,
+    parent: str,
+    child: str,
+    xyz: tuple[float, float, float],
+    rpy: tuple[float, float, float],
+    index: int | None,
 ) -> str:
     origin = f'<origin xyz="{_f(xyz)}" rpy="{_f(rpy)}"/>'
     if index is None:

@@ -242,7 +242,7 @@ class World:
         centre = (TABLE_CENTER_M[0], TABLE_CENTER_M[1], -TABLE_THICKNESS_M / 2)
         body = self.client.createMultiBody(0.0, col, vis, centre)
         self.client.changeDynamics(body, -1, lateralFriction=self.params.lateral_friction)
-        return body
+        return int(body)
 
     def add_block(
         self,
@@ -276,7 +276,7 @@ class World:
             frictionAnchor=1,
         )
         self.blocks[body] = BlockBody(body, spec)
-        return body
+        return int(body)
 
     def spawn_upright(
         self, specs: Sequence[BlockSpec], rng: np.random.Generator, params: SpawnParams = SPAWN
@@ -344,7 +344,8 @@ class World:
         pose = self.pose(body)
         half = self.blocks[body].half_extents
         signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
-        return (signs * half) @ pose[:3, :3].T + pose[:3, 3]
+        corners: np.ndarray = (signs * half) @ pose[:3, :3].T + pose[:3, 3]
+        return corners
 
     def top_z(self, body: int) -> float:
         return float(self.corners(body)[:, 2].max())

@@ -117,7 +117,9 @@ class LLMSelector:
             {"role": "user", "content": content},
         ]
 
-    def _ask(self, ctx: Context, first: int, second: int, renders: dict[int, Path]) -> dict:
+    def _ask(
+        self, ctx: Context, first: int, second: int, renders: dict[int, Path]
+    ) -> dict[str, Any]:
         """One order of a match: ``first`` shown as A, ``second`` as B."""
         try:
             answer, _ = self.client.ask_json(

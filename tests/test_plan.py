@@ -2,8 +2,7 @@ import pytest
 
 from idfra.errors import PlanError
 from idfra.plan import parse_plan, plan_json_schema
-
-from .helpers import cuboid
+from tests.plans import cuboid
 
 
 def test_rgb_gains_alpha_and_lists_are_accepted():

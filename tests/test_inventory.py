@@ -7,8 +7,7 @@ from hypothesis import strategies as st
 
 from idfra.blocks import load_blockset, parse_blockset
 from idfra.inventory import allocate, realising_rotation
-
-from .helpers import cuboid, cylinder, plan
+from tests.plans import cuboid, cylinder, plan
 
 
 def block_set(types):

@@ -10,8 +10,7 @@ from idfra.geometry import (
     analyse,
     resolve_heights,
 )
-
-from .helpers import cuboid, cylinder, plan
+from tests.plans import cuboid, cylinder, plan
 
 CUBE = (25, 25, 25)
 

@@ -1,8 +1,7 @@
 from idfra.blocks import load_blockset
 from idfra.check import check_plan
 from idfra.physics import check_stability, check_stable_in_order
-
-from .helpers import cuboid, plan
+from tests.plans import cuboid, plan
 
 CUBE = (25, 25, 25)
 
