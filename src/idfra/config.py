@@ -6,6 +6,8 @@ Units: plans are millimetres and degrees; the simulator works in metres and radi
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import StrEnum
+from typing import Literal, get_args
 
 # --- inventory ---------------------------------------------------------------
 DIM_MATCH_TOL_MM = 0.5  # a requested extent matches a block type's within this
@@ -70,6 +72,19 @@ JUDGE_MAX_KEYFRAMES = 8  # placement keyframes shown to the Judge (the final vie
 DEFAULT_ITERATIONS = 10
 DEFAULT_MODEL = "gpt-4o"
 
+
+class AgentKind(StrEnum):
+    """The agents of a run: a model behind an OpenAI-compatible server, or the rule-based ones."""
+
+    llm = "llm"
+    offline = "offline"
+
+
+# where the model server's settings come from when the command line does not give them
+OPENAI_API_KEY_ENV = "OPENAI_API_KEY"
+OPENAI_BASE_URL_ENV = "OPENAI_BASE_URL"
+MODEL_ENV = "IDFRA_MODEL"
+
 # --- llm ---------------------------------------------------------------------
 LLM_TIMEOUT_S = 120.0  # one HTTP request to the model server
 LLM_MAX_RETRIES = 5  # retries of one request after 429, 5xx, a timeout or a connection error
@@ -77,7 +92,10 @@ LLM_BACKOFF_BASE_S = 1.0  # the first backoff; doubles per retry, times a jitter
 LLM_BACKOFF_MAX_S = 30.0
 LLM_RETRY_AFTER_MAX_S = 60.0  # a server's Retry-After is honoured up to this wait
 LLM_ANSWER_ATTEMPTS = 3  # one answer plus two re-asks carrying the validation error
-LLM_IMAGE_DETAIL = "auto"  # "auto" | "low" | "high"
+# how finely the model server looks at an image (the Chat Completions `detail` of an image part)
+ImageDetail = Literal["auto", "low", "high"]
+IMAGE_DETAILS: tuple[ImageDetail, ...] = get_args(ImageDetail)
+LLM_IMAGE_DETAIL: ImageDetail = "auto"
 LLM_LOCAL_API_KEY = "not-needed"  # sent to servers that need no key (vLLM, Ollama, LM Studio)
 LLM_PRICE_TABLE_ENV = "IDFRA_PRICE_TABLE"  # path to a JSON file overriding LLM_PRICES
 # USD per 1M tokens (input, output), list prices of the Chat Completions API.
@@ -175,3 +193,16 @@ SPAWN = SpawnParams()
 RECORDING = RecordingParams()
 SUCTION_MAX_FORCE_N = 1000.0  # holds jungle's 400 g slab through the arm's accelerations
 SUCTION_TOUCH_DISTANCE_M = 0.0005  # a contact point this close (or penetrating) is a touch
+
+# --- Blox-Net baseline -----------------------------------------------------------
+BLOXNET_CANDIDATES = 3  # independent designs
+BLOXNET_CORRECTIONS = 2  # correction rounds per design
+BLOXNET_MAX_CANDIDATES = 20
+BLOXNET_MAX_CORRECTIONS = 5
+
+# --- evaluation (paper §IV) --------------------------------------------------------
+RECOGNITION_DISTRACTORS = 9  # the paper's best list length, N = 10
+RECOGNITION_TRIALS = 5
+RECOGNITION_TEMPERATURE = 0.0
+RECOGNITION_IMAGE_DETAIL: ImageDetail = "high"  # as the authors' script asked
+FEASIBILITY_BUILDS = 10  # builds per plan, the paper's Table II

@@ -10,7 +10,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal, Protocol
+from typing import Any, Protocol
 
 import numpy as np
 from pydantic import BaseModel
@@ -18,7 +18,7 @@ from pydantic import BaseModel
 from idfra.agents.base import Agents, BuildSummary, Context, Feedback, IterationRecord, Selection
 from idfra.blocks import BlockSet, load_blockset
 from idfra.check import CheckReport, check_plan
-from idfra.config import DEFAULT_ITERATIONS, JUDGE_MAX_KEYFRAMES
+from idfra.config import DEFAULT_ITERATIONS, JUDGE_MAX_KEYFRAMES, LLM_IMAGE_DETAIL, ImageDetail
 from idfra.errors import IdfraError, InputError, LLMAnswerError
 from idfra.geometry import resolve_heights
 from idfra.plan import AssemblyPlan, load_plan, parse_plan
@@ -42,7 +42,7 @@ class RunConfig(BaseModel):
     gif: bool = True
     build_facts: bool = True
     snap: bool = True
-    image_detail: Literal["auto", "low", "high"] = "auto"
+    image_detail: ImageDetail = LLM_IMAGE_DETAIL
     max_keyframes: int = JUDGE_MAX_KEYFRAMES
     initial_plan: str | None = None
 

@@ -24,16 +24,22 @@ from idfra.baseline.rating import LLMRater, Rating
 from idfra.baseline.selection import Contender, select_best
 from idfra.baseline.stability import Instability, first_unstable
 from idfra.check import CheckReport, check_plan
+from idfra.config import (
+    BLOXNET_CANDIDATES,
+    BLOXNET_CORRECTIONS,
+    BLOXNET_MAX_CANDIDATES,
+    BLOXNET_MAX_CORRECTIONS,
+)
 from idfra.errors import LLMAnswerError
 from idfra.llm import LLMClient
 from idfra.plan import AssemblyPlan
 from idfra.render import render_plan, save_png
 from idfra.storage import write_json_atomic
 
-DEFAULT_CANDIDATES = 3
-DEFAULT_CORRECTIONS = 2
-MAX_CANDIDATES = 20
-MAX_CORRECTIONS = 5
+DEFAULT_CANDIDATES = BLOXNET_CANDIDATES
+DEFAULT_CORRECTIONS = BLOXNET_CORRECTIONS
+MAX_CANDIDATES = BLOXNET_MAX_CANDIDATES
+MAX_CORRECTIONS = BLOXNET_MAX_CORRECTIONS
 OFFLINE_RATING_NOTE = (
     "offline agent: no vision model, so no guesses and no rating; "
     "candidates are ranked by their physical score"

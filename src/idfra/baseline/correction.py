@@ -18,10 +18,9 @@ from idfra.agents.llm.schemas import PlanAnswer
 from idfra.agents.offline import OfflineReplanner
 from idfra.baseline.stability import Instability
 from idfra.check import CheckReport
-from idfra.config import TEMPERATURES
+from idfra.config import TEMPERATURES, ImageDetail
 from idfra.geometry import resolve_heights
 from idfra.llm import LLMClient, system_message, user_message
-from idfra.llm.messages import ImageDetail
 from idfra.plan import AssemblyPlan
 from idfra.render import render_plan
 

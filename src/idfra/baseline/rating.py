@@ -13,8 +13,8 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from idfra.agents.llm.prompts import render_prompt
+from idfra.config import ImageDetail
 from idfra.llm import LLMClient, assistant_message, user_message
-from idfra.llm.messages import ImageDetail
 
 RATE_TEMPERATURE = 0.0
 RATE_STAGE = "bloxnet.rate"

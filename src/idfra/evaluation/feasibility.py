@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 
 from pydantic import BaseModel
 
+from idfra.config import FEASIBILITY_BUILDS
 from idfra.errors import InputError
 from idfra.evaluation.iterations import read_run
 
@@ -22,7 +23,7 @@ if TYPE_CHECKING:
     from idfra.blocks import BlockSet
     from idfra.plan import AssemblyPlan
 
-DEFAULT_TRIALS = 10  # the paper's Table II
+DEFAULT_TRIALS = FEASIBILITY_BUILDS
 
 
 @dataclass(frozen=True)

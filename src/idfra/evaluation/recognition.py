@@ -16,6 +16,12 @@ from typing import TYPE_CHECKING, ClassVar
 
 from pydantic import BaseModel, model_validator
 
+from idfra.config import (
+    RECOGNITION_DISTRACTORS,
+    RECOGNITION_IMAGE_DETAIL,
+    RECOGNITION_TEMPERATURE,
+    RECOGNITION_TRIALS,
+)
 from idfra.errors import InputError, LLMAnswerError
 from idfra.evaluation.distractors import normalise, sample_candidates
 from idfra.evaluation.iterations import iteration_render, read_run
@@ -26,10 +32,10 @@ if TYPE_CHECKING:
     from idfra.llm import LLMClient
 
 STAGE = "evaluate.recognition"
-DEFAULT_DISTRACTORS = 9  # the paper's best list length, N = 10
-DEFAULT_TRIALS = 5
-DEFAULT_TEMPERATURE = 0.0
-DEFAULT_IMAGE_DETAIL = "high"  # as the authors' script asked
+DEFAULT_DISTRACTORS = RECOGNITION_DISTRACTORS
+DEFAULT_TRIALS = RECOGNITION_TRIALS
+DEFAULT_TEMPERATURE = RECOGNITION_TEMPERATURE
+DEFAULT_IMAGE_DETAIL = RECOGNITION_IMAGE_DETAIL
 
 SYSTEM_PROMPT = (
     "You are an expert at recognising objects and structures in images, including simple "

@@ -15,17 +15,15 @@ from typing import Any, Literal
 import numpy as np
 from PIL import Image
 
-from idfra.config import LLM_IMAGE_DETAIL
+from idfra.config import IMAGE_DETAILS, LLM_IMAGE_DETAIL, ImageDetail
 from idfra.errors import InputError
 
 Message = dict[str, Any]
-ImageDetail = Literal["auto", "low", "high"]
 ImageFormat = Literal["png", "jpeg"]
 ImageInput = str | Path | bytes | Image.Image | np.ndarray
 
 MIME_BY_FORMAT: dict[str, str] = {"png": "image/png", "jpeg": "image/jpeg"}
 EXTENSION_BY_MIME: dict[str, str] = {"image/png": "png", "image/jpeg": "jpg"}
-_DETAILS = ("auto", "low", "high")
 
 
 @dataclass(frozen=True)
@@ -52,7 +50,7 @@ def user_message(
     text: str,
     images: Sequence[ImageInput] = (),
     *,
-    detail: ImageDetail = LLM_IMAGE_DETAIL,  # type: ignore[assignment]
+    detail: ImageDetail = LLM_IMAGE_DETAIL,
     image_format: ImageFormat | None = None,
 ) -> Message:
     """A user message: plain text, or text followed by images.
@@ -80,12 +78,12 @@ def text_part(text: str) -> dict[str, Any]:
 def image_part(
     image: ImageInput,
     *,
-    detail: ImageDetail = LLM_IMAGE_DETAIL,  # type: ignore[assignment]
+    detail: ImageDetail = LLM_IMAGE_DETAIL,
     image_format: ImageFormat | None = None,
 ) -> dict[str, Any]:
     """An image content part holding a base64 data URL."""
-    if detail not in _DETAILS:
-        raise InputError(f"image detail must be one of {', '.join(_DETAILS)}, got {detail!r}")
+    if detail not in IMAGE_DETAILS:
+        raise InputError(f"image detail must be one of {', '.join(IMAGE_DETAILS)}, got {detail!r}")
     mime, data = encode_image(image, image_format=image_format)
     url = f"data:{mime};base64,{base64.b64encode(data).decode('ascii')}"
     return {"type": "image_url", "image_url": {"url": url, "detail": detail}}

@@ -19,8 +19,8 @@ from idfra.agents.llm.judge import DEFAULT_MAX_KEYFRAMES, LLMJudge
 from idfra.agents.llm.replanner import LLMReplanner
 from idfra.agents.llm.selector import LLMSelector
 from idfra.agents.llm.snap import SNAP_TOL_MM, SnapReport, snap_heights
+from idfra.config import ImageDetail
 from idfra.llm import LLMClient
-from idfra.llm.messages import ImageDetail
 
 STAGES = (
     "design.description",

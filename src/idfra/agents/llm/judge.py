@@ -20,10 +20,10 @@ from idfra.agents.base import BuildSummary, Context, Feedback, IterationRecord
 from idfra.agents.llm.history import compact_block, missing_with_steps, number
 from idfra.agents.llm.prompts import available_blocks_json, render_prompt
 from idfra.agents.llm.schemas import FeedbackAnswer
-from idfra.config import JUDGE_MAX_KEYFRAMES, PLACE_TOL_MM, PLACE_TOL_RAD, TEMPERATURES
+from idfra.config import JUDGE_MAX_KEYFRAMES, PLACE_TOL_MM, PLACE_TOL_RAD, TEMPERATURES, ImageDetail
 from idfra.inventory import allocate
 from idfra.llm import LLMClient, image_part, system_message, text_part
-from idfra.llm.messages import ImageDetail, Message
+from idfra.llm.messages import Message
 from idfra.plan import AssemblyPlan
 
 DEFAULT_MAX_KEYFRAMES = JUDGE_MAX_KEYFRAMES

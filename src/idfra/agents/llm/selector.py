@@ -16,10 +16,10 @@ from typing import Any
 from idfra.agents.base import Context, IterationRecord, Selection
 from idfra.agents.llm.prompts import render_prompt
 from idfra.agents.llm.schemas import WinnerAnswer
-from idfra.config import TEMPERATURES
+from idfra.config import TEMPERATURES, ImageDetail
 from idfra.errors import LLMError
 from idfra.llm import LLMClient, image_part, system_message, text_part
-from idfra.llm.messages import ImageDetail, Message
+from idfra.llm.messages import Message
 from idfra.render import render_plan, save_png
 
 SELECTOR_RENDER_DIR = "selector"

@@ -2,54 +2,28 @@
 
 from __future__ import annotations
 
-import os
-from enum import StrEnum
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
-from idfra.cli import BaseUrlOption, JsonOption, ModelOption, app, print_json, stderr
-from idfra.config import DEFAULT_ITERATIONS, DEFAULT_MODEL, JUDGE_MAX_KEYFRAMES
-from idfra.errors import ConfigError, InputError, LLMError
-
-
-class AgentKind(StrEnum):
-    llm = "llm"
-    offline = "offline"
-
-
-class ImageDetail(StrEnum):
-    auto = "auto"
-    low = "low"
-    high = "high"
-
-
-CONFIGURE_HINT = (
-    "--agent llm needs a model server: set OPENAI_API_KEY (OpenAI), or pass --base-url / "
-    "set OPENAI_BASE_URL for an OpenAI-compatible server (vLLM, Ollama, LM Studio, ...)"
+from idfra.cli.app import (
+    AgentKind,
+    BaseUrlOption,
+    JsonOption,
+    ModelOption,
+    app,
+    model_settings,
+    print_json,
+    say_unless,
+    stderr,
 )
-
-
-def choose_agent(requested: AgentKind | None, base_url: str | None, quiet: bool) -> AgentKind:
-    """The agent kind: as asked, or llm when a key or base URL is configured, else offline."""
-    configured = bool(os.environ.get("OPENAI_API_KEY") or base_url)
-    if requested is AgentKind.llm and not configured:
-        raise ConfigError(CONFIGURE_HINT)
-    if requested is not None:
-        return requested
-    if configured:
-        return AgentKind.llm
-    if not quiet:
-        stderr.print(
-            "no OPENAI_API_KEY or base URL configured: using the offline (rule-based) agents",
-            highlight=False,
-        )
-    return AgentKind.offline
+from idfra.config import DEFAULT_ITERATIONS, JUDGE_MAX_KEYFRAMES, LLM_IMAGE_DETAIL, ImageDetail
 
 
 @app.command("run")
 def run_command(
+    ctx: typer.Context,
     target: Annotated[
         str | None, typer.Argument(help="What to build, e.g. 'giraffe' or 'Taj Mahal'")
     ] = None,
@@ -88,7 +62,7 @@ def run_command(
     image_detail: Annotated[
         ImageDetail,
         typer.Option("--image-detail", envvar="IDFRA_IMAGE_DETAIL", help="Detail of images sent"),
-    ] = ImageDetail.auto,
+    ] = LLM_IMAGE_DETAIL,
     max_keyframes: Annotated[
         int,
         typer.Option("--max-keyframes", min=1, max=64, help="Placement keyframes the Judge sees"),
@@ -96,6 +70,8 @@ def run_command(
     json_out: JsonOption = False,
 ) -> None:
     """Run the IDfRA loop: design, build with the robot, judge, replan; then select."""
+    from idfra.agents.factory import build_agents, choose_agent
+    from idfra.errors import InputError, LLMError
     from idfra.pipeline import (
         Loop,
         Progress,
@@ -104,6 +80,8 @@ def run_command(
         resume_records,
     )
     from idfra.storage import default_run_dir
+
+    say = say_unless(json_out)
 
     if resume is not None:
         store = RunStore(resume)
@@ -123,7 +101,8 @@ def run_command(
             raise InputError("idfra run needs a TARGET and --blocks (or --resume DIR)")
         if not target.strip():
             raise InputError("TARGET is empty: say what to build, e.g. 'giraffe'")
-        kind = choose_agent(agent, base_url, quiet=json_out)
+        settings = model_settings(ctx, model=model, base_url=base_url)
+        kind = choose_agent(agent, settings, notice=say)
         if initial_plan is not None:
             from idfra.plan import load_plan
 
@@ -133,13 +112,13 @@ def run_command(
             blockset=blocks,
             iterations=iterations or DEFAULT_ITERATIONS,
             agent=kind.value,
-            model=(model or DEFAULT_MODEL) if kind is AgentKind.llm else None,
-            base_url=base_url if kind is AgentKind.llm else None,
+            model=settings.model if kind is AgentKind.llm else None,
+            base_url=settings.base_url if kind is AgentKind.llm else None,
             seed=seed,
             gif=gif,
             build_facts=build_facts,
             snap=snap,
-            image_detail=image_detail.value,
+            image_detail=image_detail,
             max_keyframes=max_keyframes,
             initial_plan=str(initial_plan) if initial_plan else None,
         )
@@ -151,10 +130,6 @@ def run_command(
     agents = build_agents(config, store.root)
     from idfra.agents.offline import offline_agents
     from idfra.robot_builder import RobotBuilder
-
-    def say(message: str) -> None:
-        if not json_out:
-            stderr.print(message, highlight=False)
 
     loop = Loop(
         config,
@@ -188,26 +163,3 @@ def run_command(
     chosen = next(i for i in summary["iterations"] if i["index"] == summary["selected_iteration"])
     good = not chosen["missing_blocks"] and bool(chosen["stable"])
     raise typer.Exit(0 if good else 1)
-
-
-def build_agents(config, run_dir: Path):
-    """The agents a run config asks for (LLM agents share one client per run)."""
-    if config.agent == "offline":
-        from idfra.agents.offline import offline_agents
-
-        return offline_agents(seed=config.seed)
-    from idfra.agents.llm import llm_agents
-    from idfra.llm import LLMClient
-
-    if not (os.environ.get("OPENAI_API_KEY") or config.base_url):
-        raise ConfigError(CONFIGURE_HINT)
-    client = LLMClient(
-        model=config.model or DEFAULT_MODEL, base_url=config.base_url, run_dir=run_dir
-    )
-    return llm_agents(
-        client,
-        build_facts=config.build_facts,
-        snap=config.snap,
-        image_detail=config.image_detail,
-        max_keyframes=config.max_keyframes,
-    )

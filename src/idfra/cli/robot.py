@@ -1,4 +1,4 @@
-"""``idfra execute`` and ``idfra trials``: the simulated UR5e builds a plan (issue 3)."""
+"""``idfra execute`` and ``idfra trials``: the simulated UR5e builds a plan."""
 
 from __future__ import annotations
 
@@ -8,11 +8,17 @@ from typing import Annotated, Any
 import typer
 from rich.table import Table
 
-from idfra.cli import BlocksOption, JsonOption, app, print_json, stderr, stdout, verdict
-from idfra.errors import InputError
-from idfra.storage import default_run_dir
+from idfra.cli.app import (
+    BlocksOption,
+    JsonOption,
+    PlanArgument,
+    app,
+    print_json,
+    stderr,
+    stdout,
+    verdict,
+)
 
-PlanArgument = Annotated[Path, typer.Argument(metavar="PLAN", help="Plan file (JSON)")]
 SeedOption = Annotated[int, typer.Option("--seed", help="Seed of the spawn layout")]
 
 # the keys of the issue's `execute` object (execution.json holds more)
@@ -41,10 +47,14 @@ BLOCK_KEYS = (
 
 
 def default_out_dir(plan_path: Path, target: str | None) -> Path:
+    """``runs/<utc>-execute-<slug>``, the slug from the plan's target or its file name."""
+    from idfra.storage import default_run_dir
+
     return default_run_dir(target or plan_path.stem, kind="execute")
 
 
 def execute_json(full: dict[str, Any]) -> dict[str, Any]:
+    """The ``--json`` object: ``execution.json`` cut to the documented keys."""
     out = {key: full[key] for key in EXECUTE_KEYS}
     out["blocks"] = [{key: block[key] for key in BLOCK_KEYS} for block in full["blocks"]]
     return out
@@ -84,6 +94,8 @@ def execute_command(
 
 
 def _writable(out_dir: Path) -> None:
+    from idfra.errors import InputError
+
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as exc:

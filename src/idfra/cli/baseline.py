@@ -2,38 +2,52 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
-from idfra.baseline.bloxnet import (
-    DEFAULT_CANDIDATES,
-    DEFAULT_CORRECTIONS,
-    MAX_CANDIDATES,
-    MAX_CORRECTIONS,
+from idfra.cli.app import (
+    AgentKind,
+    BaseUrlOption,
+    BlocksOption,
+    JsonOption,
+    ModelOption,
+    app,
+    model_settings,
+    print_json,
+    say_unless,
+    stderr,
 )
-from idfra.cli import BaseUrlOption, BlocksOption, JsonOption, ModelOption, app, print_json, stderr
-from idfra.cli_run import CONFIGURE_HINT, AgentKind, choose_agent
-from idfra.config import DEFAULT_MODEL
-from idfra.errors import ConfigError, InputError, LLMError
+from idfra.config import (
+    BLOXNET_CANDIDATES,
+    BLOXNET_CORRECTIONS,
+    BLOXNET_MAX_CANDIDATES,
+    BLOXNET_MAX_CORRECTIONS,
+)
 
 
 @app.command("bloxnet")
 def bloxnet_command(
+    ctx: typer.Context,
     target: Annotated[str, typer.Argument(help="What to build, e.g. 'giraffe'")],
     blocks: BlocksOption,
     candidates: Annotated[
         int,
-        typer.Option("--candidates", "-n", min=1, max=MAX_CANDIDATES, help="Independent designs"),
-    ] = DEFAULT_CANDIDATES,
+        typer.Option(
+            "--candidates", "-n", min=1, max=BLOXNET_MAX_CANDIDATES, help="Independent designs"
+        ),
+    ] = BLOXNET_CANDIDATES,
     corrections: Annotated[
         int,
         typer.Option(
-            "--corrections", "-k", min=0, max=MAX_CORRECTIONS, help="Correction rounds per design"
+            "--corrections",
+            "-k",
+            min=0,
+            max=BLOXNET_MAX_CORRECTIONS,
+            help="Correction rounds per design",
         ),
-    ] = DEFAULT_CORRECTIONS,
+    ] = BLOXNET_CORRECTIONS,
     agent: Annotated[AgentKind | None, typer.Option("--agent", help="llm or offline")] = None,
     model: ModelOption = None,
     base_url: BaseUrlOption = None,
@@ -43,35 +57,32 @@ def bloxnet_command(
 ) -> None:
     """Blox-Net: N designs, each stability-checked and corrected, rated; the best selected."""
     from idfra.agents.base import Context
+    from idfra.agents.factory import choose_agent, llm_client
     from idfra.baseline import BloxNet, LLMCorrector, LLMRater, OfflineCorrector
     from idfra.blocks import load_blockset
+    from idfra.errors import InputError, LLMError
     from idfra.storage import default_run_dir
 
     target = target.strip()
     if not target:
         raise InputError("TARGET is empty: say what to build, e.g. 'giraffe'")
     blockset = load_blockset(blocks)
-    kind = choose_agent(agent, base_url, quiet=json_out)
+    say = say_unless(json_out)
+    settings = model_settings(ctx, model=model, base_url=base_url)
+    kind = choose_agent(agent, settings, notice=say)
     root = out or default_run_dir(target, kind="bloxnet")
     if (root / "bloxnet.json").exists():
         raise InputError(f"{root}: already holds a Blox-Net run; choose another --out")
-    ctx = Context(target=target, blockset=blockset, work_dir=root)
-
-    def say(message: str) -> None:
-        if not json_out:
-            stderr.print(message, highlight=False)
+    context = Context(target=target, blockset=blockset, work_dir=root)
 
     client = None
     if kind is AgentKind.llm:
         from idfra.agents.llm import LLMDesigner
         from idfra.baseline.bloxnet import SampleTagged
-        from idfra.llm import LLMClient
 
-        if not (os.environ.get("OPENAI_API_KEY") or base_url):
-            raise ConfigError(CONFIGURE_HINT)
-        client = LLMClient(model=model or DEFAULT_MODEL, base_url=base_url, run_dir=root)
+        client = llm_client(settings, root)
         run = BloxNet(
-            ctx,
+            context,
             designer_for=lambda k: LLMDesigner(SampleTagged(client, f"candidate-{k}")),  # type: ignore[arg-type]
             corrector=LLMCorrector(client),
             rater=LLMRater(client),
@@ -82,7 +93,7 @@ def bloxnet_command(
         from idfra.agents.offline import OfflineDesigner
 
         run = BloxNet(
-            ctx,
+            context,
             designer_for=lambda k: OfflineDesigner(seed=seed + k),
             corrector=OfflineCorrector(),
             rater=None,

@@ -2,24 +2,33 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.table import Table
 
-from idfra.cli import BaseUrlOption, JsonOption, ModelOption, app, print_json, stderr, stdout
-from idfra.config import DEFAULT_MODEL
-from idfra.errors import ConfigError
-from idfra.evaluation.feasibility import DEFAULT_TRIALS as DEFAULT_BUILDS
-from idfra.evaluation.recognition import (
-    DEFAULT_DISTRACTORS,
-    DEFAULT_IMAGE_DETAIL,
-    DEFAULT_TEMPERATURE,
-    DEFAULT_TRIALS,
-    ImageRecognition,
+from idfra.cli.app import (
+    BaseUrlOption,
+    JsonOption,
+    ModelOption,
+    app,
+    model_settings,
+    print_json,
+    say_unless,
+    stdout,
 )
+from idfra.config import (
+    FEASIBILITY_BUILDS,
+    RECOGNITION_DISTRACTORS,
+    RECOGNITION_IMAGE_DETAIL,
+    RECOGNITION_TEMPERATURE,
+    RECOGNITION_TRIALS,
+)
+
+if TYPE_CHECKING:
+    from idfra.evaluation.recognition import ImageRecognition
+    from idfra.llm import LLMClient
 
 evaluate_app = typer.Typer(
     help="The paper's evaluations: VLM recognition, robot feasibility, iteration by iteration.",
@@ -47,38 +56,30 @@ OutOption = Annotated[
 ]
 
 
-def _client(model: str | None, base_url: str | None, out: Path | None, command: str):
-    from idfra.cli_run import CONFIGURE_HINT
-    from idfra.llm import LLMClient
+def _client(
+    ctx: typer.Context, model: str | None, base_url: str | None, out: Path | None, command: str
+) -> LLMClient:
+    from idfra.agents.factory import llm_client
 
-    if not (os.environ.get("OPENAI_API_KEY") or base_url):
-        hint = CONFIGURE_HINT.partition(": ")[2] or CONFIGURE_HINT
-        raise ConfigError(f"idfra evaluate {command} needs a model server: {hint}")
-    return LLMClient(model=model or DEFAULT_MODEL, base_url=base_url, run_dir=out)
-
-
-def _say(json_out: bool):
-    def say(message: str) -> None:
-        if not json_out:
-            stderr.print(message, highlight=False)
-
-    return say
+    settings = model_settings(ctx, model=model, base_url=base_url)
+    return llm_client(settings, out, needs=f"idfra evaluate {command}")
 
 
 @evaluate_app.command("recognition")
 def recognition_command(
+    ctx: typer.Context,
     sources: Annotated[
         list[Path],
         typer.Argument(metavar="IMAGE_OR_RUN...", help="PNG images or run directories"),
     ],
     target: TargetOption = None,
-    distractors: DistractorsOption = DEFAULT_DISTRACTORS,
-    trials: TrialsOption = DEFAULT_TRIALS,
+    distractors: DistractorsOption = RECOGNITION_DISTRACTORS,
+    trials: TrialsOption = RECOGNITION_TRIALS,
     seed: SeedOption = 0,
     model: ModelOption = None,
     base_url: BaseUrlOption = None,
-    temperature: TemperatureOption = DEFAULT_TEMPERATURE,
-    image_detail: DetailOption = DEFAULT_IMAGE_DETAIL,
+    temperature: TemperatureOption = RECOGNITION_TEMPERATURE,
+    image_detail: DetailOption = RECOGNITION_IMAGE_DETAIL,
     out: OutOption = None,
     json_out: JsonOption = False,
 ) -> None:
@@ -93,7 +94,7 @@ def recognition_command(
         if not chosen:
             raise InputError(f"{source}: say what the image should show with --target NAME")
         resolved.append((source, image, chosen))
-    client = _client(model, base_url, out, "recognition")
+    client = _client(ctx, model, base_url, out, "recognition")
     with client:
         results = [
             recognise(
@@ -106,7 +107,7 @@ def recognition_command(
                 temperature=temperature,
                 detail=image_detail,
                 source=str(source),
-                say=_say(json_out),
+                say=say_unless(json_out),
             )
             for source, image, chosen in resolved
         ]
@@ -137,7 +138,7 @@ def feasibility_command(
     ] = None,
     n: Annotated[
         int, typer.Option("--n", min=1, max=1000, help="Builds per plan")
-    ] = DEFAULT_BUILDS,
+    ] = FEASIBILITY_BUILDS,
     workers: Annotated[int, typer.Option("--workers", min=1, help="Parallel processes")] = 1,
     seed: Annotated[int, typer.Option("--seed", help="Seed of the first spawn layout")] = 0,
     json_out: JsonOption = False,
@@ -146,7 +147,7 @@ def feasibility_command(
     from idfra.evaluation.feasibility import feasibility_table, resolve_plan
 
     entries = [resolve_plan(source, blocks) for source in sources]
-    result = feasibility_table(entries, n=n, seed=seed, workers=workers, say=_say(json_out))
+    result = feasibility_table(entries, n=n, seed=seed, workers=workers, say=say_unless(json_out))
     if json_out:
         print_json(result.model_dump(mode="json"))
         return
@@ -172,19 +173,20 @@ def feasibility_command(
 
 @evaluate_app.command("iterations")
 def iterations_command(
+    ctx: typer.Context,
     run_dir: Annotated[Path, typer.Argument(metavar="RUN_DIR", help="A run directory")],
     recognition: Annotated[
         bool,
         typer.Option("--recognition", help="Also rank each iteration's render (needs a model)"),
     ] = False,
     target: TargetOption = None,
-    distractors: DistractorsOption = DEFAULT_DISTRACTORS,
-    trials: TrialsOption = DEFAULT_TRIALS,
+    distractors: DistractorsOption = RECOGNITION_DISTRACTORS,
+    trials: TrialsOption = RECOGNITION_TRIALS,
     seed: SeedOption = 0,
     model: ModelOption = None,
     base_url: BaseUrlOption = None,
-    temperature: TemperatureOption = DEFAULT_TEMPERATURE,
-    image_detail: DetailOption = DEFAULT_IMAGE_DETAIL,
+    temperature: TemperatureOption = RECOGNITION_TEMPERATURE,
+    image_detail: DetailOption = RECOGNITION_IMAGE_DETAIL,
     out: OutOption = None,
     json_out: JsonOption = False,
 ) -> None:
@@ -201,7 +203,7 @@ def iterations_command(
         if not chosen:
             raise InputError(f"{run_dir}: the run names no target; pass --target NAME")
         images = [iteration_render(run_dir, row.index) for row in report.iterations]
-        with _client(model, base_url, out, "iterations --recognition") as client:
+        with _client(ctx, model, base_url, out, "iterations --recognition") as client:
             for row, image in zip(report.iterations, images, strict=True):
                 result: ImageRecognition = recognise(
                     client,
@@ -212,7 +214,7 @@ def iterations_command(
                     seed=seed,
                     temperature=temperature,
                     detail=image_detail,
-                    say=_say(json_out),
+                    say=say_unless(json_out),
                 )
                 row.recognition = {
                     "top1_rate": result.top1_rate,

@@ -1,0 +1,52 @@
+"""`idfra check`: inventory, geometry and physical stability of a plan."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import typer
+from rich.table import Table
+
+from idfra.cli.app import BlocksOption, JsonOption, PlanArgument, app, print_json, stdout, verdict
+
+
+@app.command("check")
+def check_command(
+    plan_path: PlanArgument,
+    blocks: BlocksOption,
+    json_out: JsonOption = False,
+) -> None:
+    """Check a plan: inventory, geometry and physical stability. Exit 0 if ok, 1 if not."""
+    from idfra.blocks import load_blockset
+    from idfra.check import check_plan
+    from idfra.plan import load_plan
+
+    plan = load_plan(plan_path)
+    block_set = load_blockset(blocks)
+    result = check_plan(plan, block_set)
+    report = result.report
+    if json_out:
+        print_json(report.json_object())
+    else:
+        _print_check(result)
+    raise typer.Exit(0 if report.ok else 1)
+
+
+def _print_check(result: Any) -> None:
+    report = result.report
+    table = Table("#", "name", "instance", "supports", "moved mm", "problems")
+    for block in report.blocks:
+        problems = "; ".join(result.details.get(block.index, [])) or "-"
+        supports = ", ".join(str(s) for s in block.supports) or "-"
+        moved = "-" if block.displacement_mm is None else f"{block.displacement_mm:.1f}"
+        table.add_row(
+            str(block.index), block.name, block.instance or "MISSING", supports, moved, problems
+        )
+    stdout.print(table)
+    if report.missing_blocks:
+        stdout.print(f"missing blocks: {', '.join(report.missing_blocks)}")
+    stdout.print(
+        f"stable: {report.stable}   stable in build order: {report.stable_in_order}   "
+        f"max displacement: {report.max_displacement_mm} mm"
+    )
+    stdout.print(verdict(report.ok, "OK", "NOT OK"))
