@@ -150,6 +150,22 @@ class MotionParams:
 
 
 @dataclass(frozen=True)
+class StagingGrid:
+    """Where a block may be set down to be turned: grid points over the table (world x, y, m).
+
+    Only points within the staging reach of ``MotionParams`` are used.
+    """
+
+    x_min_m: float = -0.26
+    x_max_m: float = 0.26
+    y_min_m: float = -0.76
+    y_max_m: float = -0.24
+    step_m: float = 0.02
+    # spots tried per turn (IK and clearance first: a rejection is cheap)
+    max_candidates: int = 120
+
+
+@dataclass(frozen=True)
 class SpawnParams:
     """Where unused-yet blocks wait (DESIGN §4): paper sampling area minus the build area."""
 
@@ -171,6 +187,7 @@ class RecordingParams:
 
 SIM_BLOCK_RGBA = (89 / 255, 169 / 255, 79 / 255, 1.0)  # paper: every simulated block is green
 MOTION = MotionParams()
+STAGING_GRID = StagingGrid()
 SPAWN = SpawnParams()
 RECORDING = RecordingParams()
 SUCTION_MAX_FORCE_N = 1000.0  # holds jungle's 400 g slab through the arm's accelerations

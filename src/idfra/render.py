@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import io
 import math
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +18,7 @@ from idfra.errors import InputError
 from idfra.geometry import resolve_heights
 from idfra.physics import StabilityWorld
 from idfra.plan import AssemblyPlan
+from idfra.sim.cameras import CameraView
 from idfra.storage import write_bytes_atomic
 
 RENDER_SIZE_PX = 512
@@ -29,14 +29,6 @@ RENDER_TARGET_M = (0.0, 0.0, 0.1)
 RENDER_FOV_DEG = 10.0
 RENDER_DISTANCE_M = RENDER_HALF_WIDTH_M / math.tan(math.radians(RENDER_FOV_DEG / 2.0))
 BACKGROUND_RGB = (235, 238, 242)
-
-
-@dataclass(frozen=True)
-class CameraView:
-    """Where an orthographic camera looks from (a direction from the target) and its up."""
-
-    direction: tuple[float, float, float]
-    up: tuple[float, float, float]
 
 
 VIEWS: dict[str, CameraView] = {

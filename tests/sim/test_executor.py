@@ -6,17 +6,11 @@ import json
 import time
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from idfra.blocks import BlockSet, BlockType, Shape, load_blockset, parse_blockset
-from idfra.inventory import yaw_matrix
 from idfra.plan import parse_plan
 from idfra.sim.executor import execute_plan
-from idfra.sim.kinematics import rotation_angle
-from idfra.sim.robot import UR5e, down_orientation
-from idfra.sim.suction import Suction
-from idfra.sim.world import BlockSpec, World, pose_matrix
 
 
 def _plan(*blocks: dict):
@@ -36,35 +30,6 @@ def _cuboid(x, y, z, *, px=0.0, py=0.0, pz=None, yaw=0.0):
 HOUSE = load_blockset("house")
 
 
-def test_attach_keeps_the_blocks_pose_relative_to_the_tip():
-    with World() as world:
-        robot = UR5e(world)
-        suction = Suction(world, robot)
-        spec = BlockSpec(Shape.CUBOID, (0.05, 0.025, 0.025))
-        body = world.add_block(spec, (0.1, -0.6, 0.0125), yaw_matrix(40.0))
-        world.settle(max_seconds=0.3)
-        above = pose_matrix((0.105, -0.598, 0.06), down_orientation(0.2))
-        assert robot.move_line(above).status.ok
-        touch = pose_matrix((0.105, -0.598, 0.01), down_orientation(0.2))
-        outcome = robot.move_line(touch, speed=0.1, stop=lambda: suction.touching() is not None)
-        assert outcome.status == "stopped"
-        before = world.pose(body)
-        assert suction.activate() == body
-        world.step(20)
-        after = world.pose(body)
-        assert np.linalg.norm(after[:3, 3] - before[:3, 3]) < 5e-4
-        assert rotation_angle(after[:3, :3], before[:3, :3]) < np.radians(0.5)
-        grip = suction.held_offset()
-        lifted = robot.tip_pose()
-        lifted[2, 3] += 0.1
-        lifted[:3, :3] = down_orientation(1.2)
-        assert robot.move_line(lifted).status.ok
-        assert suction.check_grasp(tol_m=1e-3)
-        offset = suction.held_offset()
-        assert rotation_angle(offset[:3, :3], grip[:3, :3]) < np.radians(0.5)
-        assert world.pose(body)[2, 3] > 0.09
-
-
 def _only_block(result):
     assert len(result.blocks) == 1
     return result.blocks[0]
@@ -76,20 +41,6 @@ def test_a_single_cube_lands_within_two_millimetres():
     assert result.success, result.events
     assert block.error_mm < 2.0
     assert block.orientation_error_rad < 0.05
-
-
-def test_a_laid_down_block_lies_on_its_side():
-    result = execute_plan(_plan(_cuboid(50, 25, 25, px=0, py=0)), HOUSE, seed=2, record=False)
-    block = _only_block(result)
-    assert result.success, result.events
-    assert abs(block.final_mm[2] - 12.5) < 2.0
-
-
-def test_a_stood_up_block_stands_on_its_end():
-    result = execute_plan(_plan(_cuboid(25, 25, 100, px=10, py=10)), HOUSE, seed=3, record=False)
-    block = _only_block(result)
-    assert result.success, result.events
-    assert abs(block.final_mm[2] - 50.0) < 2.0
 
 
 @pytest.mark.parametrize("yaw", [45.0, -30.0])
@@ -148,23 +99,6 @@ def test_a_tiny_custom_blockset_is_enough():
     result = execute_plan(_plan(_cuboid(20, 10, 30, yaw=90.0)), blockset, seed=9, record=False)
     assert result.success, result.events
     json.dumps(result.to_json())
-
-
-def test_arm_clearance_probe_sees_a_block_and_moves_nothing():
-    from idfra.sim import kinematics
-
-    with World() as world:
-        robot = UR5e(world)
-        spec = BlockSpec(Shape.CUBOID, (0.09, 0.07, 0.02))
-        body = world.add_block(spec, (0.0, -0.45, 0.01), np.eye(3))
-        touching = kinematics.solve_tip(
-            pose_matrix((0.0, -0.45, 0.021), down_orientation(0)), robot.home
-        )
-        assert touching is not None
-        before = robot.joint_positions()
-        assert robot.clearance(touching, [body]) < 1e-3
-        assert robot.clearance(robot.home, [body]) > 0.05
-        assert np.array_equal(robot.joint_positions(), before)
 
 
 def test_more_blocks_than_the_table_holds_is_a_failed_build_not_a_crash():

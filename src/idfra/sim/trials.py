@@ -22,8 +22,9 @@ from pydantic import BaseModel
 
 from idfra.blocks import BlockSet
 from idfra.bullet import pybullet
+from idfra.outcome import ExecutionResult
 from idfra.plan import AssemblyPlan
-from idfra.sim.executor import ExecutionResult, execute_plan
+from idfra.sim.executor import execute_plan
 
 _MAX_CLIENT_IDS = 1024  # PyBullet's MAX_PHYSICS_CLIENTS
 _PRELOAD = ["idfra.sim.executor"]

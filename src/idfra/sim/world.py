@@ -64,7 +64,7 @@ def matrix_to_quat(rotation: np.ndarray) -> tuple[float, float, float, float]:
     return (q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm)
 
 
-def pose_matrix(position: Sequence[float], rotation: np.ndarray) -> np.ndarray:
+def pose_matrix(position: Sequence[float] | np.ndarray, rotation: np.ndarray) -> np.ndarray:
     out = np.eye(4)
     out[:3, :3] = rotation
     out[:3, 3] = position
