@@ -208,6 +208,24 @@ class MotionParams(_Validated):
 
 
 @dataclass(frozen=True)
+class StagingGrid(_Validated):
+    """Where a block may be set down to be turned: grid points over the table (world x, y, m).
+
+    Only points within the staging reach of ``MotionParams`` are used.
+    """
+
+    SIGNED: ClassVar[frozenset[str]] = frozenset({"x_min_m", "x_max_m", "y_min_m", "y_max_m"})
+
+    x_min_m: float = -0.26
+    x_max_m: float = 0.26
+    y_min_m: float = -0.76
+    y_max_m: float = -0.24
+    step_m: float = 0.02
+    # spots tried per turn (IK and clearance first: a rejection is cheap)
+    max_candidates: int = 120
+
+
+@dataclass(frozen=True)
 class SpawnParams(_Validated):
     """Where unused-yet blocks wait (DESIGN §4): paper sampling area minus the build area."""
 
@@ -231,6 +249,7 @@ class RecordingParams(_Validated):
 
 SIM_BLOCK_RGBA = (89 / 255, 169 / 255, 79 / 255, 1.0)  # paper: every simulated block is green
 MOTION = MotionParams()
+STAGING_GRID = StagingGrid()
 SPAWN = SpawnParams()
 RECORDING = RecordingParams()
 SUCTION_MAX_FORCE_N = 1000.0  # holds jungle's 400 g slab through the arm's accelerations
