@@ -9,6 +9,7 @@ prefix of the build order that statics proves to stand is not simulated again.
 from __future__ import annotations
 
 from enum import StrEnum
+from typing import Any
 
 from pydantic import BaseModel, Field
 
@@ -61,7 +62,7 @@ class CheckReport(BaseModel):
     missing_blocks: list[str]
     blocks: list[BlockCheck]
 
-    def json_object(self) -> dict:
+    def json_object(self) -> dict[str, Any]:
         return self.model_dump(mode="json")
 
 

@@ -1,12 +1,11 @@
 from dataclasses import replace
 
 import pytest
+from tests.plans import cuboid, plan
 
 from idfra.config import PHYSICS
 from idfra.physics import StabilityWorld, check_stability
 from idfra.sim.settle import drift_within
-
-from .helpers import cuboid, plan
 
 
 def _tower(shift_mm: float):

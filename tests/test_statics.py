@@ -13,8 +13,7 @@ from idfra.statics import (
     prefix_equilibria,
     solve_equilibrium,
 )
-
-from .helpers import cuboid, cylinder, plan
+from tests.plans import cuboid, cylinder, plan
 
 CUBE = (25, 25, 25)
 SLAB = (50, 25, 25)
