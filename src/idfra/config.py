@@ -96,10 +96,6 @@ class PhysicsParams(_Validated):
     rest_drift_rad: float = 0.001
     rest_check_seconds: float = 1.0 / 60.0
     sleep_speed: float = 0.001  # bodies slower than this (m/s, rad/s) may sleep
-    # the robot world's speed rule (at rest this long below these speeds)
-    rest_window_seconds: float = 0.05
-    rest_linear_speed: float = 0.005  # m/s
-    rest_angular_speed: float = 0.05  # rad/s
 
 
 @dataclass(frozen=True)

@@ -53,6 +53,11 @@ class ExecutionResult(BaseModel):
     render_seconds: float = 0.0
     seed: int = 0
     spawn_sampled: bool = True  # False: the deterministic fallback layout was used
+    # the arm's motion: peaks measured in the simulation (per joint, and at the tool), and
+    # the time a real UR5e takes for the build's motions at its limits
+    peak_joint_speed_rad_s: list[float] = []
+    peak_tcp_speed_m_s: float = 0.0
+    robot_seconds: float = 0.0
 
     def to_json(self) -> dict[str, Any]:
         return self.model_dump(mode="json")

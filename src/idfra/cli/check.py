@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from typing import Any
+from enum import StrEnum
+from typing import Annotated, Any
 
 import typer
 from rich.table import Table
@@ -10,10 +11,23 @@ from rich.table import Table
 from idfra.cli.app import BlocksOption, JsonOption, PlanArgument, app, print_json, stdout, verdict
 
 
+class StabilityChoice(StrEnum):
+    sim = "sim"
+    statics = "statics"
+    both = "both"
+
+
 @app.command("check")
 def check_command(
     plan_path: PlanArgument,
     blocks: BlocksOption,
+    stability: Annotated[
+        StabilityChoice,
+        typer.Option(
+            "--stability",
+            help="Judge stability by simulation, exact static equilibrium, or both (ok needs all)",
+        ),
+    ] = StabilityChoice.both,
     json_out: JsonOption = False,
 ) -> None:
     """Check a plan: inventory, geometry and physical stability. Exit 0 if ok, 1 if not."""
@@ -23,7 +37,7 @@ def check_command(
 
     plan = load_plan(plan_path)
     block_set = load_blockset(blocks)
-    result = check_plan(plan, block_set)
+    result = check_plan(plan, block_set, stability=stability.value)
     report = result.report
     if json_out:
         print_json(report.json_object())
@@ -34,13 +48,20 @@ def check_command(
 
 def _print_check(result: Any) -> None:
     report = result.report
-    table = Table("#", "name", "instance", "supports", "moved mm", "problems")
+    table = Table("#", "name", "instance", "supports", "moved mm", "balanced", "problems")
     for block in report.blocks:
         problems = "; ".join(result.details.get(block.index, [])) or "-"
         supports = ", ".join(str(s) for s in block.supports) or "-"
         moved = "-" if block.displacement_mm is None else f"{block.displacement_mm:.1f}"
+        balanced = {None: "-", True: "yes", False: "NO"}[block.balanced]
         table.add_row(
-            str(block.index), block.name, block.instance or "MISSING", supports, moved, problems
+            str(block.index),
+            block.name,
+            block.instance or "MISSING",
+            supports,
+            moved,
+            balanced,
+            problems,
         )
     stdout.print(table)
     if report.missing_blocks:
@@ -48,5 +69,10 @@ def _print_check(result: Any) -> None:
     stdout.print(
         f"stable: {report.stable}   stable in build order: {report.stable_in_order}   "
         f"max displacement: {report.max_displacement_mm} mm"
+    )
+    stdout.print(
+        f"static equilibrium: {report.equilibrium}   in build order: "
+        f"{report.equilibrium_in_order}   unbalanced blocks: "
+        f"{', '.join(map(str, report.unbalanced_blocks)) or '-'}"
     )
     stdout.print(verdict(report.ok, "OK", "NOT OK"))

@@ -60,7 +60,7 @@ def record_build(
             raise SimulationError(
                 f"the simulated build failed ({', '.join(wrong)} not where planned): no program"
             )
-        program = program_from_log(build.robot.log, faces, params)
+        program = program_from_log(build.arm.robot.log, faces, params)
     finally:
         build.close()
     return program, result

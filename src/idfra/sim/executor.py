@@ -146,6 +146,7 @@ class Build:
         gif = self.recorder.write_gif()
         outcomes = [self._outcome(t, placed_ok.get(t.index, False)) for t in self.tasks]
         correct = sum(o.ok for o in outcomes)
+        robot = self.arm.robot
         return ExecutionResult(
             success=bool(outcomes) and correct == len(outcomes) and not missing_blocks,
             blocks_correct=correct,
@@ -161,6 +162,9 @@ class Build:
             render_seconds=round(self.recorder.render_seconds, 4),
             seed=self.seed,
             spawn_sampled=self.spawn_sampled,
+            peak_joint_speed_rad_s=[round(float(v), 4) for v in robot.peak_joint_speed],
+            peak_tcp_speed_m_s=round(robot.peak_tcp_speed, 4),
+            robot_seconds=round(robot.robot_seconds, 3),
         )
 
     def _outcome(self, task: BlockTask, placed: bool) -> BlockOutcome:

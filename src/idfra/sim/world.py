@@ -31,6 +31,8 @@ from idfra.config import (
 )
 from idfra.errors import SimulationError
 from idfra.inventory import yaw_matrix
+from idfra.sim.bodies import create_block_body
+from idfra.sim.settle import settle
 
 BUILD_AREA_HALF_M = BUILD_AREA_HALF_MM / 1000.0
 
@@ -251,29 +253,14 @@ class World:
         rotation: np.ndarray,
         rgba: Sequence[float] = SIM_BLOCK_RGBA,
     ) -> int:
-        ex, ey, ez = spec.extents_m
-        if spec.shape is Shape.CYLINDER:
-            col = self.client.createCollisionShape(pybullet.GEOM_CYLINDER, radius=ex / 2, height=ez)
-            vis = self.client.createVisualShape(
-                pybullet.GEOM_CYLINDER, radius=ex / 2, length=ez, rgbaColor=rgba
-            )
-        else:
-            half = (ex / 2, ey / 2, ez / 2)
-            col = self.client.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half)
-            vis = self.client.createVisualShape(pybullet.GEOM_BOX, halfExtents=half, rgbaColor=rgba)
-        mass = spec.volume_m3 * self.params.density_kg_m3
-        body = self.client.createMultiBody(mass, col, vis, list(position), matrix_to_quat(rotation))
-        self.client.changeDynamics(
-            body,
-            -1,
-            lateralFriction=self.params.lateral_friction,
-            spinningFriction=self.params.spinning_friction,
-            # blocks at rest sleep (and cost nothing) until something touches them
-            activationState=pybullet.ACTIVATION_STATE_ENABLE_SLEEPING,
-            # anchored friction: without it a block pressed between two others (a post under
-            # a slab) creeps about its vertical axis while the robot keeps the stack awake,
-            # ~0.02 rad/s, a solver artefact; Coulomb limits (sliding, toppling) are unchanged
-            frictionAnchor=1,
+        body = create_block_body(
+            self.client,
+            spec.shape,
+            spec.extents_m,
+            position,
+            matrix_to_quat(rotation),
+            self.params,
+            rgba=rgba,
         )
         self.blocks[body] = BlockBody(body, spec)
         return int(body)
@@ -307,32 +294,10 @@ class World:
     def settle(
         self, bodies: Sequence[int] | None = None, max_seconds: float | None = None
     ) -> float:
-        """Step until the bodies rest (PhysicsParams thresholds) or time runs out; seconds."""
-        p = self.params
+        """Step until the bodies rest (``sim.settle``'s drift rule, the same as the stability
+        check's) or time runs out; the seconds it took."""
         bodies = list(self.blocks) if bodies is None else list(bodies)
-        max_steps = round((p.settle_seconds if max_seconds is None else max_seconds) / p.dt)
-        min_steps = min(max_steps, round(p.rest_min_seconds / p.dt))
-        window = max(1, round(p.rest_window_seconds / p.dt))
-        check = max(1, window // 4)
-        start = self.steps
-        rest_since: int | None = None
-        while self.steps - start < max_steps:
-            self.step(check)
-            if all(self._at_rest(b) for b in bodies):
-                rest_since = self.steps if rest_since is None else rest_since
-                if self.steps - start >= min_steps and self.steps - rest_since >= window:
-                    break
-            else:
-                rest_since = None
-        return (self.steps - start) * p.dt
-
-    def _at_rest(self, body: int) -> bool:
-        lin, ang = pybullet.getBaseVelocity(body, physicsClientId=self.cid)
-        p = self.params
-        return (
-            math.sqrt(lin[0] ** 2 + lin[1] ** 2 + lin[2] ** 2) < p.rest_linear_speed
-            and math.sqrt(ang[0] ** 2 + ang[1] ** 2 + ang[2] ** 2) < p.rest_angular_speed
-        )
+        return settle(self.client, bodies, self.params, self.step, max_seconds=max_seconds).seconds
 
     # --- geometry of bodies --------------------------------------------------------------
     def pose(self, body: int) -> np.ndarray:
