@@ -10,17 +10,20 @@ Afterwards the arm parks, the world settles, and every block is compared with th
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
 from idfra.blocks import BlockSet
 from idfra.config import MOTION, PLACE_TOL_MM, PLACE_TOL_RAD, TABLE_CENTER_M, MotionParams
-from idfra.errors import SimulationError
+from idfra.errors import InputError, SimulationError
+from idfra.inventory import yaw_matrix
 from idfra.outcome import BlockOutcome, Event, ExecutionResult
 from idfra.plan import AssemblyPlan
 from idfra.sim.kinematics import rotation_angle
+from idfra.sim.layout import SpawnPose, layout_for, unused_blocks
 from idfra.sim.primitives import Arm
 from idfra.sim.recording import Recorder
 from idfra.sim.reorient import turn
@@ -28,12 +31,13 @@ from idfra.sim.robot import UR5e
 from idfra.sim.suction import Suction
 from idfra.sim.symmetry import needed_vertical_axis, orientation_error, split_grasp_yaw
 from idfra.sim.tasks import BlockTask, tasks_from_plan
-from idfra.sim.world import World
+from idfra.sim.world import BlockSpec, World
 
 __all__ = [
     "BlockOutcome",
     "BlockTask",
     "Build",
+    "BuildOptions",
     "Event",
     "ExecutionResult",
     "execute_plan",
@@ -48,6 +52,40 @@ class _Placed:
     knocked: bool = False
 
 
+@dataclass(frozen=True)
+class BuildOptions:
+    """How a build differs from the paper's default one.
+
+    Args:
+        pose_noise_mm: standard deviation of the Gaussian noise on each block position the
+            robot reads (x and y), as a camera would give it; 0 reads the true pose.
+        pose_noise_deg: the same for the block's yaw.
+        spawn_all: spawn the blocks of the set the plan does not use as well.
+        layout: the spawn pose of every used block (from a layout file), instead of a
+            sampled layout; the unused blocks are then not spawned.
+        unused: the unused blocks to spawn with ``spawn_all`` (filled by ``execute_plan``).
+    """
+
+    pose_noise_mm: float = 0.0
+    pose_noise_deg: float = 0.0
+    spawn_all: bool = False
+    layout: dict[str, SpawnPose] | None = None  # instance name -> pose
+    unused: tuple[BlockSpec, ...] = ()
+
+    def __post_init__(self) -> None:
+        for name in ("pose_noise_mm", "pose_noise_deg"):
+            value = getattr(self, name)
+            if not np.isfinite(value) or value < 0:
+                raise InputError(f"{name.replace('_', '-')}: expected >= 0, got {value}")
+
+    @property
+    def noisy(self) -> bool:
+        return self.pose_noise_mm > 0 or self.pose_noise_deg > 0
+
+
+NOISE_STREAM = 7919  # seeds the perception noise apart from the spawn layout
+
+
 @dataclass
 class Build:
     """One build in its own world: the arm, the recorder, the log."""
@@ -58,19 +96,36 @@ class Build:
     gif: bool = False
     motion: MotionParams = MOTION
     events: list[Event] = field(default_factory=list)
+    options: BuildOptions = BuildOptions()
 
     def __post_init__(self) -> None:
         self.world = World()
         robot = UR5e(self.world, self.motion)
-        self.arm = Arm(self.world, robot, Suction(self.world, robot), self.motion, self.events)
+        perceive = self._noisy_reader() if self.options.noisy else None
+        self.arm = Arm(
+            self.world, robot, Suction(self.world, robot), self.motion, self.events, perceive
+        )
         self.recorder = Recorder(self.world, self.out_dir, gif=self.gif, robot=robot.body)
         rng = np.random.default_rng(self.seed)
         present = [t for t in self.tasks if t.spec is not None]
+        specs = [t.spec for t in present if t.spec is not None]
         try:
-            bodies, self.spawn_sampled = self.world.spawn_upright(
-                [t.spec for t in present if t.spec is not None], rng
-            )
-        except SimulationError:
+            if self.options.layout is not None:
+                poses = layout_for(present, self.options.layout)
+                bodies = [
+                    self.world.add_block(
+                        spec,
+                        (pose.x_m, pose.y_m, spec.extents_m[2] / 2),
+                        yaw_matrix(np.degrees(pose.yaw_rad)),
+                    )
+                    for spec, pose in zip(specs, poses, strict=True)
+                ]
+                self.spawn_sampled = True
+            else:
+                extra = list(self.options.unused) if self.options.spawn_all else []
+                spawned, self.spawn_sampled = self.world.spawn_upright(specs + extra, rng)
+                bodies = spawned[: len(specs)]
+        except (SimulationError, InputError):
             self.world.close()  # the caller never gets a Build to close
             raise
         self.bodies = {t.index: b for t, b in zip(present, bodies, strict=True)}
@@ -80,13 +135,29 @@ class Build:
     def close(self) -> None:
         self.world.close()
 
+    def _noisy_reader(self) -> Callable[[int], np.ndarray]:
+        """Block poses as a camera reads them: Gaussian noise on x, y and yaw."""
+        rng = np.random.default_rng([self.seed, NOISE_STREAM])
+        sigma_m = self.options.pose_noise_mm / 1000.0
+        sigma_rad = np.radians(self.options.pose_noise_deg)
+
+        def read(body: int) -> np.ndarray:
+            pose = self.world.pose(body).copy()
+            pose[:2, 3] += rng.normal(0.0, sigma_m, 2) if sigma_m > 0 else 0.0
+            if sigma_rad > 0:
+                turn = yaw_matrix(np.degrees(rng.normal(0.0, sigma_rad)))
+                pose[:3, :3] = turn @ pose[:3, :3]
+            return pose
+
+        return read
+
     def build_block(self, task: BlockTask) -> bool:
         """Turn the block onto its planned face if it must, then pick and place it."""
         assert task.target is not None and task.spec is not None
         body = self.bodies[task.index]
         arm, m = self.arm, self.motion
         for attempt in range(m.max_turn_attempts + 1):
-            now = self.world.pose(body)[:3, :3]
+            now = arm.perceived_pose(body)[:3, :3]
             axis = needed_vertical_axis(task.spec, now, task.target[:3, :3])
             if axis is None:
                 break
@@ -102,7 +173,8 @@ class Build:
             if not turn(arm, task, body, axis, [p.body for p in self.placed.values()]):
                 arm.drop_held()
                 return False
-        yaw = split_grasp_yaw(task.spec, self.world.pose(body)[:3, :3], task.target[:3, :3])
+        seen = arm.perceived_pose(body)[:3, :3]
+        yaw = split_grasp_yaw(task.spec, seen, task.target[:3, :3])
         if not arm.pick(task.index, body, grasp_yaw=yaw):
             return False
         return arm.place(task, body)
@@ -246,11 +318,14 @@ def execute_tasks(
     gif: bool = False,
     record: bool = True,
     motion: MotionParams = MOTION,
+    options: BuildOptions = BuildOptions(),
 ) -> ExecutionResult:
     """Build prepared tasks in a fresh world (see ``execute_plan``)."""
     start = time.perf_counter()
     try:
-        build = Build(tasks, seed, out_dir if record else None, gif and record, motion)
+        build = Build(
+            tasks, seed, out_dir if record else None, gif and record, motion, options=options
+        )
     except SimulationError as exc:  # e.g. more blocks than the table can hold: nothing built
         return _unbuilt(tasks, missing_blocks, seed, str(exc), time.perf_counter() - start)
     try:
@@ -270,16 +345,35 @@ def execute_plan(
     gif: bool = False,
     record: bool = True,
     motion: MotionParams = MOTION,
+    options: BuildOptions = BuildOptions(),
 ) -> ExecutionResult:
     """Build ``plan`` with the simulated UR5e from blocks of ``blockset``.
 
     Args:
-        seed: seeds the spawn layout (the only random choice).
+        seed: seeds the spawn layout (and the perception noise, if any).
         out_dir: where keyframes, final views and the GIF go (nothing is written if None).
         gif: also record the whole build as a GIF at the paper's 8 frames per sim second.
         record: render keyframes and final views (off for trials: nothing is rendered).
+        options: perception noise, the unused blocks, a measured layout.
     """
     tasks, missing = tasks_from_plan(plan, blockset)
+    options = prepare_options(tasks, blockset, options)
     return execute_tasks(
-        tasks, missing, seed=seed, out_dir=out_dir, gif=gif, record=record, motion=motion
+        tasks,
+        missing,
+        seed=seed,
+        out_dir=out_dir,
+        gif=gif,
+        record=record,
+        motion=motion,
+        options=options,
     )
+
+
+def prepare_options(
+    tasks: list[BlockTask], blockset: BlockSet, options: BuildOptions
+) -> BuildOptions:
+    """Fill in the unused blocks of the set when ``spawn_all`` asks for them."""
+    if options.spawn_all and options.layout is None and not options.unused:
+        return replace(options, unused=tuple(unused_blocks(tasks, blockset)))
+    return options

@@ -37,6 +37,26 @@ class Arm:
     suction: Suction
     motion: MotionParams = MOTION
     events: list[Event] = field(default_factory=list)
+    # how the arm sees a block's pose (a camera's reading); the true pose when None
+    perceive: Callable[[int], np.ndarray] | None = None
+
+    # where the robot believes the held block sits in the tip frame (None: it measures it)
+    grip_belief: np.ndarray | None = None
+    seen: dict[int, np.ndarray] = field(default_factory=dict)
+
+    def perceived_pose(self, body: int) -> np.ndarray:
+        """The block's pose as the robot reads it (with perception noise, if any)."""
+        if self.perceive is None:
+            return self.world.pose(body)
+        self.seen[body] = self.perceive(body)
+        return self.seen[body]
+
+    def believed_grip(self) -> np.ndarray | None:
+        """The held block's pose in the tip frame as the robot believes it: measured in the
+        simulation, or, with perception noise, from the pose it read before the grasp."""
+        if self.grip_belief is not None and self.suction.held is not None:
+            return self.grip_belief
+        return self.suction.held_offset()
 
     # --- the log and the two ways to move ---------------------------------------------
     def event(self, kind: str, block: int | None, detail: str = "") -> None:
@@ -98,8 +118,8 @@ class Arm:
         return self.line(target, block, "rise to transit height").status.ok
 
     def top_point(self, body: int) -> np.ndarray:
-        """The centre of the block's upward face (world, m)."""
-        pose = self.world.pose(body)
+        """The centre of the block's upward face (world, m), as the robot sees it."""
+        pose = self.perceived_pose(body)
         rot = pose[:3, :3]
         axis = int(np.argmax(np.abs(rot[2, :])))
         sign = 1.0 if rot[2, axis] > 0 else -1.0
@@ -172,6 +192,9 @@ class Arm:
                 physicsClientId=self.world.cid,
             )
             self.suction.activate(body)
+            self.grip_belief = None
+            if self.perceive is not None and body in self.seen:
+                self.grip_belief = np.linalg.inv(self.robot.tip_com_pose()) @ self.seen[body]
             lift = self.robot.tip_pose()
             lift[2, 3] += m.lift_check_m
             self.line(lift, index, "lift check", speed=m.approach_speed_m_s)
@@ -186,7 +209,7 @@ class Arm:
         """Carry above the structure, hover, descend until supported, release, retreat."""
         assert task.target is not None and task.spec is not None
         m = self.motion
-        grip = self.suction.held_offset()
+        grip = self.believed_grip()
         assert grip is not None
         tip_now = self.robot.tip_pose()
         rot = place_orientation(task.spec, task.target[:3, :3], tip_now[:3, :3], grip)

@@ -108,7 +108,7 @@ def turn(
     m, world, robot = arm.motion, arm.world, arm.robot
     spec = world.blocks[body].spec
     extents = np.asarray(spec.extents_m)
-    grip = arm.suction.held_offset()
+    grip = arm.believed_grip()
     assert grip is not None
     pose = world.pose(body)
     rot = pose[:3, :3]
