@@ -308,7 +308,25 @@ MOTION = MotionParams()
 STAGING_GRID = StagingGrid()
 SPAWN = SpawnParams()
 RECORDING = RecordingParams()
-SUCTION_MAX_FORCE_N = 1000.0  # holds jungle's 400 g slab through the arm's accelerations
+SUCTION_MAX_FORCE_N = 1000.0  # the solver's cap on the grip constraint; the cup model decides
+
+
+@dataclass(frozen=True)
+class SuctionParams(_Validated):
+    """The cup's rating: a 16 mm cup at ~75 kPa of vacuum holds about
+    75e3 Pa * pi * (8 mm)^2 = 15 N; a moment peels it off from one edge, at about the rated
+    force times a quarter of the diameter. The load is the grip's force and moment, at the cup
+    face, averaged over ``load_window_s`` (the cup's compliance filters the solver's jitter)."""
+
+    rated_force_n: float = 15.0  # pull along the cup's axis
+    rated_shear_n: float = 7.5  # across the face: the lip's friction, about half the pull
+    rated_moment_nm: float = 0.06
+    cup_radius_m: float = SUCTION_CUP_RADIUS_M
+    load_window_s: float = 0.05
+    check_every_steps: int = 3  # odd: the samples alternate between the control phases
+
+
+SUCTION = SuctionParams()
 SUCTION_TOUCH_DISTANCE_M = 0.0005  # a contact point this close (or penetrating) is a touch
 
 # --- Blox-Net baseline -----------------------------------------------------------

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from idfra.blocks import Shape
+from idfra.config import SUCTION, SuctionParams
 from idfra.inventory import yaw_matrix
 from idfra.sim.kinematics import rotation_angle
 from idfra.sim.robot import UR5e, down_orientation
@@ -39,3 +40,52 @@ def test_attach_keeps_the_blocks_pose_relative_to_the_tip():
         offset = suction.held_offset()
         assert rotation_angle(offset[:3, :3], grip[:3, :3]) < np.radians(0.5)
         assert world.pose(body)[2, 3] > 0.09
+
+
+def _touch_and_grip(suction_params, offset_m=(0.0, 0.0), dims=(0.05, 0.025, 0.025)):
+    """A block on the table, the cup touching its top face (offset from its centre)."""
+    world = World()
+    robot = UR5e(world)
+    suction = Suction(world, robot, suction_params)
+    spec = BlockSpec(Shape.CUBOID, dims)
+    body = world.add_block(spec, (0.0, -0.5, dims[2] / 2), yaw_matrix(0.0))
+    world.settle(max_seconds=0.3)
+    top = np.array([offset_m[0], -0.5 + offset_m[1], dims[2]])
+    hover = pose_matrix(top + np.array([0.0, 0.0, 0.04]), down_orientation(0.0))
+    assert robot.move_line(hover).status.ok
+    touch = pose_matrix(top - np.array([0.0, 0.0, 0.01]), down_orientation(0.0))
+    robot.move_line(touch, speed=0.1, stop=lambda: suction.touching() is not None)
+    return world, robot, suction, body, suction.activate(body)
+
+
+def test_cup_refuses_a_block_heavier_than_its_rating():
+    world, _, suction, _, held = _touch_and_grip(SuctionParams(rated_force_n=0.2))
+    world.close()
+    assert held is None and "weighs 0.3 N" in suction.refused
+
+
+def test_cup_over_the_face_edge_does_not_seal():
+    # a 25 mm face: 10 mm off centre leaves 2.5 mm to the edge, less than the 8 mm radius
+    world, _, suction, _, held = _touch_and_grip(SUCTION, (0.0, 0.010))
+    world.close()
+    assert held is None and "over the face's edge" in suction.refused
+
+
+def test_cup_drops_a_block_when_acceleration_exceeds_its_rating():
+    # holds the 0.31 N block at rest, not while the arm accelerates it upwards
+    world, robot, suction, body, held = _touch_and_grip(SuctionParams(rated_force_n=0.33))
+    assert held == body
+    lifted = robot.tip_pose()
+    lifted[2, 3] += 0.15
+    robot.move_line(lifted)
+    world.close()
+    assert suction.held is None and "pull" in suction.dropped
+
+
+def test_cup_holds_a_light_block_through_a_fast_transit():
+    world, robot, suction, body, held = _touch_and_grip(SUCTION)
+    far = robot.tip_pose()
+    far[:3, 3] += [0.2, -0.1, 0.15]
+    robot.move_line(far)
+    world.close()
+    assert held == body and suction.held == body and suction.dropped is None

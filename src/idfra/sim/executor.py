@@ -17,7 +17,15 @@ from pathlib import Path
 import numpy as np
 
 from idfra.blocks import BlockSet
-from idfra.config import MOTION, PLACE_TOL_MM, PLACE_TOL_RAD, TABLE_CENTER_M, MotionParams
+from idfra.config import (
+    MOTION,
+    PLACE_TOL_MM,
+    PLACE_TOL_RAD,
+    SUCTION,
+    TABLE_CENTER_M,
+    MotionParams,
+    SuctionParams,
+)
 from idfra.errors import InputError, SimulationError
 from idfra.inventory import yaw_matrix
 from idfra.outcome import BlockOutcome, Event, ExecutionResult
@@ -64,6 +72,7 @@ class BuildOptions:
         layout: the spawn pose of every used block (from a layout file), instead of a
             sampled layout; the unused blocks are then not spawned.
         unused: the unused blocks to spawn with ``spawn_all`` (filled by ``execute_plan``).
+        suction: the cup's rating.
     """
 
     pose_noise_mm: float = 0.0
@@ -71,6 +80,7 @@ class BuildOptions:
     spawn_all: bool = False
     layout: dict[str, SpawnPose] | None = None  # instance name -> pose
     unused: tuple[BlockSpec, ...] = ()
+    suction: SuctionParams = SUCTION
 
     def __post_init__(self) -> None:
         for name in ("pose_noise_mm", "pose_noise_deg"):
@@ -103,7 +113,12 @@ class Build:
         robot = UR5e(self.world, self.motion)
         perceive = self._noisy_reader() if self.options.noisy else None
         self.arm = Arm(
-            self.world, robot, Suction(self.world, robot), self.motion, self.events, perceive
+            self.world,
+            robot,
+            Suction(self.world, robot, self.options.suction),
+            self.motion,
+            self.events,
+            perceive,
         )
         self.recorder = Recorder(self.world, self.out_dir, gif=self.gif, robot=robot.body)
         rng = np.random.default_rng(self.seed)

@@ -97,8 +97,7 @@ def layout_for(tasks: list[BlockTask], poses: dict[str, SpawnPose]) -> list[Spaw
             continue
         if task.instance not in poses:
             raise InputError(
-                f"layout: no pose for {task.instance} (plan block "
-                f"{task.index} '{task.name}')"
+                f"layout: no pose for {task.instance} (plan block {task.index} '{task.name}')"
             )
         out.append(poses[task.instance])
     return out

@@ -133,6 +133,14 @@ class Arm:
         self.suction.release()
         self.world.step(round(RELEASE_PAUSE_S / self.world.params.dt))
 
+    def lost_grip(self, block: int) -> bool:
+        """Did the cup let go of the block under load? Logged once as ``dropped``."""
+        if self.suction.dropped is None:
+            return False
+        self.event("dropped", block, self.suction.dropped)
+        self.suction.dropped = None
+        return True
+
     def drop_held(self) -> None:
         """Let go of whatever the cup holds, at once (after a failed step)."""
         if self.suction.held is not None:
@@ -191,18 +199,22 @@ class Arm:
                 activationState=pybullet.ACTIVATION_STATE_WAKE_UP,
                 physicsClientId=self.world.cid,
             )
-            self.suction.activate(body)
+            if self.suction.activate(body) is None:
+                why = self.suction.refused or "the cup did not seal"
+                self.event("pick_failed", index, f"attempt {attempt + 1}: {why}")
+                self.line(hover, index, "back to hover")
+                continue
             self.grip_belief = None
             if self.perceive is not None and body in self.seen:
                 self.grip_belief = np.linalg.inv(self.robot.tip_com_pose()) @ self.seen[body]
             lift = self.robot.tip_pose()
             lift[2, 3] += m.lift_check_m
             self.line(lift, index, "lift check", speed=m.approach_speed_m_s)
-            if not self.suction.check_grasp():
+            if self.lost_grip(index) or not self.suction.check_grasp():
                 self.event("pick_failed", index, f"attempt {attempt + 1}: the block was not held")
                 self.suction.release()
                 continue
-            return self.rise_to_transit(index, body)
+            return self.rise_to_transit(index, body) and not self.lost_grip(index)
         return False
 
     def place(self, task: BlockTask, body: int) -> bool:
@@ -219,15 +231,19 @@ class Arm:
         goal = pose_matrix(task.target[:3, 3], rot)
         block_now = self.world.pose(body)
         carry = pose_matrix([goal[0, 3], goal[1, 3], block_now[2, 3]], rot)
-        if not self.line(carry, task.index, "carry above the target", attached=grip).status.ok:
+        carried = self.line(carry, task.index, "carry above the target", attached=grip)
+        if self.lost_grip(task.index) or not carried.status.ok:
             return False
         hover = goal.copy()
         hover[2, 3] += m.hover_m
-        if not self.line(hover, task.index, "hover above the target", attached=grip).status.ok:
+        hovered = self.line(hover, task.index, "hover above the target", attached=grip)
+        if self.lost_grip(task.index) or not hovered.status.ok:
             return False
         final = goal.copy()
         final[2, 3] += m.release_gap_m
         outcome = self.lower_and_release(final, task.index, body, grip, "lower onto the target")
+        if self.lost_grip(task.index):
+            return False
         retreat = self.robot.tip_pose()
         retreat[2, 3] += m.retreat_m
         self.line(retreat, task.index, "retreat", speed=m.approach_speed_m_s * 2)

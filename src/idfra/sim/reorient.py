@@ -157,10 +157,16 @@ def turn(
         ):
             continue
         carry = pose_matrix([spot[0], spot[1], pose[2, 3]], upright)
-        if not arm.line(carry, task.index, "carry to the staging spot", attached=grip).status.ok:
+        carried = arm.line(carry, task.index, "carry to the staging spot", attached=grip)
+        if arm.lost_grip(task.index):
+            return False
+        if not carried.status.ok:
             continue
         air = pose_matrix([spot[0], spot[1], air_z], upright)
-        if not arm.line(air, task.index, "lower to turning height", attached=grip).status.ok:
+        lowered = arm.line(air, task.index, "lower to turning height", attached=grip)
+        if arm.lost_grip(task.index):
+            return False
+        if not lowered.status.ok:
             continue
         # the sideways cup needs the wrist-up branch: change branch in the air
         if not arm.joints(q_air.joints[0], task.index, "tilt the block"):

@@ -1,5 +1,11 @@
 """Suction cup: attach on contact, keeping the block exactly where it is relative to the tip.
 
+The cup is rated (``SuctionParams``): it refuses to grip a block whose weight, or whose
+weight's moment about the cup, exceeds its rating, or when the cup does not lie wholly on
+the face it touches (its centre closer to an edge than its radius); and while it holds, it
+lets go of the block (``dropped``) once the averaged force or moment of the grip, weight
+and acceleration together, exceeds the rating.
+
 The fixed constraint's parent frame is the block's pose in the tip link's frame, measured at
 the moment of attaching (PyBullet reads constraint frames in each link's *COM* frame: the
 tip link's COM frame is taken from ``getLinkState``, and a block's base frame is its COM), and
@@ -9,10 +15,12 @@ here and held blocks mirrored above the tip; reference §4.4).
 
 from __future__ import annotations
 
+from collections import deque
+
 import numpy as np
 
 from idfra.bullet import pybullet
-from idfra.config import SUCTION_MAX_FORCE_N, SUCTION_TOUCH_DISTANCE_M
+from idfra.config import SUCTION, SUCTION_MAX_FORCE_N, SUCTION_TOUCH_DISTANCE_M, SuctionParams
 from idfra.sim.robot import MotionRecord, UR5e
 from idfra.sim.world import World, matrix_to_quat
 
@@ -22,13 +30,22 @@ GRASP_SLIP_TOL_M = 0.005  # a held block this far from where it was gripped has 
 class Suction:
     """The cup at the robot's ``suction_tip``."""
 
-    def __init__(self, world: World, robot: UR5e) -> None:
+    def __init__(self, world: World, robot: UR5e, params: SuctionParams = SUCTION) -> None:
         self.world = world
         self.robot = robot
+        self.params = params
         self.cid = world.cid
         self.constraint: int | None = None
         self.held: int | None = None
         self.grip: np.ndarray | None = None  # held body's pose in the tip frame
+        self.refused: str | None = None  # why the last grip was refused
+        self.dropped: str | None = None  # why the cup let go of a block, until reported
+        self.peak_pull_n = 0.0
+        self.peak_shear_n = 0.0
+        self.peak_moment_nm = 0.0
+        window = max(1, round(params.load_window_s / (params.check_every_steps * world.params.dt)))
+        self._loads: deque[tuple[np.ndarray, np.ndarray]] = deque(maxlen=window)
+        world.add_step_hook(params.check_every_steps, self._check_load)
 
     def touching(self) -> int | None:
         """A non-robot body in contact with the cup (or the tool), or None."""
@@ -50,6 +67,9 @@ class Suction:
         tip = self.robot.tip_com_pose()
         block = self.world.pose(target)
         grip = np.linalg.inv(tip) @ block
+        self.refused = self._refusal(target)
+        if self.refused is not None:
+            return None
         self.constraint = pybullet.createConstraint(
             parentBodyUniqueId=self.robot.body,
             parentLinkIndex=self.robot.tip_link,
@@ -73,6 +93,7 @@ class Suction:
             )
         self.held = target
         self.grip = grip
+        self._loads.clear()
         self.robot.log.append(MotionRecord(self.robot.joint_positions()[None], "on", target))
         return target
 
@@ -90,6 +111,64 @@ class Suction:
         self.constraint = None
         self.held = None
         self.grip = None
+
+    # --- the cup's rating --------------------------------------------------------------
+    def _refusal(self, body: int) -> str | None:
+        """Why the cup cannot hold ``body`` as it touches it now, or None."""
+        p = self.params
+        pose = self.world.pose(body)
+        tip = self.robot.tip_pose()
+        spec = self.world.blocks[body].spec
+        weight = spec.volume_m3 * self.world.params.density_kg_m3 * abs(self.world.params.gravity)
+        if weight > p.rated_force_n:
+            return f"the block weighs {weight:.1f} N, the cup holds {p.rated_force_n:.1f} N"
+        # the touched face: the block axis most along the cup's axis
+        local = pose[:3, :3].T @ (tip[:3, 3] - pose[:3, 3])
+        axis = int(np.argmax(np.abs(pose[:3, :3].T @ tip[:3, 2])))
+        half = np.asarray(spec.extents_m) / 2.0
+        across = [k for k in range(3) if k != axis]
+        offset = np.abs(local[across])
+        if spec.shape.value == "cylinder" and axis == 2:
+            room = half[0] - float(np.hypot(*local[across]))
+        else:
+            room = float(np.min(half[across] - offset))
+        if room < p.cup_radius_m - 1e-4:
+            return (
+                f"the cup sits {1000 * float(np.hypot(*local[across])):.1f} mm off the face "
+                f"centre, {1000 * (p.cup_radius_m - room):.1f} mm over the face's edge"
+            )
+        moment = weight * float(np.hypot(*(pose[:2, 3] - tip[:2, 3])))
+        if moment > p.rated_moment_nm:
+            return f"the weight's moment {moment:.3f} N m exceeds the cup's {p.rated_moment_nm} N m"
+        return None
+
+    def _check_load(self, _steps: int) -> None:
+        if self.constraint is None or self.held is None:
+            return
+        state = pybullet.getConstraintState(self.constraint, physicsClientId=self.cid)
+        force = -np.asarray(state[:3])  # on the block
+        arm = self.world.pose(self.held)[:3, 3] - self.robot.tip_pose()[:3, 3]
+        moment = -np.asarray(state[3:6]) + np.cross(arm, force)  # about the cup face
+        self._loads.append((force, moment))
+        if len(self._loads) < (self._loads.maxlen or 1):
+            return
+        force = np.mean([f for f, _ in self._loads], axis=0)
+        moment = float(np.linalg.norm(np.mean([m for _, m in self._loads], axis=0)))
+        axis = self.robot.tip_pose()[:3, 2]  # out of the cup, into the block
+        along = float(force @ axis)
+        pull = max(0.0, -along)  # pressing the block onto a support does not unseal the cup
+        shear = float(np.linalg.norm(force - along * axis))
+        self.peak_pull_n = max(self.peak_pull_n, pull)
+        self.peak_shear_n = max(self.peak_shear_n, shear)
+        self.peak_moment_nm = max(self.peak_moment_nm, moment)
+        p = self.params
+        if pull > p.rated_force_n or shear > p.rated_shear_n or moment > p.rated_moment_nm:
+            self.dropped = (
+                f"the grip's load reached {pull:.1f} N pull, {shear:.1f} N shear, "
+                f"{moment:.3f} N m (the cup holds {p.rated_force_n:.1f} N, "
+                f"{p.rated_shear_n:.1f} N, {p.rated_moment_nm} N m)"
+            )
+            self.release()
 
     def held_offset(self) -> np.ndarray | None:
         """Measured pose of the held block in the tip frame."""
