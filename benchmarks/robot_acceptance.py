@@ -121,8 +121,9 @@ def main() -> None:
     rows = []
     start = time.perf_counter()
     print(
-        f"| target | set | blocks | success /{args.trials} | blocks correct | failure events |"
-        "\n|---|---|---|---|---|---|"
+        f"| target | set | blocks | success /{args.trials} | blocks correct | robot s "
+        "| peak joint rad/s | peak TCP m/s | failure events |"
+        "\n|---|---|---|---|---|---|---|---|---|"
     )
     for name, setname, plan in plans():
         if args.only and args.only.lower() not in name.lower():
@@ -147,9 +148,14 @@ def main() -> None:
             print(f"    seed {trial.seed}: {details or 'no events'}", flush=True)
         wins = sum(t.success for t in result.per_trial)
         text = ", ".join(f"{k} ×{v}" for k, v in events.most_common()) or "—"
+        trials = result.per_trial
+        robot_s = sum(t.robot_seconds for t in trials) / len(trials)
+        peak_q = max(t.peak_joint_speed_rad_s for t in trials)
+        peak_tcp = max(t.peak_tcp_speed_m_s for t in trials)
         print(
             f"| {name} | {setname} | {len(plan.blocks)} | {wins}/{args.trials} "
-            f"| {result.blocks_correct_pct:.1f} % | {text} |",
+            f"| {result.blocks_correct_pct:.1f} % | {robot_s:.1f} | {peak_q:.2f} | {peak_tcp:.3f} "
+            f"| {text} |",
             flush=True,
         )
         rows.append((name, wins))

@@ -24,7 +24,7 @@ from idfra.blocks import BlockSet
 from idfra.bullet import pybullet
 from idfra.outcome import ExecutionResult
 from idfra.plan import AssemblyPlan
-from idfra.sim.executor import execute_plan
+from idfra.sim.executor import BuildOptions, execute_plan
 
 _MAX_CLIENT_IDS = 1024  # PyBullet's MAX_PHYSICS_CLIENTS
 _PRELOAD = ["idfra.sim.executor"]
@@ -38,6 +38,9 @@ class TrialOutcome(BaseModel):
     # not in the issue's JSON: facts for tests and reports
     events: list[str] = []  # event types, in order
     errors_mm: list[float | None] = []  # per plan block (None: missing)
+    robot_seconds: float = 0.0
+    peak_joint_speed_rad_s: float = 0.0  # the fastest joint
+    peak_tcp_speed_m_s: float = 0.0
 
 
 class TrialsResult(BaseModel):
@@ -51,13 +54,29 @@ class TrialsResult(BaseModel):
         """The issue's ``trials`` object."""
         return self.model_dump(
             mode="json",
-            exclude={"wall_seconds": True, "per_trial": {"__all__": {"events", "errors_mm"}}},
+            exclude={
+                "wall_seconds": True,
+                "per_trial": {
+                    "__all__": {
+                        "events",
+                        "errors_mm",
+                        "robot_seconds",
+                        "peak_joint_speed_rad_s",
+                        "peak_tcp_speed_m_s",
+                    }
+                },
+            },
         )
 
 
-def _one_trial(plan: AssemblyPlan, blockset: BlockSet, seed: int) -> TrialOutcome:
-    result: ExecutionResult = execute_plan(plan, blockset, seed=seed, record=False)
+def _one_trial(
+    plan: AssemblyPlan, blockset: BlockSet, seed: int, options: BuildOptions
+) -> TrialOutcome:
+    result: ExecutionResult = execute_plan(plan, blockset, seed=seed, record=False, options=options)
     return TrialOutcome(
+        robot_seconds=result.robot_seconds,
+        peak_joint_speed_rad_s=max(result.peak_joint_speed_rad_s, default=0.0),
+        peak_tcp_speed_m_s=result.peak_tcp_speed_m_s,
         seed=seed,
         success=result.success,
         blocks_correct=result.blocks_correct,
@@ -92,16 +111,28 @@ def _context() -> multiprocessing.context.BaseContext:
 
 
 def run_trials(
-    plan: AssemblyPlan, blockset: BlockSet, *, n: int = 10, seed: int = 0, workers: int = 1
+    plan: AssemblyPlan,
+    blockset: BlockSet,
+    *,
+    n: int = 10,
+    seed: int = 0,
+    workers: int = 1,
+    options: BuildOptions = BuildOptions(),
 ) -> TrialsResult:
-    """Build ``plan`` ``n`` times with seeds ``seed .. seed + n - 1``, ``workers`` at a time."""
+    """Build ``plan`` ``n`` times with seeds ``seed .. seed + n - 1``, ``workers`` at a time.
+
+    Args:
+        options: perception noise (feasibility under noise), the unused blocks spawned too.
+    """
     start = time.perf_counter()
     seeds = [seed + i for i in range(n)]
     if workers <= 1 or n <= 1:
-        outcomes = [_one_trial(plan, blockset, s) for s in seeds]
+        outcomes = [_one_trial(plan, blockset, s, options) for s in seeds]
     else:
         with ProcessPoolExecutor(max_workers=min(workers, n), mp_context=_context()) as pool:
-            outcomes = list(pool.map(_one_trial, [plan] * n, [blockset] * n, seeds, chunksize=1))
+            outcomes = list(
+                pool.map(_one_trial, [plan] * n, [blockset] * n, seeds, [options] * n, chunksize=1)
+            )
     correct = sum(o.blocks_correct for o in outcomes)
     total = sum(o.blocks_total for o in outcomes)
     return TrialsResult(
