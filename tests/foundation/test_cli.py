@@ -113,3 +113,20 @@ def test_error_text_keeps_brackets(tmp_path):
     result = idfra("check", str(plan), "--blocks", "giraffe")
     assert result.returncode == 2
     assert "[r, g, b] or [r, g, b, a]" in result.stderr
+
+
+def test_check_stability_option_chooses_the_judges(tmp_path):
+    # a tower that statics balances and the simulation sees creep over
+    tower = [cuboid(4.4 * i, 0, 25 + 50 * i, (25, 25, 50)) for i in range(5)]
+    plan = tmp_path / "tower.json"
+    plan.write_text(json.dumps(tower))
+    verdicts = {}
+    for mode in ("sim", "statics", "both"):
+        result = idfra("check", str(plan), "--blocks", "printed", "--stability", mode, "--json")
+        report = json.loads(result.stdout)
+        verdicts[mode] = (result.returncode, report["stable"], report["equilibrium"])
+    assert verdicts == {
+        "sim": (1, False, None),
+        "statics": (0, None, True),
+        "both": (1, False, True),
+    }

@@ -29,8 +29,14 @@ def test_execute_prints_one_json_object_and_writes_execution_json(tmp_path: Path
     assert set(result) == {
         "success", "blocks_correct", "blocks_total", "missing_blocks", "blocks", "events",
         "sim_seconds", "wall_seconds", "keyframes", "gif",
+        "peak_joint_speed_rad_s", "peak_tcp_speed_m_s", "robot_seconds",
     }  # fmt: skip
     assert result["success"] and result["blocks_correct"] == 2
+    # the arm kept to the UR5e's 3.14 rad/s (control may overshoot a hair) and took real time
+    assert len(result["peak_joint_speed_rad_s"]) == 6
+    assert 0 < max(result["peak_joint_speed_rad_s"]) <= 3.14 * 1.05
+    assert 0 < result["peak_tcp_speed_m_s"] <= 0.5 * 1.05
+    assert result["robot_seconds"] > 1.0
     assert set(result["blocks"][0]) == {
         "index", "name", "instance", "planned_mm", "final_mm", "error_mm",
         "orientation_error_rad", "ok",
@@ -57,3 +63,13 @@ def test_trials_in_two_processes(tmp_path: Path):
     assert result["trials"] == 2 and result["success_pct"] == 100.0
     assert [t["seed"] for t in result["per_trial"]] == [0, 1]
     assert set(result) == {"trials", "blocks_correct_pct", "success_pct", "per_trial"}
+
+
+def test_execute_with_pose_noise_reads_the_option(tmp_path: Path):
+    plan = tmp_path / "plan.json"
+    plan.write_text(json.dumps(PLAN))
+    done = _idfra(
+        "execute", str(plan), "--blocks", "house", "--out", str(tmp_path / "run"),
+        "--pose-noise-mm", "-1", "--json",
+    )  # fmt: skip
+    assert done.returncode == 2 and "pose-noise-mm" in done.stderr

@@ -20,6 +20,28 @@ from idfra.cli.app import (
 )
 
 SeedOption = Annotated[int, typer.Option("--seed", help="Seed of the spawn layout")]
+NoiseMmOption = Annotated[
+    float,
+    typer.Option(
+        "--pose-noise-mm", min=0.0, help="Gaussian noise (sd, mm) on block positions it reads"
+    ),
+]
+NoiseDegOption = Annotated[
+    float,
+    typer.Option(
+        "--pose-noise-deg", min=0.0, help="Gaussian noise (sd, degrees) on block yaws it reads"
+    ),
+]
+SpawnAllOption = Annotated[
+    bool, typer.Option("--spawn-all", help="Spawn the unused blocks of the set too")
+]
+
+
+def build_options(noise_mm: float, noise_deg: float, spawn_all: bool) -> Any:
+    from idfra.sim.executor import BuildOptions
+
+    return BuildOptions(pose_noise_mm=noise_mm, pose_noise_deg=noise_deg, spawn_all=spawn_all)
+
 
 # the keys of the issue's `execute` object (execution.json holds more)
 EXECUTE_KEYS = (
@@ -33,6 +55,9 @@ EXECUTE_KEYS = (
     "wall_seconds",
     "keyframes",
     "gif",
+    "peak_joint_speed_rad_s",
+    "peak_tcp_speed_m_s",
+    "robot_seconds",
 )
 BLOCK_KEYS = (
     "index",
@@ -69,6 +94,9 @@ def execute_command(
         Path | None, typer.Option("--out", help="Run directory (default runs/<utc>-execute-<slug>)")
     ] = None,
     gif: Annotated[bool, typer.Option("--gif/--no-gif", help="Record the build as a GIF")] = False,
+    pose_noise_mm: NoiseMmOption = 0.0,
+    pose_noise_deg: NoiseDegOption = 0.0,
+    spawn_all: SpawnAllOption = False,
     json_out: JsonOption = False,
 ) -> None:
     """Build a plan with the simulated UR5e. Exit 0 if every block is placed right, else 1."""
@@ -83,7 +111,8 @@ def execute_command(
     _writable(out_dir)
     if not json_out:
         stderr.print(f"building {len(plan.blocks)} blocks from {block_set.name} (seed {seed})")
-    result = execute_plan(plan, block_set, seed=seed, out_dir=out_dir, gif=gif)
+    options = build_options(pose_noise_mm, pose_noise_deg, spawn_all)
+    result = execute_plan(plan, block_set, seed=seed, out_dir=out_dir, gif=gif, options=options)
     full = result.to_json()
     write_json_atomic(out_dir / "execution.json", full)
     if json_out:
@@ -126,6 +155,11 @@ def _print_execution(full: dict[str, Any], out_dir: Path) -> None:
         f"{full['blocks_correct']}/{full['blocks_total']} blocks placed correctly; "
         f"sim {full['sim_seconds']:.1f} s, wall {full['wall_seconds']:.1f} s; written to {out_dir}"
     )
+    peaks = ", ".join(f"{v:.2f}" for v in full["peak_joint_speed_rad_s"])
+    stdout.print(
+        f"a real UR5e: {full['robot_seconds']:.1f} s of motion; peak joint speeds [{peaks}] "
+        f"rad/s, peak tool speed {full['peak_tcp_speed_m_s']:.3f} m/s"
+    )
     stdout.print(verdict(full["success"], "SUCCESS", "FAILED"))
 
 
@@ -136,6 +170,9 @@ def trials_command(
     n: Annotated[int, typer.Option("--n", min=1, help="Number of trials")] = 10,
     seed: SeedOption = 0,
     workers: Annotated[int, typer.Option("--workers", min=1, help="Parallel processes")] = 1,
+    pose_noise_mm: NoiseMmOption = 0.0,
+    pose_noise_deg: NoiseDegOption = 0.0,
+    spawn_all: SpawnAllOption = False,
     json_out: JsonOption = False,
 ) -> None:
     """Build a plan N times from different spawns: % blocks correct, % assemblies successful."""
@@ -147,7 +184,8 @@ def trials_command(
     block_set = load_blockset(blocks)
     if not json_out:
         stderr.print(f"{n} trials of {len(plan.blocks)} blocks, {workers} worker(s)")
-    result = run_trials(plan, block_set, n=n, seed=seed, workers=workers)
+    options = build_options(pose_noise_mm, pose_noise_deg, spawn_all)
+    result = run_trials(plan, block_set, n=n, seed=seed, workers=workers, options=options)
     if json_out:
         print_json(result.to_json())
     else:

@@ -8,8 +8,11 @@ from idfra.blocks import BlockSet
 from idfra.config import EXPORT, ExportParams
 from idfra.errors import SimulationError
 from idfra.export.program import BlockFaces, BuildProgram, program_from_log
+from idfra.outcome import ExecutionResult
 from idfra.plan import AssemblyPlan
-from idfra.sim.executor import BlockTask, Build, ExecutionResult, tasks_from_plan
+from idfra.sim.executor import Build, BuildOptions
+from idfra.sim.layout import SpawnPose
+from idfra.sim.tasks import BlockTask, tasks_from_plan
 
 
 def _top_centre(pose: np.ndarray, extents: tuple[float, float, float]) -> np.ndarray:
@@ -41,9 +44,18 @@ def _faces(build: Build, tasks: list[BlockTask]) -> list[BlockFaces]:
 
 
 def record_build(
-    plan: AssemblyPlan, blockset: BlockSet, *, seed: int = 0, params: ExportParams = EXPORT
+    plan: AssemblyPlan,
+    blockset: BlockSet,
+    *,
+    seed: int = 0,
+    layout: dict[str, SpawnPose] | None = None,
+    params: ExportParams = EXPORT,
 ) -> tuple[BuildProgram, ExecutionResult]:
     """Build ``plan`` in simulation and return its program, with the simulated result.
+
+    Args:
+        seed: the spawn layout's seed (unless ``layout`` gives every block's pose).
+        layout: measured spawn poses by instance name (``sim.layout.load_layout``).
 
     Raises:
         SimulationError: the simulated build failed, so there is no program to trust.
@@ -51,7 +63,7 @@ def record_build(
     tasks, missing = tasks_from_plan(plan, blockset)
     if missing:
         raise SimulationError(f"the plan needs blocks the set lacks: {', '.join(missing)}")
-    build = Build(tasks, seed)
+    build = Build(tasks, seed, options=BuildOptions(layout=layout))
     try:
         faces = _faces(build, tasks)
         result = build.run(missing)
