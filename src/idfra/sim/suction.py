@@ -3,8 +3,10 @@
 The cup is rated (``SuctionParams``): it refuses to grip a block whose weight, or whose
 weight's moment about the cup, exceeds its rating, or when the cup does not lie wholly on
 the face it touches (its centre closer to an edge than its radius); and while it holds, it
-lets go of the block (``dropped``) once the averaged force or moment of the grip, weight
-and acceleration together, exceeds the rating.
+lets go of the block (``dropped``) once the averaged load of the grip, weight and
+acceleration together, exceeds the rating: the pull along the cup's axis its rated force,
+or the shear or the moment their ratings scaled by what the pull leaves of the vacuum's
+hold (1 - pull / rated force). Loads while the block touches anything are not counted.
 
 The fixed constraint's parent frame is the block's pose in the tip link's frame, measured at
 the moment of attaching (PyBullet reads constraint frames in each link's *COM* frame: the
@@ -142,8 +144,17 @@ class Suction:
             return f"the weight's moment {moment:.3f} N m exceeds the cup's {p.rated_moment_nm} N m"
         return None
 
+    def _touches_other(self, body: int) -> bool:
+        points = pybullet.getContactPoints(bodyA=body, physicsClientId=self.cid)
+        return any(point[2] != self.robot.body for point in points)
+
     def _check_load(self, _steps: int) -> None:
         if self.constraint is None or self.held is None:
+            return
+        if self._touches_other(self.held):
+            # resting on or pressed against something: the load is the contact's, which a
+            # compliant cup gives way to; what it must hold is the block carried freely
+            self._loads.clear()
             return
         state = pybullet.getConstraintState(self.constraint, physicsClientId=self.cid)
         force = -np.asarray(state[:3])  # on the block
@@ -156,13 +167,19 @@ class Suction:
         moment = float(np.linalg.norm(np.mean([m for _, m in self._loads], axis=0)))
         axis = self.robot.tip_pose()[:3, 2]  # out of the cup, into the block
         along = float(force @ axis)
-        pull = max(0.0, -along)  # pressing the block onto a support does not unseal the cup
+        pull = max(0.0, -along)
         shear = float(np.linalg.norm(force - along * axis))
+        # a pull leaves less of the vacuum's hold for shear and moment, a push adds to it
+        share = max(0.0, 1.0 + along / self.params.rated_force_n)
         self.peak_pull_n = max(self.peak_pull_n, pull)
         self.peak_shear_n = max(self.peak_shear_n, shear)
         self.peak_moment_nm = max(self.peak_moment_nm, moment)
         p = self.params
-        if pull > p.rated_force_n or shear > p.rated_shear_n or moment > p.rated_moment_nm:
+        if (
+            pull > p.rated_force_n
+            or shear > p.rated_shear_n * share
+            or moment > p.rated_moment_nm * share
+        ):
             self.dropped = (
                 f"the grip's load reached {pull:.1f} N pull, {shear:.1f} N shear, "
                 f"{moment:.3f} N m (the cup holds {p.rated_force_n:.1f} N, "
