@@ -160,7 +160,7 @@ def _least_residual(
     cost = np.concatenate([np.zeros(columns), np.ones(2 * m)])
     # presolve costs more than it saves on problems this small
     options = {"presolve": False}
-    result = linprog(
+    result = linprog(  # type: ignore[call-overload]  # the stubs do not take a sparse A_eq
         cost, A_eq=a_eq, b_eq=-load / scale, bounds=(0.0, None), method="highs", options=options
     )
     if result.status != 0 or result.x is None:

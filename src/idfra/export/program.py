@@ -111,10 +111,10 @@ def program_from_log(
         exact[k_off] = places[body][0]
     comments = {}
     for k, record in enumerate(log):
-        face = by_body.get(record.body) if record.body is not None else None
-        if record.suction is None or face is None:
+        named = by_body.get(record.body) if record.body is not None else None
+        if record.suction is None or named is None:
             continue
-        label = f"{face.instance} (plan block {face.index} '{face.name}')"
+        label = f"{named.instance} (plan block {named.index} '{named.name}')"
         if record.suction == "on":
             again = first_on.get(record.body) != k
             comments[k] = f"pick {label}" + (" again, turned" if again else "")

@@ -157,13 +157,13 @@ class Suction:
             self._loads.clear()
             return
         state = pybullet.getConstraintState(self.constraint, physicsClientId=self.cid)
-        force = -np.asarray(state[:3])  # on the block
+        on_block = -np.asarray(state[:3])
         arm = self.world.pose(self.held)[:3, 3] - self.robot.tip_pose()[:3, 3]
-        moment = -np.asarray(state[3:6]) + np.cross(arm, force)  # about the cup face
-        self._loads.append((force, moment))
+        about_cup = -np.asarray(state[3:6]) + np.cross(arm, on_block)  # at the cup face
+        self._loads.append((on_block, about_cup))
         if len(self._loads) < (self._loads.maxlen or 1):
             return
-        force = np.mean([f for f, _ in self._loads], axis=0)
+        force: np.ndarray = np.mean([f for f, _ in self._loads], axis=0)
         moment = float(np.linalg.norm(np.mean([m for _, m in self._loads], axis=0)))
         axis = self.robot.tip_pose()[:3, 2]  # out of the cup, into the block
         along = float(force @ axis)

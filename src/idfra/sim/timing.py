@@ -44,7 +44,8 @@ class TimedPath:
     def peak_joint_speeds(self) -> np.ndarray:
         if len(self.joints) < 2:
             return np.zeros(self.joints.shape[1] if self.joints.ndim == 2 else 6)
-        return np.abs(self.joint_velocities()).max(axis=0)
+        peaks: np.ndarray = np.abs(self.joint_velocities()).max(axis=0)
+        return peaks
 
 
 def _node_accelerations(steps: np.ndarray, durations: np.ndarray) -> np.ndarray:
@@ -55,7 +56,8 @@ def _node_accelerations(steps: np.ndarray, durations: np.ndarray) -> np.ndarray:
     after = np.vstack([velocity, zero])
     span_before = np.concatenate([[0.0], durations])
     span_after = np.concatenate([durations, [0.0]])
-    return (after - before) / ((span_before + span_after) / 2.0)[:, None]
+    accelerations: np.ndarray = (after - before) / ((span_before + span_after) / 2.0)[:, None]
+    return accelerations
 
 
 UNBOUNDED_SPEED2 = 1e12  # x where nothing caps it (no joint moves)
