@@ -6,6 +6,9 @@ fresh world, 500 steps at 1/240 s, no early stop. ``check_plan`` with ``both`` s
 statics of every prefix, simulates the whole plan, and simulates only the prefixes statics
 could not prove.
 
+Times are CPU seconds of this process (medians), so other load on a shared machine does
+not distort the ratios.
+
 Run: .venv/bin/python benchmarks/bench_check.py   (pin to one core: taskset -c 0 ...)
 """
 
@@ -47,11 +50,12 @@ def towers(n_blocks: int) -> AssemblyPlan:
 
 
 def timed(fn, repeats: int = 5) -> float:
+    """Median CPU seconds of this process (robust to other load on a shared machine)."""
     samples = []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = time.process_time()
         fn()
-        samples.append(time.perf_counter() - start)
+        samples.append(time.process_time() - start)
     return statistics.median(samples)
 
 
