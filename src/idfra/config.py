@@ -250,7 +250,11 @@ class MotionParams(_Validated):
     settle_budget_s: float = 3.0
     max_pick_attempts: int = 2
     max_turn_attempts: int = 2
-    # lowest cup height with the tool horizontal, so the wrist clears the table
+    # lowest cup height with the tool horizontal, so the wrist clears the table: the wrist-2
+    # housing reaches 40 mm below the tool axis (its 38 mm radius, 80 mm length; a real UR5e's
+    # is no smaller), plus 15 mm. A block turned in staging is therefore released with its
+    # side-face centre at this height, and drops 55 mm minus half its new height (42 mm for
+    # a 25 mm block, 30 mm for 50 mm); lowering it further would put the wrist on the table.
     horizontal_tool_min_z_m: float = 0.055
     retreat_m: float = 0.06
     # staging spots for turning a block: reachable with the cup horizontal, and a free
