@@ -28,16 +28,19 @@ def main() -> None:
     parser.add_argument("--trials", type=int, default=10)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--levels", type=float, nargs="+", default=list(NOISE_MM), help="noise levels (mm)"
+    )
     args = parser.parse_args()
     start = time.perf_counter()
     designer = offline_agents().designer
-    header = " | ".join(f"{mm:g} mm" for mm in NOISE_MM)
-    print(f"| target | blocks | {header} |\n|---|---|" + "---|" * len(NOISE_MM))
+    header = " | ".join(f"{mm:g} mm" for mm in args.levels)
+    print(f"| target | blocks | {header} |\n|---|---|" + "---|" * len(args.levels))
     for target, setname in TARGETS:
         blockset = load_blockset(setname)
         plan = designer.design(Context(target=target, blockset=blockset))
         cells = []
-        for mm in NOISE_MM:
+        for mm in args.levels:
             result = run_trials(
                 plan,
                 blockset,
