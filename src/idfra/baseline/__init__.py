@@ -1,5 +1,5 @@
 """Baselines to compare IDfRA against: Blox-Net (Goldberg et al., 2024), as the release does
-it with its known bugs fixed (see ``bloxnet`` and /work/shared/reference/bloxnet_reference.md).
+it with its known bugs fixed (see ``bloxnet`` for each fix and each remaining difference).
 
 Public API:
     BloxNet(ctx, designer_for=..., corrector=..., rater=..., root=...)

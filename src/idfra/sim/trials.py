@@ -5,7 +5,7 @@ rendered. With ``workers > 1`` the trials go to one process pool per call, one t
 time to whichever worker is free. The workers are forked from the parent when that is safe
 (Linux, one thread, no live PyBullet client here): imports are inherited, and a worker starts
 in milliseconds. Otherwise they come from a forkserver that imported ``idfra.sim`` once per
-session, and only where neither exists from ``spawn`` (paying the imports per worker).
+interpreter, and only where neither exists from ``spawn`` (paying the imports per worker).
 A trial's outcome depends on its seed only, never on the worker count.
 """
 
@@ -35,7 +35,7 @@ class TrialOutcome(BaseModel):
     success: bool
     blocks_correct: int
     blocks_total: int
-    # not in the issue's JSON: facts for tests and reports
+    # not in the ``trials`` JSON object: facts for tests and reports
     events: list[str] = []  # event types, in order
     errors_mm: list[float | None] = []  # per plan block (None: missing)
 
@@ -48,7 +48,7 @@ class TrialsResult(BaseModel):
     wall_seconds: float = 0.0
 
     def to_json(self) -> dict[str, Any]:
-        """The issue's ``trials`` object."""
+        """The ``idfra trials --json`` object."""
         return self.model_dump(
             mode="json",
             exclude={"wall_seconds": True, "per_trial": {"__all__": {"events", "errors_mm"}}},
