@@ -6,7 +6,7 @@ import pytest
 
 from idfra.agents.base import Context
 from idfra.agents.offline import OfflineDesigner, archetype_for, offline_agents
-from idfra.agents.offline.parts import GAP_MM, MAX_TOP_MM
+from idfra.agents.offline.scene import GAP_MM, MAX_TOP_MM
 from idfra.blocks import PAPER_TARGETS, Shape, load_blockset, parse_blockset
 from idfra.check import check_plan
 from idfra.config import BUILD_AREA_HALF_MM

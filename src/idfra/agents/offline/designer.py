@@ -14,9 +14,10 @@ import hashlib
 from dataclasses import dataclass
 
 from idfra.agents.base import Context
-from idfra.agents.offline.archetypes import ARCHETYPES, FALLBACKS, Builder, fill_ground
+from idfra.agents.offline.archetypes import ARCHETYPES, FALLBACKS, Builder
+from idfra.agents.offline.compose import fill_ground
 from idfra.agents.offline.keywords import FALLBACK, match
-from idfra.agents.offline.parts import Scene, Unbuildable
+from idfra.agents.offline.scene import Scene, Unbuildable
 from idfra.blocks import BlockSet
 from idfra.check import PlanCheck, check_plan
 from idfra.plan import AssemblyPlan
@@ -58,7 +59,8 @@ class OfflineDesigner:
     def candidates(self, target: str) -> list[tuple[str, Builder, int]]:
         """Compositions to try, the archetype's variants first, then simpler ones."""
         arche, _ = match(target)
-        builder, variants = ARCHETYPES[arche]
+        archetype = ARCHETYPES[arche]
+        builder, variants = archetype.build, archetype.variants
         order = list(range(variants))
         if arche == FALLBACK:
             # unknown names: the seed and the name pick where to start (no global randomness)

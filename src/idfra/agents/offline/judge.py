@@ -26,7 +26,7 @@ from idfra.agents.offline.diagnosis import (
     diagnose,
     stood_everywhere,
 )
-from idfra.agents.offline.parts import GAP_MM
+from idfra.agents.offline.scene import GAP_MM
 from idfra.geometry import COM_OUTSIDE_SUPPORT, OVERHANG
 
 RESEMBLANCE_NOT_ASSESSED = (

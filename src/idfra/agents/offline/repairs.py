@@ -13,7 +13,8 @@ from collections.abc import Iterable
 from shapely.ops import unary_union
 
 from idfra.agents.offline.diagnosis import free_counts
-from idfra.agents.offline.parts import GAP_MM, Part, make_block
+from idfra.agents.offline.parts import Part
+from idfra.agents.offline.scene import GAP_MM, make_block
 from idfra.blocks import BlockSet, BlockType, Shape
 from idfra.config import BUILD_AREA_HALF_MM, CONTACT_TOL_MM
 from idfra.geometry import GROUND, analyse, footprint, resolve_heights
