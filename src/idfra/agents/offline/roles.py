@@ -69,7 +69,9 @@ LEG_HEIGHT_RANGE_MM = (30.0, 80.0)
 # --- role pickers ----------------------------------------------------------------------
 
 
-def pick_deck(scene: Scene, *, cuboid_only: bool = False, exclude: tuple = ()) -> BlockType | None:
+def pick_deck(
+    scene: Scene, *, cuboid_only: bool = False, exclude: tuple[str, ...] = ()
+) -> BlockType | None:
     """The biggest flat block: a body, a deck, a roof, a platform."""
     return scene.pool.pick(
         lambda t: (
@@ -95,7 +97,7 @@ def pick_legs(
             and t.extents_mm[2] <= high
         )
 
-    def key(t: BlockType) -> tuple:
+    def key(t: BlockType) -> tuple[bool, float, float]:
         z = t.extents_mm[2]
         if prefer_short:
             return (is_cube(t), -abs(z - 25.0), thinness(t))
@@ -109,7 +111,7 @@ def pick_cube(
 ) -> BlockType | None:
     """A cube-like block (a head, a tail, a detail), smallest first unless ``largest``."""
 
-    def key(t: BlockType) -> tuple:
+    def key(t: BlockType) -> tuple[bool, float]:
         size = top_area(t) * t.extents_mm[2]
         return (is_cube(t), size if largest else -size)
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from typing import Any
 
 from shapely.geometry import Point, Polygon
 from shapely.ops import unary_union
@@ -63,12 +64,12 @@ class Pool:
     def pick(
         self,
         accept: Callable[[BlockType], bool],
-        key: Callable[[BlockType], object],
+        key: Callable[[BlockType], Any],
         n: int = 1,
     ) -> BlockType | None:
         """The best free type (highest ``key``) that ``accept`` takes, with ``n`` free."""
         found = [t for t in self.types if self._left[t.key] >= n and accept(t)]
-        return max(found, key=key) if found else None  # type: ignore[arg-type, return-value]
+        return max(found, key=key) if found else None
 
 
 # --- the scene -----------------------------------------------------------------------
@@ -185,7 +186,9 @@ class Scene:
         self.placed.append(placed)
         return placed
 
-    def try_put(self, part: Part, x: float, y: float, name: str, role: str, **kw) -> Placed | None:
+    def try_put(
+        self, part: Part, x: float, y: float, name: str, role: str, **kw: Any
+    ) -> Placed | None:
         try:
             return self.put(part, x, y, name, role, **kw)
         except Unbuildable:

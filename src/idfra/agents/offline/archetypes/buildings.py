@@ -20,8 +20,9 @@ from idfra.agents.offline.roles import (
     top_area,
     width,
 )
-from idfra.agents.offline.scene import GAP_MM, GROUND, Placed, Scene, Unbuildable
+from idfra.agents.offline.scene import GAP_MM, Placed, Scene, Unbuildable
 from idfra.blocks import Shape
+from idfra.geometry import GROUND
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,8 @@ from idfra.agents.offline.roles import (
     top_area,
     width,
 )
-from idfra.agents.offline.scene import GAP_MM, GROUND, Scene, Unbuildable, spread
+from idfra.agents.offline.scene import GAP_MM, Scene, Unbuildable, spread
+from idfra.geometry import GROUND
 
 
 @dataclass(frozen=True)
@@ -125,7 +126,7 @@ def seat(scene: Scene, variant: int) -> None:
     )
     # a thick seat sits on the table (a low stack builds more reliably); a thin one on feet
     on_feet = foot is not None and (variant == 1 or seat_part.dz < p.thick_seat_mm)
-    if on_feet:
+    if on_feet and foot is not None:
         part = long_y(foot)
         if part.dy > seat_part.dy + p.turn_tolerance_mm:
             part = long_x(foot)

@@ -25,9 +25,10 @@ from idfra.agents.offline.roles import (
     top_area,
     width,
 )
-from idfra.agents.offline.scene import GAP_MM, GROUND, Placed, Scene, Unbuildable, spread
+from idfra.agents.offline.scene import GAP_MM, Placed, Scene, Unbuildable, spread
 from idfra.blocks import BlockType, Shape
 from idfra.config import BUILD_AREA_HALF_MM
+from idfra.geometry import GROUND
 
 
 @dataclass(frozen=True)
