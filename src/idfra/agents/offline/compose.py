@@ -20,7 +20,7 @@ from idfra.agents.offline.roles import (
     top_area,
     width,
 )
-from idfra.agents.offline.scene import GAP_MM, Placed, Scene, Unbuildable
+from idfra.agents.offline.scene import GAP_MM, LEVEL_TOL_MM, Placed, Scene, Unbuildable
 from idfra.blocks import BlockType, Shape
 from idfra.config import BUILD_AREA_HALF_MM
 
@@ -30,6 +30,16 @@ MAX_COLUMN_POSTS = 2
 # legs stand this far inside the corners of what they carry, so its edge never rests on theirs
 LEG_INSET_MM = 3.0
 MAX_COLUMN_HEIGHT_MM = 100.0
+# a column may rise to this many times its base's width, and widen by this much per block
+COLUMN_SLENDERNESS = 4.0
+COLUMN_WIDENING = 1.3
+# legs stand at least this far beyond half a gap from the middle
+LEG_CLEARANCE_MM = 0.5
+# a ring stands this far in from the edge of what it stands on
+RING_INSET_MM = 4.0
+# free table spots: on this grid, this far in from the build area's edge
+GROUND_STEP_MM = 5
+GROUND_MARGIN_MM = 2.0
 
 # --- composition helpers ----------------------------------------------------------------
 
@@ -41,13 +51,22 @@ def leg_offsets(deck: Part, leg: Part, n: int) -> list[tuple[float, float]]:
     if deck.shape is Shape.CYLINDER:
         radius = deck.dx / 2.0
         half = max(leg.dx, leg.dy) / 2.0
-        a = max((radius - half * math.sqrt(2.0)) / math.sqrt(2.0), half + GAP_MM / 2.0 + 0.5)
+        a = max(
+            (radius - half * math.sqrt(2.0)) / math.sqrt(2.0),
+            half + GAP_MM / 2.0 + LEG_CLEARANCE_MM,
+        )
         if a > radius / math.sqrt(2.0):
             raise Unbuildable("the round top is too small for its legs")
         ox = oy = a
     else:
-        ox = max(deck.dx / 2.0 - leg.dx / 2.0 - LEG_INSET_MM, leg.dx / 2.0 + GAP_MM / 2.0 + 0.5)
-        oy = max(deck.dy / 2.0 - leg.dy / 2.0 - LEG_INSET_MM, leg.dy / 2.0 + GAP_MM / 2.0 + 0.5)
+        ox = max(
+            deck.dx / 2.0 - leg.dx / 2.0 - LEG_INSET_MM,
+            leg.dx / 2.0 + GAP_MM / 2.0 + LEG_CLEARANCE_MM,
+        )
+        oy = max(
+            deck.dy / 2.0 - leg.dy / 2.0 - LEG_INSET_MM,
+            leg.dy / 2.0 + GAP_MM / 2.0 + LEG_CLEARANCE_MM,
+        )
         if ox >= deck.dx / 2.0 or (n >= 3 and oy >= deck.dy / 2.0):
             raise Unbuildable("the deck is too small for its legs")
     if n == 2:
@@ -119,14 +138,18 @@ def column(
         uprights = sum(is_upright(p.part.type) for p in placed)
         height = sum(p.part.dz for p in placed)
         # a slender column is fragile for the robot: cap its height by its base width
-        height_cap = max(MAX_COLUMN_HEIGHT_MM, 4.0 * placed[0].part.dx) if placed else math.inf
+        height_cap = (
+            max(MAX_COLUMN_HEIGHT_MM, COLUMN_SLENDERNESS * placed[0].part.dx)
+            if placed
+            else math.inf
+        )
         candidates = [
             t
             for t in scene.pool.remaining()
             if (accept is None or accept(t))
             and not is_beam(t)
             and not is_panel(t)
-            and width(t) <= 1.3 * below_width
+            and width(t) <= COLUMN_WIDENING * below_width
             and not (is_upright(t) and uprights >= MAX_COLUMN_POSTS)
             and height + t.extents_mm[2] <= height_cap
         ]
@@ -159,7 +182,9 @@ def ring_on(
     placed: list[Placed] = []
     for t in types:
         part = native(t)
-        r = radius or max(0.0, min(surface.part.dx, surface.part.dy) / 2.0 - width(t) / 2.0 - 4)
+        r = radius or max(
+            0.0, min(surface.part.dx, surface.part.dy) / 2.0 - width(t) / 2.0 - RING_INSET_MM
+        )
         for k in range(count):
             angle = 2 * math.pi * k / count + math.pi / 4
             x = surface.x + r * math.cos(angle)
@@ -167,7 +192,7 @@ def ring_on(
             if scene.pool.left(t) < 1:
                 break
             got = scene.try_put(part, x, y, f"{name} {len(placed) + 1}", role)
-            if got is not None and abs(got.bottom - surface.top) > 0.5:
+            if got is not None and abs(got.bottom - surface.top) > LEVEL_TOL_MM:
                 scene.remove_last()
                 got = None
             if got is not None:
@@ -179,18 +204,18 @@ def on_ground_free(
     scene: Scene, part: Part, name: str, role: str, *, prefer: tuple[float, float] = (0, 0)
 ) -> Placed | None:
     """Put a block on the table at the free spot nearest ``prefer``."""
-    limit = BUILD_AREA_HALF_MM - max(part.dx, part.dy) / 2.0 - 2.0
+    limit = BUILD_AREA_HALF_MM - max(part.dx, part.dy) / 2.0 - GROUND_MARGIN_MM
     spots = [
         (x, y)
-        for x in range(-int(limit), int(limit) + 1, 5)
-        for y in range(-int(limit), int(limit) + 1, 5)
+        for x in range(-int(limit), int(limit) + 1, GROUND_STEP_MM)
+        for y in range(-int(limit), int(limit) + 1, GROUND_STEP_MM)
     ]
     spots.sort(key=lambda s: (math.dist(s, prefer), abs(s[1]), s[0]))
     for x, y in spots:
         got = scene.try_put(part, float(x), float(y), name, role)
         if got is None:
             continue
-        if got.bottom > 0.5:
+        if got.bottom > LEVEL_TOL_MM:
             scene.remove_last()
             continue
         return got
