@@ -1,100 +1,76 @@
-"""The colours of a design: one per role, themes that make a target read as itself."""
+"""The colours of a design: one per role, themes that make a target read as itself.
+
+The colours live in the package data file ``colors.toml``: a colour per role, a theme per
+target keyword (role colours that make the design read as that thing), and the layers of
+a burger.
+"""
 
 from __future__ import annotations
 
+from typing import Any
+
 from idfra.agents.offline.keywords import normalise
+from idfra.agents.offline.tables import TableError, load_table
 
 RGBA = tuple[float, float, float, float]
 
+COLORS_FILE = "colors.toml"
 
-ROLE_COLORS: dict[str, RGBA] = {
-    "leg": (0.45, 0.30, 0.18, 1.0),
-    "body": (0.80, 0.60, 0.35, 1.0),
-    "neck": (0.80, 0.60, 0.35, 1.0),
-    "head": (0.70, 0.50, 0.30, 1.0),
-    "tail": (0.55, 0.38, 0.22, 1.0),
-    "detail": (0.90, 0.85, 0.70, 1.0),
-    "base": (0.55, 0.55, 0.58, 1.0),
-    "platform": (0.60, 0.58, 0.55, 1.0),
-    "column": (0.75, 0.72, 0.68, 1.0),
-    "spire": (0.85, 0.80, 0.70, 1.0),
-    "top": (0.90, 0.30, 0.25, 1.0),
-    "wall": (0.93, 0.87, 0.72, 1.0),
-    "roof": (0.70, 0.22, 0.18, 1.0),
-    "chimney": (0.55, 0.25, 0.20, 1.0),
-    "door": (0.45, 0.28, 0.15, 1.0),
-    "deck": (0.62, 0.45, 0.30, 1.0),
-    "pier": (0.50, 0.50, 0.52, 1.0),
-    "rail": (0.80, 0.35, 0.20, 1.0),
-    "layer": (0.85, 0.65, 0.40, 1.0),
-    "hull": (0.15, 0.25, 0.45, 1.0),
-    "cabin": (0.95, 0.95, 0.95, 1.0),
-    "mast": (0.55, 0.40, 0.25, 1.0),
-    "funnel": (0.85, 0.20, 0.15, 1.0),
-    "wheel": (0.12, 0.12, 0.12, 1.0),
-    "chassis": (0.80, 0.15, 0.15, 1.0),
-    "torso": (0.60, 0.62, 0.68, 1.0),
-    "arm": (0.50, 0.52, 0.58, 1.0),
-    "dome": (0.96, 0.96, 0.93, 1.0),
-    "minaret": (0.93, 0.93, 0.90, 1.0),
-    "seat": (0.35, 0.45, 0.70, 1.0),
-    "backrest": (0.30, 0.40, 0.65, 1.0),
-    "cushion": (0.85, 0.80, 0.60, 1.0),
-    "hub": (0.30, 0.30, 0.32, 1.0),
-    "blade": (0.62, 0.45, 0.28, 1.0),
-    "ground": (0.40, 0.60, 0.30, 1.0),
-    "trunk": (0.45, 0.30, 0.15, 1.0),
-    "canopy": (0.20, 0.55, 0.20, 1.0),
-    "fruit": (0.90, 0.40, 0.15, 1.0),
-    "keys": (0.97, 0.97, 0.97, 1.0),
-    "fin": (0.45, 0.50, 0.58, 1.0),
-}
-DEFAULT_COLOR: RGBA = (0.65, 0.65, 0.65, 1.0)
 
+def parse_rgba(value: Any, where: str) -> RGBA:
+    """A colour from the table, ``[r, g, b, a]`` in 0..1; ``where`` names it in errors."""
+    if (
+        not isinstance(value, list)
+        or len(value) != 4
+        or not all(isinstance(v, int | float) and not isinstance(v, bool) for v in value)
+        or not all(0.0 <= v <= 1.0 for v in value)
+    ):
+        raise TableError(f"{COLORS_FILE}: {where} must be [r, g, b, a] in 0..1, got {value!r}")
+    r, g, b, a = (float(v) for v in value)
+    return (r, g, b, a)
+
+
+def _table(data: dict[str, Any], key: str, where: str) -> dict[str, Any]:
+    table = data.get(key)
+    if not isinstance(table, dict):
+        raise TableError(f"{COLORS_FILE}: expected a table {where}")
+    return table
+
+
+def _role_colors(table: dict[str, Any], where: str) -> dict[str, RGBA]:
+    return {role: parse_rgba(value, f"{where}.{role}") for role, value in table.items()}
+
+
+def _themes(data: dict[str, Any]) -> dict[str, dict[str, RGBA]]:
+    themes = _table(data, "themes", "[themes]")
+    return {
+        keyword: _role_colors(_table(themes, keyword, f"[themes.{keyword}]"), f"themes.{keyword}")
+        for keyword in themes
+    }
+
+
+def _burger_layers(data: dict[str, Any]) -> list[tuple[str, RGBA]]:
+    layers = data.get("burger_layers")
+    if not isinstance(layers, list) or not layers:
+        raise TableError(f"{COLORS_FILE}: expected [[burger_layers]] entries")
+    found: list[tuple[str, RGBA]] = []
+    for k, layer in enumerate(layers):
+        name = layer.get("name") if isinstance(layer, dict) else None
+        if not isinstance(name, str) or not name:
+            raise TableError(f"{COLORS_FILE}: burger layer {k + 1} needs a name")
+        found.append((name, parse_rgba(layer.get("color"), f"burger layer {name!r} color")))
+    return found
+
+
+_DATA = load_table(COLORS_FILE)
+# role -> colour
+ROLE_COLORS: dict[str, RGBA] = _role_colors(_table(_DATA, "roles", "[roles]"), "roles")
+DEFAULT_COLOR: RGBA = parse_rgba(_DATA.get("default"), "default")
 # target keyword -> role colours that make it read as that thing
-THEMES: dict[str, dict[str, RGBA]] = {
-    "giraffe": {r: (0.95, 0.72, 0.25, 1.0) for r in ("leg", "body", "neck", "head", "tail")}
-    | {"detail": (0.55, 0.33, 0.12, 1.0)},
-    "sheep": {
-        "body": (0.96, 0.96, 0.93, 1.0),
-        "detail": (0.99, 0.99, 0.97, 1.0),
-        "leg": (0.15, 0.15, 0.15, 1.0),
-        "head": (0.18, 0.18, 0.18, 1.0),
-        "neck": (0.18, 0.18, 0.18, 1.0),
-        "tail": (0.95, 0.95, 0.92, 1.0),
-    },
-    "dragon": {r: (0.20, 0.60, 0.25, 1.0) for r in ("leg", "body", "neck", "head", "tail")},
-    "shark": {r: (0.50, 0.56, 0.64, 1.0) for r in ("body", "fin", "head", "tail", "detail")}
-    | {"leg": (0.20, 0.35, 0.60, 1.0)},
-    "robot": {"head": (0.75, 0.78, 0.82, 1.0), "leg": (0.40, 0.42, 0.48, 1.0)},
-    "eiffel": {r: (0.45, 0.36, 0.28, 1.0) for r in ("leg", "platform", "column", "spire", "top")},
-    "burger": {},
-    "cake": {"layer": (0.98, 0.90, 0.85, 1.0), "detail": (0.95, 0.30, 0.40, 1.0)},
-    "taj": {r: (0.96, 0.96, 0.93, 1.0) for r in ("base", "wall", "roof", "dome", "minaret")},
-    "jungle": {"ground": (0.35, 0.55, 0.20, 1.0)},
-    "piano": {
-        "body": (0.08, 0.08, 0.08, 1.0),
-        "leg": (0.10, 0.10, 0.10, 1.0),
-        "detail": (0.10, 0.10, 0.10, 1.0),
-        "seat": (0.25, 0.15, 0.10, 1.0),
-    },
-    "ceiling fan": {"blade": (0.55, 0.38, 0.22, 1.0), "hub": (0.85, 0.85, 0.80, 1.0)},
-    "couch": {"seat": (0.55, 0.20, 0.20, 1.0), "backrest": (0.50, 0.18, 0.18, 1.0)},
-}
-
+THEMES: dict[str, dict[str, RGBA]] = _themes(_DATA)
 # the layers of a burger, bottom to top
-BURGER_LAYERS: list[tuple[str, RGBA]] = [
-    ("bottom bun", (0.85, 0.62, 0.30, 1.0)),
-    ("patty", (0.40, 0.22, 0.12, 1.0)),
-    ("cheese", (0.98, 0.80, 0.15, 1.0)),
-    ("lettuce", (0.35, 0.70, 0.25, 1.0)),
-    ("tomato", (0.85, 0.15, 0.12, 1.0)),
-    ("second patty", (0.38, 0.20, 0.10, 1.0)),
-    ("onion", (0.92, 0.88, 0.92, 1.0)),
-    ("pickles", (0.40, 0.55, 0.20, 1.0)),
-    ("sauce", (0.80, 0.30, 0.10, 1.0)),
-]
-BUN_TOP: RGBA = (0.88, 0.65, 0.32, 1.0)
+BURGER_LAYERS: list[tuple[str, RGBA]] = _burger_layers(_DATA)
+BUN_TOP: RGBA = parse_rgba(_DATA.get("bun_top"), "bun_top")
 
 
 def theme_for(target: str) -> dict[str, RGBA]:

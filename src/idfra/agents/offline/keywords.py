@@ -11,42 +11,34 @@ not a ceiling.
 from __future__ import annotations
 
 import re
-import tomllib
-from importlib import resources
 from typing import Any
+
+from idfra.agents.offline.tables import TableError, load_table
 
 FALLBACK = "monument"
 TABLE_FILE = "keywords.toml"
 
 
-class KeywordTableError(ValueError):
-    """The keyword table file is not shaped as expected."""
-
-
-def _word_lists(data: dict[str, Any], section: str) -> dict[str, tuple[str, ...]]:
+def parse_word_lists(data: dict[str, Any], section: str) -> dict[str, tuple[str, ...]]:
+    """``section`` of a parsed table: names mapped to lists of non-empty strings."""
     table = data.get(section)
     if not isinstance(table, dict):
-        raise KeywordTableError(f"{TABLE_FILE}: expected a [{section}] table")
+        raise TableError(f"{TABLE_FILE}: expected a [{section}] table")
     lists: dict[str, tuple[str, ...]] = {}
     for name, words in table.items():
         if not isinstance(words, list) or not all(isinstance(w, str) and w for w in words):
-            raise KeywordTableError(
+            raise TableError(
                 f"{TABLE_FILE}: [{section}] {name} must be a list of non-empty strings"
             )
         lists[name] = tuple(words)
     return lists
 
 
-def _load() -> dict[str, Any]:
-    text = resources.files(__package__).joinpath(TABLE_FILE).read_text(encoding="utf-8")
-    return tomllib.loads(text)
-
-
-_TABLES = _load()
+_TABLES = load_table(TABLE_FILE)
 # archetype -> phrases that name it (lower case, words separated by single spaces)
-SYNONYMS: dict[str, tuple[str, ...]] = _word_lists(_TABLES, "synonyms")
+SYNONYMS: dict[str, tuple[str, ...]] = parse_word_lists(_TABLES, "synonyms")
 # trait -> words that ask for it anywhere in the lower-cased target name
-TRAITS: dict[str, tuple[str, ...]] = _word_lists(_TABLES, "traits")
+TRAITS: dict[str, tuple[str, ...]] = parse_word_lists(_TABLES, "traits")
 
 _WORD = re.compile(r"[a-z0-9]+")
 
