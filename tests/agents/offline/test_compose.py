@@ -12,7 +12,7 @@ from idfra.agents.offline.compose import (
     on_ground_free,
     ring_on,
 )
-from idfra.agents.offline.parts import long_x, native
+from idfra.agents.offline.orientations import long_x, native
 from idfra.agents.offline.scene import GAP_MM, Scene, Unbuildable
 from tests.agents.offline.blocksets import cuboids
 

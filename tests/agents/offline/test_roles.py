@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from idfra.agents.offline.parts import long_x
+from idfra.agents.offline.orientations import long_x
 from idfra.agents.offline.roles import (
     is_beam,
     is_compact,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from idfra.agents.offline.parts import native
+from idfra.agents.offline.orientations import native
 from idfra.agents.offline.scene import GAP_MM, Scene, Unbuildable, spread
 from idfra.config import BUILD_AREA_HALF_MM
 from idfra.geometry import GROUND

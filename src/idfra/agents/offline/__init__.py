@@ -3,6 +3,18 @@
 They fill the same four roles as the VLM agents (``idfra.agents.base``) from geometry and
 physics instead of a model, and say plainly what they cannot judge (resemblance).
 
+Where things are:
+    designer      the Designer: tries archetype variants, then simpler fallbacks
+    keywords      target name -> archetype and traits (tables in ``keywords.toml``)
+    archetypes/   the archetype registry; animals, buildings, furniture, vehicles, misc,
+                  each builder beside its ``<Name>Proportions``
+    compose       shared compositions: deck on legs, column, ring on top, ground fill
+    roles         which block type plays which role (shape tests and pickers)
+    scene         exact placement with buildability refusals, and the block pool
+    orientations  a block type in an orientation (``Part``)
+    colors        role colours and themes (tables in ``colors.toml``)
+    judge, diagnosis, replanner, repairs, selector, score   the other three roles
+
 Public API:
     offline_agents(seed=0) -> Agents            the four roles, kind "offline"
     OfflineDesigner, OfflineJudge, OfflineReplanner, OfflineSelector

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
-from idfra.agents.offline.parts import Part, long_x, long_y, native
+from idfra.agents.offline.orientations import Part, long_x, long_y, native
 from idfra.agents.offline.roles import (
     is_beam,
     is_compact,

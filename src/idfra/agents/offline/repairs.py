@@ -13,7 +13,7 @@ from collections.abc import Iterable
 from shapely.ops import unary_union
 
 from idfra.agents.offline.diagnosis import free_counts
-from idfra.agents.offline.parts import Part
+from idfra.agents.offline.orientations import Part
 from idfra.agents.offline.scene import GAP_MM, make_block
 from idfra.blocks import BlockSet, BlockType, Shape
 from idfra.config import BUILD_AREA_HALF_MM, CONTACT_TOL_MM

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 
-from idfra.agents.offline.parts import Part
+from idfra.agents.offline.orientations import Part
 from idfra.agents.offline.scene import Scene
 from idfra.blocks import BlockType, Shape
 

@@ -17,7 +17,7 @@ from shapely.geometry import Point, Polygon
 from shapely.ops import unary_union
 
 from idfra.agents.offline.colors import DEFAULT_COLOR, RGBA, ROLE_COLORS, theme_for
-from idfra.agents.offline.parts import Part
+from idfra.agents.offline.orientations import Part
 from idfra.blocks import BlockSet, BlockType, Shape
 from idfra.config import BUILD_AREA_HALF_MM, MIN_CONTACT_AREA_MM2
 from idfra.geometry import GROUND, footprint

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from idfra.agents.offline.archetypes.archetype import Archetype
 from idfra.agents.offline.compose import deck_on_legs
 from idfra.agents.offline.keywords import has_trait
-from idfra.agents.offline.parts import long_x, native
+from idfra.agents.offline.orientations import long_x, native
 from idfra.agents.offline.roles import pick_beam, pick_cube, pick_deck, pick_legs, pick_post, width
 from idfra.agents.offline.scene import GAP_MM, Placed, Scene, Unbuildable
 

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 from idfra.agents.offline.archetypes.archetype import Archetype
 from idfra.agents.offline.compose import column, deck_on_legs, leg_offsets
-from idfra.agents.offline.parts import long_x, long_y, native
+from idfra.agents.offline.orientations import long_x, long_y, native
 from idfra.agents.offline.roles import (
     is_compact,
     is_cube,

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from idfra.agents.offline.archetypes.archetype import Archetype
 from idfra.agents.offline.compose import deck_on_legs
 from idfra.agents.offline.keywords import has_trait
-from idfra.agents.offline.parts import long_x, long_y, native
+from idfra.agents.offline.orientations import long_x, long_y, native
 from idfra.agents.offline.roles import (
     is_beam,
     is_compact,

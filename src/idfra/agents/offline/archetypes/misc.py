@@ -8,7 +8,7 @@ from idfra.agents.offline.archetypes.archetype import Archetype
 from idfra.agents.offline.colors import BUN_TOP, BURGER_LAYERS
 from idfra.agents.offline.compose import on_ground_free, ring_on
 from idfra.agents.offline.keywords import has_trait
-from idfra.agents.offline.parts import laid_long_x, long_x, native
+from idfra.agents.offline.orientations import laid_long_x, long_x, native
 from idfra.agents.offline.roles import (
     is_beam,
     is_compact,

@@ -1,4 +1,4 @@
-"""A block type in the orientation a plan asks for, and the orientations archetypes use."""
+"""Blocks as a plan places them: a block type in an orientation (``Part``), and the turns used."""
 
 from __future__ import annotations
 
