@@ -22,8 +22,7 @@ from tests.fake_openai_server import FakeOpenAIServer, by_temperature  # noqa: E
 from idfra.agents.llm import llm_agents  # noqa: E402
 from idfra.agents.offline import offline_agents  # noqa: E402
 from idfra.llm import LLMClient  # noqa: E402
-from idfra.pipeline import Loop, RunConfig, RunStore  # noqa: E402
-from idfra.robot_builder import RobotBuilder  # noqa: E402
+from idfra.pipeline import Loop, RobotBuilder, RunConfig, RunStore  # noqa: E402
 
 LEGS = [(-32.5, 22.5), (32.5, 22.5), (-32.5, -22.5), (32.5, -22.5)]
 

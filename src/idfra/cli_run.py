@@ -150,7 +150,7 @@ def run_command(
 
     agents = build_agents(config, store.root)
     from idfra.agents.offline import offline_agents
-    from idfra.robot_builder import RobotBuilder
+    from idfra.pipeline import RobotBuilder
 
     def say(message: str) -> None:
         if not json_out:

@@ -24,6 +24,7 @@ from idfra.agents.llm.snap import snap_heights
 from idfra.blocks import load_blockset
 from idfra.check import CheckReport
 from idfra.llm import LLMClient
+from idfra.outcome import Keyframe
 from idfra.plan import AssemblyPlan, parse_plan
 from tests.fake_openai_server import FakeOpenAIServer, image_urls, message_texts
 
@@ -177,10 +178,16 @@ def test_designer_replays_from_the_cache_on_resume(fake_openai, client, ctx, tmp
 
 # --- Judge ------------------------------------------------------------------------------------
 def built(tmp_path: Path, plan: AssemblyPlan, placements: int, finals: int) -> BuildSummary:
-    """A build as the executor reports it: NN_blockII keyframes, NN_final, final_<view>."""
-    frames = [png(tmp_path / f"{i:02d}_block{i:02d}.png", i * 10) for i in range(placements)]
-    views = [f"{placements:02d}_final", "final_iso", "final_front"][:finals]
-    frames += [png(tmp_path / f"{v}.png", 200 + i) for i, v in enumerate(views)]
+    """A build as the executor reports it: placement keyframes, the final frame, views."""
+    frames = [
+        Keyframe(path=png(tmp_path / f"p{i}.png", i * 10), kind="placement", block_index=i)
+        for i in range(placements)
+    ]
+    kinds = ["final", "view", "view"][:finals]
+    frames += [
+        Keyframe(path=png(tmp_path / f"f{i}.png", 200 + i), kind=kind)  # type: ignore[arg-type]
+        for i, kind in enumerate(kinds)
+    ]
     outcomes = [
         BlockOutcome(
             index=i,

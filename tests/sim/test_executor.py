@@ -85,7 +85,11 @@ def test_keyframes_and_views_are_written(tmp_path):
     result = execute_plan(_plan(_cuboid(25, 25, 50)), HOUSE, seed=8, out_dir=tmp_path)
     assert len(result.keyframes) == 2  # after the block, and the final frame
     written = sorted((tmp_path / "keyframes").glob("*.png"))
-    assert [Path(p) for p in result.keyframes] == written
+    assert [k.path for k in result.keyframes] == written
+    assert [(k.kind, k.block_index) for k in result.keyframes] == [
+        ("placement", 0),
+        ("final", None),
+    ]
     assert [p.name for p in written] == ["00_block00.png", "01_final.png"]
     assert set(result.views) == {"diagonal", "front", "side"}
     assert all(Path(p) == tmp_path / f"final_{v}.png" for v, p in result.views.items())

@@ -1,20 +1,38 @@
 """The four roles of the IDfRA loop (paper §III) and what they exchange.
 
 The LLM-driven agents and the offline (rule-based) agents implement the same protocols,
-so the pipeline never knows which it is talking to.
+so the pipeline never knows which it is talking to. A build reaches them in the build
+models of ``idfra.outcome`` (``BlockOutcome``, ``Event``, ``Keyframe``).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Protocol
+from typing import Any, Protocol
 
 from pydantic import BaseModel, ConfigDict, Field
 
 from idfra.blocks import BlockSet
 from idfra.check import CheckReport
+from idfra.outcome import BlockOutcome, Event, Keyframe
 from idfra.plan import AssemblyPlan
+
+__all__ = [
+    "Agents",
+    "BlockOutcome",
+    "BuildSummary",
+    "Context",
+    "Designer",
+    "Event",
+    "Feedback",
+    "IterationRecord",
+    "Judge",
+    "Keyframe",
+    "Replanner",
+    "Selection",
+    "Selector",
+]
 
 
 class Feedback(BaseModel):
@@ -28,29 +46,21 @@ class Feedback(BaseModel):
     suggestions: list[str] = Field(default_factory=list)
 
 
-class BlockOutcome(BaseModel):
-    """How one plan block came out of the robot build."""
-
-    index: int
-    name: str
-    instance: str | None
-    planned_mm: tuple[float, float, float]
-    final_mm: tuple[float, float, float]
-    error_mm: float
-    orientation_error_rad: float
-    ok: bool
-
-
 class BuildSummary(BaseModel):
-    """What the robot build did, as the agents need it (a view of the executor's result)."""
+    """What the robot build did, as the agents need it (a view of the executor's result).
+
+    ``blocks`` holds the blocks that stood on the table at the end (missing blocks are
+    left out); ``keyframes`` are absolute paths: placements in build order, the final
+    frame, then the final views.
+    """
 
     success: bool
     blocks_correct: int
     blocks_total: int
     missing_blocks: list[str] = Field(default_factory=list)
     blocks: list[BlockOutcome] = Field(default_factory=list)
-    events: list[dict] = Field(default_factory=list)
-    keyframes: list[Path] = Field(default_factory=list)  # absolute paths, build order, then finals
+    events: list[Event] = Field(default_factory=list)
+    keyframes: list[Keyframe] = Field(default_factory=list)
     gif: Path | None = None
 
 
@@ -65,7 +75,7 @@ class IterationRecord:
     feedback: Feedback | None = None
     failed: str | None = None  # why an agent could not produce this iteration's next step
     render: Path | None = None
-    extras: dict = field(default_factory=dict)
+    extras: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -83,7 +93,7 @@ class Selection:
 
     iteration: int
     reason: str
-    bracket: list[dict] = field(default_factory=list)
+    bracket: list[dict[str, Any]] = field(default_factory=list)
 
 
 class Designer(Protocol):

@@ -10,6 +10,7 @@ Afterwards the arm parks, the world settles, and every block is compared with th
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -138,7 +139,7 @@ class Build:
             body = self.bodies[task.index]
             self.placed[task.index] = _Placed(body, self.world.pose(body))
             self._check_knocked(task.index)
-            self.recorder.keyframe(f"block{task.index:02d}")
+            self.recorder.keyframe(f"block{task.index:02d}", block_index=task.index)
         self.arm.park()
         self.world.settle()
         self._check_knocked(-1)
@@ -155,7 +156,7 @@ class Build:
             events=self.events,
             sim_seconds=round(self.world.sim_seconds, 4),
             wall_seconds=round(time.perf_counter() - start, 4),
-            keyframes=[str(p) for p in self.recorder.keyframes],
+            keyframes=list(self.recorder.keyframes),
             gif=None if gif is None else str(gif),
             views={k: str(v) for k, v in self.recorder.views.items()},
             render_seconds=round(self.recorder.render_seconds, 4),
@@ -164,7 +165,7 @@ class Build:
         )
 
     def _outcome(self, task: BlockTask, placed: bool) -> BlockOutcome:
-        planned = [round(v, 3) for v in task.planned_mm]
+        planned = _mm(task.planned_mm)
         if task.spec is None or task.target is None:
             return BlockOutcome(
                 index=task.index,
@@ -189,7 +190,7 @@ class Build:
             name=task.name,
             instance=task.instance,
             planned_mm=planned,
-            final_mm=[round(float(v), 3) for v in final_mm],
+            final_mm=_mm(final_mm),
             error_mm=round(error_mm, 3),
             orientation_error_rad=round(angle, 4),
             ok=error_mm <= PLACE_TOL_MM and angle <= PLACE_TOL_RAD,
@@ -197,6 +198,12 @@ class Build:
             moved=moved,
             fell=placed and angle > PLACE_TOL_RAD,
         )
+
+
+def _mm(values: Sequence[float] | np.ndarray) -> tuple[float, float, float]:
+    """A position in mm, rounded to the micrometre for the record."""
+    x, y, z = (round(float(v), 3) for v in values)
+    return (x, y, z)
 
 
 def _unbuilt(
@@ -208,7 +215,7 @@ def _unbuilt(
             index=t.index,
             name=t.name,
             instance=t.instance,
-            planned_mm=[round(v, 3) for v in t.planned_mm],
+            planned_mm=_mm(t.planned_mm),
             final_mm=None,
             error_mm=None,
             orientation_error_rad=None,

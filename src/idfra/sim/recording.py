@@ -26,6 +26,7 @@ import numpy as np
 
 from idfra.bullet import pybullet
 from idfra.config import RECORDING, TABLE_RGBA, RecordingParams
+from idfra.outcome import Keyframe, KeyframeKind
 from idfra.render import save_png
 from idfra.sim.cameras import DIAGONAL, FINAL_VIEWS, Camera
 from idfra.sim.world import World
@@ -138,7 +139,7 @@ class Recorder:
         self.robot = robot
         self.out_dir = out_dir
         self.params = params
-        self.keyframes: list[Path] = []
+        self.keyframes: list[Keyframe] = []
         self.views: dict[str, Path] = {}
         self.frames: list[np.ndarray] = []
         self.render_seconds = 0.0
@@ -156,14 +157,26 @@ class Recorder:
     def _gif_frame(self, _steps: int) -> None:
         self.frames.append(self._render(DIAGONAL))
 
-    def keyframe(self, label: str, image: np.ndarray | None = None) -> Path | None:
-        """Save a diagonal keyframe (``image`` if it was just rendered from ``DIAGONAL``)."""
+    def keyframe(
+        self,
+        label: str,
+        image: np.ndarray | None = None,
+        *,
+        kind: KeyframeKind = "placement",
+        block_index: int | None = None,
+    ) -> Keyframe | None:
+        """Save a diagonal keyframe (``image`` if it was just rendered from ``DIAGONAL``).
+
+        Args:
+            kind: what it shows (a placement of plan block ``block_index``, or the final frame).
+        """
         if self.out_dir is None:
             return None
         path = self.out_dir / "keyframes" / f"{len(self.keyframes):02d}_{label}.png"
+        frame = Keyframe(path=path, kind=kind, block_index=block_index)
         save_png(self._render(DIAGONAL) if image is None else image, path)
-        self.keyframes.append(path)
-        return path
+        self.keyframes.append(frame)
+        return frame
 
     def final(self) -> dict[str, Path]:
         """The ``final`` keyframe and the final views (the diagonal rendered once for both)."""
@@ -176,7 +189,7 @@ class Recorder:
                 with _hidden(self.world.cid, self.robot):
                     image = self._render(camera)
             if camera == DIAGONAL:
-                self.keyframe("final", image)
+                self.keyframe("final", image, kind="final")
             path = self.out_dir / f"final_{camera.name}.png"
             save_png(image, path)
             self.views[camera.name] = path

@@ -21,15 +21,13 @@ from idfra.agents.llm.history import compact_block, missing_with_steps, number
 from idfra.agents.llm.prompts import available_blocks_json, render_prompt
 from idfra.agents.llm.schemas import FeedbackAnswer
 from idfra.config import JUDGE_MAX_KEYFRAMES, PLACE_TOL_MM, PLACE_TOL_RAD, TEMPERATURES
-from idfra.inventory import allocate
 from idfra.llm import LLMClient, image_part, system_message, text_part
 from idfra.llm.messages import ImageDetail, Message
+from idfra.outcome import Event, Keyframe
 from idfra.plan import AssemblyPlan
 
 DEFAULT_MAX_KEYFRAMES = JUDGE_MAX_KEYFRAMES
 MAX_EVENTS = 20  # events quoted to the Judge; a long build's tail is summarised by count
-FINAL_MARK = "final"  # a keyframe whose file name holds this is a final view
-KEYFRAME_BLOCK = re.compile(r"block(\d+)$")  # the executor names placements NN_block<plan index>
 
 T = TypeVar("T")
 
@@ -47,19 +45,11 @@ def sample_evenly(items: Sequence[T], cap: int) -> list[T]:
     return [items[i] for i in picks]
 
 
-def split_keyframes(build: BuildSummary, placements: int) -> tuple[list[Path], list[Path]]:
-    """(one frame per placement, final views) of a build's keyframes.
-
-    Final views are named with ``final``; failing that, frames beyond one per placed block
-    are taken as final views.
-    """
-    frames = list(build.keyframes)
-    finals = [p for p in frames if FINAL_MARK in Path(p).stem.lower()]
-    if finals:
-        return [p for p in frames if p not in finals], finals
-    if len(frames) > placements:
-        return frames[:placements], frames[placements:]
-    return frames, []
+def split_keyframes(build: BuildSummary) -> tuple[list[Keyframe], list[Path]]:
+    """(one keyframe per placement, the final frame and views) of a build."""
+    placements = [k for k in build.keyframes if k.kind == "placement"]
+    finals = [k.path for k in build.keyframes if k.kind != "placement"]
+    return placements, finals
 
 
 def _scrub(value: Any, names: dict[str, int]) -> Any:
@@ -105,6 +95,8 @@ def build_facts_text(record: IterationRecord) -> str:
         for outcome in build.blocks:
             if outcome.ok or outcome.instance is None:  # a missing block was never placed
                 continue
+            if outcome.error_mm is None or outcome.orientation_error_rad is None:
+                continue  # never built: nothing was measured
             label = f" ({outcome.instance})" if outcome.instance else ""
             lines.append(
                 f"- Moved or fell: step {outcome.index + 1}{label} ended "
@@ -156,21 +148,17 @@ class LLMJudge:
 
     def messages(self, ctx: Context, record: IterationRecord) -> list[Message]:
         """The Judge's request: one system and one user message (text, then labelled images)."""
-        placed_steps = [
-            b.index + 1 for b in allocate(record.plan, ctx.blockset).blocks if not b.missing
-        ]
-        placements: list[Path] = []
+        placements: list[Keyframe] = []
         finals: list[Path] = []
         if record.build is not None:
-            placements, finals = split_keyframes(record.build, len(placed_steps))
+            placements, finals = split_keyframes(record.build)
         shown = sample_evenly(range(len(placements)), self.max_keyframes)
         images: list[tuple[str, Path]] = []
-        by_step = len(placements) == len(placed_steps)
         for k in shown:
-            frame = placements[k]
-            step = keyframe_step(frame) or (placed_steps[k] if by_step else None)
+            keyframe = placements[k]
+            assert keyframe.block_index is not None  # a placement names its block
             label = f"After placement {k + 1} of {len(placements)}"
-            images.append((f"{label} (plan step {step}):" if step else f"{label}:", frame))
+            images.append((f"{label} (plan step {keyframe.block_index + 1}):", keyframe.path))
         for i, frame in enumerate(finals):
             images.append((f"Final view {i + 1} of {len(finals)}, the finished build:", frame))
         text = render_prompt(
@@ -202,24 +190,15 @@ class LLMJudge:
         return answer.feedback()
 
 
-def _event_text(event: dict[str, Any]) -> str:
+def _event_text(event: Event) -> str:
     """An executor event (type, block = plan index, sim_time, detail) as one phrase."""
-    if not {"type", "block"} <= set(event):
-        return json.dumps(event, ensure_ascii=False, default=str)
-    text = str(event["type"]).replace("_", " ")
-    if isinstance(event["block"], int):
-        text += f" at step {event['block'] + 1}"
-    if event.get("sim_time") is not None:
-        text += f" (t = {event['sim_time']} s)"
-    if event.get("detail"):
-        text += f": {event['detail']}"
+    text = event.type.replace("_", " ")
+    if event.block is not None:
+        text += f" at step {event.block + 1}"
+    text += f" (t = {event.sim_time} s)"
+    if event.detail:
+        text += f": {event.detail}"
     return text
-
-
-def keyframe_step(frame: Path) -> int | None:
-    """The 1-based plan step a placement keyframe shows, from its name (``03_block07.png``)."""
-    match = KEYFRAME_BLOCK.search(Path(frame).stem)
-    return int(match.group(1)) + 1 if match else None
 
 
 def _plan_lines(plan: AssemblyPlan) -> str:

@@ -86,6 +86,8 @@ def diagnose(record: IterationRecord, blockset: BlockSet) -> list[Issue]:
         for outcome in record.build.blocks:
             if outcome.ok or outcome.index in missing_steps:
                 continue
+            if outcome.error_mm is None or outcome.orientation_error_rad is None:
+                continue  # never built: nothing was measured
             fell = outcome.orientation_error_rad > PLACE_TOL_RAD
             how = "fell over" if fell else f"ended {outcome.error_mm:.0f} mm off its place"
             issues.append(
@@ -97,13 +99,11 @@ def diagnose(record: IterationRecord, blockset: BlockSet) -> list[Issue]:
                 )
             )
         for event in record.build.events:
-            kind = str(event.get("type") or event.get("kind") or "event")
-            index = event.get("block")
-            index = int(index) if isinstance(index, int) else None
+            index = event.block
             name = names[index] if index is not None and 0 <= index < len(names) else ""
-            detail = str(event.get("detail") or "").strip()
+            detail = event.detail.strip()
             issues.append(
-                Issue(EVENT, index, name, f"{kind.replace('_', ' ')}: {detail}".rstrip(": "))
+                Issue(EVENT, index, name, f"{event.type.replace('_', ' ')}: {detail}".rstrip(": "))
             )
     issues.extend(unused_types(record, blockset))
     return issues

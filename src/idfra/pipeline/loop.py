@@ -1,50 +1,27 @@
 """The IDfRA loop (paper §III): design → build with the robot → judge → replan, N times,
-then select. A run lives in one directory (DESIGN §6) and can be resumed after the last
-complete iteration.
+then select. A run lives in one directory (DESIGN §6, ``run_files``) and can be resumed
+after the last complete iteration.
 """
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal, Protocol
+from typing import Any, Protocol
 
 import numpy as np
-from pydantic import BaseModel
 
-from idfra.agents.base import Agents, BuildSummary, Context, Feedback, IterationRecord, Selection
+from idfra.agents.base import Agents, BuildSummary, Context, IterationRecord
 from idfra.blocks import BlockSet, load_blockset
-from idfra.check import CheckReport, check_plan
-from idfra.config import DEFAULT_ITERATIONS, JUDGE_MAX_KEYFRAMES
+from idfra.check import check_plan
 from idfra.errors import IdfraError, InputError, LLMAnswerError
 from idfra.geometry import resolve_heights
-from idfra.plan import AssemblyPlan, load_plan, parse_plan
+from idfra.pipeline.run_config import RunConfig
+from idfra.pipeline.run_files import RunStore, UsageTotals
+from idfra.plan import AssemblyPlan, load_plan
 from idfra.render import render_plan, save_png
-from idfra.robot_builder import load_build
-from idfra.storage import write_json_atomic
-
-COMPLETE_MARKER = "iteration.json"
-
-
-class RunConfig(BaseModel):
-    """Everything that defines a run (saved in config.json; never a secret)."""
-
-    target: str
-    blockset: str  # the name or path the user gave
-    iterations: int = DEFAULT_ITERATIONS
-    agent: str = "offline"
-    model: str | None = None
-    base_url: str | None = None
-    seed: int = 0
-    gif: bool = True
-    build_facts: bool = True
-    snap: bool = True
-    image_detail: Literal["auto", "low", "high"] = "auto"
-    max_keyframes: int = JUDGE_MAX_KEYFRAMES
-    initial_plan: str | None = None
 
 
 class Builder(Protocol):
@@ -65,143 +42,6 @@ class Progress:
     say: Callable[[str], None] = lambda message: None
 
 
-class RunStore:
-    """The run directory: atomic writes, and reading back completed iterations."""
-
-    def __init__(self, root: Path) -> None:
-        self.root = root
-
-    def iteration_dir(self, index: int) -> Path:
-        return self.root / "iterations" / f"{index:02d}"
-
-    def rel(self, path: Path | None) -> str | None:
-        if path is None:
-            return None
-        try:
-            return str(Path(path).resolve().relative_to(self.root.resolve()))
-        except ValueError:
-            return str(path)
-
-    def save_config(self, config: RunConfig) -> None:
-        write_json_atomic(self.root / "config.json", config.model_dump(mode="json"))
-
-    def load_config(self) -> RunConfig:
-        path = self.root / "config.json"
-        if not path.is_file():
-            raise InputError(f"{self.root}: not an idfra run directory (no config.json)")
-        return RunConfig.model_validate_json(path.read_text(encoding="utf-8"))
-
-    def save_iteration(self, record: IterationRecord) -> None:
-        folder = self.iteration_dir(record.index)
-        write_json_atomic(folder / "plan.json", record.plan.to_json())
-        write_json_atomic(folder / "check.json", record.check.json_object())
-        # execution.json is the builder's own record (see robot_builder)
-        if record.feedback is not None:
-            write_json_atomic(folder / "feedback.json", record.feedback.model_dump(mode="json"))
-        # written last: its presence marks the iteration complete
-        write_json_atomic(
-            folder / COMPLETE_MARKER,
-            {
-                "index": record.index,
-                "failed": record.failed,
-                "render": self.rel(record.render),
-                "extras": record.extras,
-            },
-        )
-
-    def load_iterations(self) -> list[IterationRecord]:
-        records: list[IterationRecord] = []
-        index = 0
-        while (self.iteration_dir(index) / COMPLETE_MARKER).is_file():
-            folder = self.iteration_dir(index)
-            meta = _read_json(folder / COMPLETE_MARKER)
-            plan = parse_plan(_read_json(folder / "plan.json"), source=str(folder / "plan.json"))
-            check = CheckReport.model_validate(_read_json(folder / "check.json"))
-            build = load_build(folder)
-            feedback = None
-            if (folder / "feedback.json").is_file():
-                feedback = Feedback.model_validate(_read_json(folder / "feedback.json"))
-            render = self.root / meta["render"] if meta.get("render") else None
-            records.append(
-                IterationRecord(
-                    index=index,
-                    plan=plan,
-                    check=check,
-                    build=build,
-                    feedback=feedback,
-                    failed=meta.get("failed"),
-                    render=render,
-                    extras=meta.get("extras") or {},
-                )
-            )
-            index += 1
-        return records
-
-    def write_summary(
-        self,
-        config: RunConfig,
-        records: list[IterationRecord],
-        selection: Selection | None,
-        usage: dict[str, Any],
-    ) -> dict[str, Any]:
-        """run.json, exactly the DESIGN §6 shape, paths relative to the run directory."""
-        iterations = []
-        for record in records:
-            folder = self.iteration_dir(record.index)
-            build = record.build
-            iterations.append(
-                {
-                    "index": record.index,
-                    "plan": self.rel(folder / "plan.json"),
-                    "missing_blocks": record.check.missing_blocks,
-                    "stable": record.check.stable,
-                    "execution": None
-                    if build is None
-                    else {
-                        "success": build.success,
-                        "blocks_correct": build.blocks_correct,
-                        "blocks_total": build.blocks_total,
-                    },
-                    "feedback": self.rel(folder / "feedback.json")
-                    if record.feedback is not None
-                    else None,
-                }
-            )
-        final_plan = None
-        if selection is not None:
-            chosen = next(r for r in records if r.index == selection.iteration)
-            write_json_atomic(self.root / "final_plan.json", chosen.plan.to_json())
-            write_json_atomic(
-                self.root / "selection.json",
-                {
-                    "iteration": selection.iteration,
-                    "reason": selection.reason,
-                    "bracket": selection.bracket,
-                },
-            )
-            final_plan = "final_plan.json"
-        summary = {
-            "target": config.target,
-            "blockset": config.blockset,
-            "agent": config.agent,
-            "model": config.model,
-            "seed": config.seed,
-            "iterations": iterations,
-            "selected_iteration": selection.iteration if selection else None,
-            "final_plan": final_plan,
-            "usage": usage,
-        }
-        write_json_atomic(self.root / "run.json", summary)
-        return summary
-
-
-def _read_json(path: Path) -> Any:
-    try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError) as exc:
-        raise InputError(f"{path}: unreadable run file ({exc})") from None
-
-
 USAGE_FIELDS = ("calls", "input_tokens", "output_tokens", "images_sent", "cost_usd")
 
 
@@ -212,15 +52,15 @@ def usage_snapshot(agents: Agents) -> dict[str, float]:
     return {name: float(getattr(snapshot, name, 0) or 0) for name in USAGE_FIELDS}
 
 
-def usage_of(agents: Agents) -> dict[str, Any]:
+def usage_of(agents: Agents) -> UsageTotals:
     """run.json's usage object."""
     snapshot = usage_snapshot(agents)
-    return {
-        "calls": int(snapshot["calls"]),
-        "input_tokens": int(snapshot["input_tokens"]),
-        "output_tokens": int(snapshot["output_tokens"]),
-        "cost_usd": round(snapshot["cost_usd"], 6),
-    }
+    return UsageTotals(
+        calls=int(snapshot["calls"]),
+        input_tokens=int(snapshot["input_tokens"]),
+        output_tokens=int(snapshot["output_tokens"]),
+        cost_usd=round(snapshot["cost_usd"], 6),
+    )
 
 
 class Loop:

@@ -1,0 +1,259 @@
+"""The run directory (DESIGN §6): its files, written atomically and read back as models.
+
+``run.json`` is a ``RunSummary``; each iteration folder holds ``plan.json``,
+``check.json``, ``execution.json`` (an ``ExecutionResult`` with paths relative to the
+folder, so a run directory can move), ``feedback.json`` and, written last to mark the
+iteration complete, ``iteration.json``. Every path stored in a run file goes through
+``relative_path``.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from pydantic import BaseModel
+
+from idfra.agents.base import BuildSummary, Feedback, IterationRecord, Selection
+from idfra.check import CheckReport
+from idfra.errors import InputError
+from idfra.outcome import ExecutionResult
+from idfra.pipeline.run_config import RunConfig
+from idfra.plan import parse_plan
+from idfra.storage import write_json_atomic
+
+COMPLETE_MARKER = "iteration.json"
+EXECUTION_FILE = "execution.json"
+SUMMARY_FILE = "run.json"
+
+
+class ExecutionCounts(BaseModel):
+    success: bool
+    blocks_correct: int
+    blocks_total: int
+
+
+class IterationEntry(BaseModel):
+    """One iteration in ``run.json`` (paths relative to the run directory)."""
+
+    index: int
+    plan: str | None
+    missing_blocks: list[str]
+    stable: bool | None
+    execution: ExecutionCounts | None
+    feedback: str | None
+
+
+class UsageTotals(BaseModel):
+    calls: int = 0
+    input_tokens: int = 0
+    output_tokens: int = 0
+    cost_usd: float = 0.0
+
+
+class RunSummary(BaseModel):
+    """``run.json``, exactly the DESIGN §6 shape."""
+
+    target: str
+    blockset: str
+    agent: str
+    model: str | None
+    seed: int
+    iterations: list[IterationEntry]
+    selected_iteration: int | None
+    final_plan: str | None
+    usage: UsageTotals
+
+
+def relative_path(path: str | Path, folder: Path) -> str:
+    """``path`` relative to ``folder`` where it lies inside it, else as given."""
+    try:
+        return str(Path(path).resolve().relative_to(folder.resolve()))
+    except ValueError:
+        return str(path)
+
+
+def _read_json(path: Path) -> Any:
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, json.JSONDecodeError) as exc:
+        raise InputError(f"{path}: unreadable run file ({exc})") from None
+
+
+# --- execution.json ----------------------------------------------------------------------
+def save_execution(result: ExecutionResult, folder: Path) -> ExecutionResult:
+    """Write ``execution.json`` in ``folder`` with paths relative to it; return what was stored."""
+    stored = result.model_copy(
+        update={
+            "keyframes": [
+                k.model_copy(update={"path": Path(relative_path(k.path, folder))})
+                for k in result.keyframes
+            ],
+            "views": {name: relative_path(p, folder) for name, p in result.views.items()},
+            "gif": None if result.gif is None else relative_path(result.gif, folder),
+        }
+    )
+    write_json_atomic(folder / EXECUTION_FILE, stored.to_json())
+    return stored
+
+
+def build_summary(stored: ExecutionResult, folder: Path) -> BuildSummary:
+    """The agents' view of a build stored in ``folder``: built blocks, absolute keyframes."""
+    return BuildSummary(
+        success=stored.success,
+        blocks_correct=stored.blocks_correct,
+        blocks_total=stored.blocks_total,
+        missing_blocks=list(stored.missing_blocks),
+        blocks=[b for b in stored.blocks if b.built],
+        events=list(stored.events),
+        keyframes=[k.model_copy(update={"path": folder / k.path}) for k in stored.all_keyframes()],
+        gif=folder / stored.gif if stored.gif else None,
+    )
+
+
+def load_build(folder: Path) -> BuildSummary | None:
+    """The build stored in an iteration folder, or None when the robot did not build."""
+    path = folder / EXECUTION_FILE
+    if not path.is_file():
+        return None
+    try:
+        stored = ExecutionResult.model_validate(_read_json(path))
+    except ValueError as exc:
+        raise InputError(f"{path}: not an execution record ({exc})") from None
+    return build_summary(stored, folder)
+
+
+# --- the run directory -------------------------------------------------------------------
+class RunStore:
+    """The run directory: atomic writes, and reading back completed iterations."""
+
+    def __init__(self, root: Path) -> None:
+        self.root = root
+
+    def iteration_dir(self, index: int) -> Path:
+        return self.root / "iterations" / f"{index:02d}"
+
+    def rel(self, path: Path | None) -> str | None:
+        return None if path is None else relative_path(path, self.root)
+
+    def save_config(self, config: RunConfig) -> None:
+        write_json_atomic(self.root / "config.json", config.model_dump(mode="json"))
+
+    def load_config(self) -> RunConfig:
+        path = self.root / "config.json"
+        if not path.is_file():
+            raise InputError(f"{self.root}: not an idfra run directory (no config.json)")
+        return RunConfig.model_validate_json(path.read_text(encoding="utf-8"))
+
+    def save_iteration(self, record: IterationRecord) -> None:
+        folder = self.iteration_dir(record.index)
+        write_json_atomic(folder / "plan.json", record.plan.to_json())
+        write_json_atomic(folder / "check.json", record.check.json_object())
+        # execution.json is the builder's own record (see robot_builder)
+        if record.feedback is not None:
+            write_json_atomic(folder / "feedback.json", record.feedback.model_dump(mode="json"))
+        # written last: its presence marks the iteration complete
+        write_json_atomic(
+            folder / COMPLETE_MARKER,
+            {
+                "index": record.index,
+                "failed": record.failed,
+                "render": self.rel(record.render),
+                "extras": record.extras,
+            },
+        )
+
+    def load_iterations(self) -> list[IterationRecord]:
+        records: list[IterationRecord] = []
+        index = 0
+        while (self.iteration_dir(index) / COMPLETE_MARKER).is_file():
+            folder = self.iteration_dir(index)
+            meta = _read_json(folder / COMPLETE_MARKER)
+            plan = parse_plan(_read_json(folder / "plan.json"), source=str(folder / "plan.json"))
+            check = CheckReport.model_validate(_read_json(folder / "check.json"))
+            build = load_build(folder)
+            feedback = None
+            if (folder / "feedback.json").is_file():
+                feedback = Feedback.model_validate(_read_json(folder / "feedback.json"))
+            render = self.root / meta["render"] if meta.get("render") else None
+            records.append(
+                IterationRecord(
+                    index=index,
+                    plan=plan,
+                    check=check,
+                    build=build,
+                    feedback=feedback,
+                    failed=meta.get("failed"),
+                    render=render,
+                    extras=meta.get("extras") or {},
+                )
+            )
+            index += 1
+        return records
+
+    def write_summary(
+        self,
+        config: RunConfig,
+        records: list[IterationRecord],
+        selection: Selection | None,
+        usage: UsageTotals,
+    ) -> dict[str, Any]:
+        """Write run.json (paths relative to the run directory); return its content."""
+        iterations = []
+        for record in records:
+            folder = self.iteration_dir(record.index)
+            build = record.build
+            iterations.append(
+                IterationEntry(
+                    index=record.index,
+                    plan=self.rel(folder / "plan.json"),
+                    missing_blocks=record.check.missing_blocks,
+                    stable=record.check.stable,
+                    execution=None
+                    if build is None
+                    else ExecutionCounts(
+                        success=build.success,
+                        blocks_correct=build.blocks_correct,
+                        blocks_total=build.blocks_total,
+                    ),
+                    feedback=self.rel(folder / "feedback.json")
+                    if record.feedback is not None
+                    else None,
+                )
+            )
+        final_plan = None
+        if selection is not None:
+            chosen = next(r for r in records if r.index == selection.iteration)
+            write_json_atomic(self.root / "final_plan.json", chosen.plan.to_json())
+            write_json_atomic(
+                self.root / "selection.json",
+                {
+                    "iteration": selection.iteration,
+                    "reason": selection.reason,
+                    "bracket": selection.bracket,
+                },
+            )
+            final_plan = "final_plan.json"
+        summary = RunSummary(
+            target=config.target,
+            blockset=config.blockset,
+            agent=config.agent,
+            model=config.model,
+            seed=config.seed,
+            iterations=iterations,
+            selected_iteration=selection.iteration if selection else None,
+            final_plan=final_plan,
+            usage=usage,
+        )
+        content = summary.model_dump(mode="json")
+        write_json_atomic(self.root / SUMMARY_FILE, content)
+        return content
+
+    def load_summary(self) -> RunSummary:
+        """run.json read back (bad input if missing or not of the DESIGN §6 shape)."""
+        path = self.root / SUMMARY_FILE
+        try:
+            return RunSummary.model_validate(_read_json(path))
+        except ValueError as exc:
+            raise InputError(f"{path}: not a run summary ({exc})") from None
