@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-from typing import Literal
-
 from pydantic import BaseModel
 
-from idfra.config import DEFAULT_ITERATIONS, JUDGE_MAX_KEYFRAMES
+from idfra.config import DEFAULT_ITERATIONS, JUDGE_MAX_KEYFRAMES, LLM_IMAGE_DETAIL, ImageDetail
 
 
 class RunConfig(BaseModel):
@@ -22,6 +20,6 @@ class RunConfig(BaseModel):
     gif: bool = True
     build_facts: bool = True
     snap: bool = True
-    image_detail: Literal["auto", "low", "high"] = "auto"
+    image_detail: ImageDetail = LLM_IMAGE_DETAIL
     max_keyframes: int = JUDGE_MAX_KEYFRAMES
     initial_plan: str | None = None
