@@ -1,0 +1,75 @@
+"""The LLM Judge: keyframes, missing blocks, no semantic names, image-only mode.
+
+Against a real Chat Completions server on 127.0.0.1, with scripted answers.
+"""
+
+from __future__ import annotations
+
+import json
+
+from idfra.agents.llm import LLMJudge, llm_agents
+from tests.agents.llm.builders import (
+    SEMANTIC,
+    built,
+    plan_with_missing,
+    record,
+    texts,
+)
+from tests.fake_openai_server import image_urls
+
+
+def test_judge_sees_keyframes_missing_blocks_and_no_semantic_names(fake_openai, client, ctx):
+    plan = plan_with_missing()
+    build = built(ctx.work_dir, plan, placements=12, finals=2)
+    fake_openai.push(
+        json.dumps(
+            {
+                "unavailable_blocks": "one cube too many",
+                "missing_block_impact": "none",
+                "resemblance": "legs and neck",
+                "suggestions": "- add a tail\n- lower the head",
+                "confidence": "high",
+            }
+        )
+    )
+    feedback = llm_agents(client).judge.judge(ctx, record(3, plan, build=build))
+
+    request = fake_openai.requests[0]
+    assert request["temperature"] == 0.4
+    assert len(image_urls(request)) >= 2
+    assert all(url.startswith("data:image/png;base64,") for url in image_urls(request))
+    text = texts(request)
+    assert "25x25x25-cuboid_7: plan step 13" in text
+    serialized = json.dumps(request)
+    for name in [*SEMANTIC, "pebble_0"]:
+        assert name not in serialized
+    assert "Measured facts" in text and "Moved or fell: step 6" in text
+    assert "knocked over at step 11 (t = 12.5 s): step 11 tipped" in text
+    assert feedback.suggestions == ["add a tail", "lower the head"]
+    assert feedback.model_extra == {"confidence": "high"}
+
+
+def test_judge_samples_keyframes_evenly_keeping_the_last_placement_and_the_finals(
+    fake_openai, client, ctx
+):
+    plan = plan_with_missing()
+    build = built(ctx.work_dir, plan, placements=12, finals=3)
+    judge = LLMJudge(client, max_keyframes=4)
+    messages = judge.messages(ctx, record(3, plan, build=build))
+    labels = [p["text"] for p in messages[1]["content"][1:] if p["type"] == "text"]
+    assert len(labels) == 7
+    assert labels[0] == "After placement 1 of 12 (plan step 1):"
+    assert labels[3] == "After placement 12 of 12 (plan step 12):"
+    assert labels[4:] == [f"Final view {i} of 3, the finished build:" for i in (1, 2, 3)]
+    assert sum(1 for p in messages[1]["content"] if p["type"] == "image_url") == 7
+
+
+def test_judge_without_build_facts_is_image_only(fake_openai, client, ctx):
+    plan = plan_with_missing()
+    build = built(ctx.work_dir, plan, placements=12, finals=2)
+    fake_openai.push('{"resemblance": "a table", "suggestions": []}')
+    llm_agents(client, build_facts=False).judge.judge(ctx, record(0, plan, build=build))
+    text = texts(fake_openai.requests[0])
+    assert "Measured facts" not in text and "Moved or fell" not in text
+    assert "25x25x25-cuboid_7" in text
+    assert len(image_urls(fake_openai.requests[0])) == 10

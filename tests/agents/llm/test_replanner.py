@@ -1,0 +1,57 @@
+"""The LLM Replanner: replan, order and position in one conversation, with the z snap.
+
+Against a real Chat Completions server on 127.0.0.1, with scripted answers.
+"""
+
+from __future__ import annotations
+
+import json
+
+from idfra.agents.base import (
+    Feedback,
+)
+from idfra.agents.llm import llm_agents
+from idfra.plan import parse_plan
+from tests.agents.llm.builders import (
+    giraffe,
+    record,
+    texts,
+)
+
+
+def test_replanner_three_stages_share_one_conversation_and_snap_a_3mm_gap(fake_openai, client, ctx):
+    answer = giraffe(True)
+    answer[4]["position"]["z"] = 63.0  # the torso hovers 3 mm above the legs
+    fake_openai.push("new plan: legs, torso, neck, head", "order: legs, torso, neck, head")
+    fake_openai.push("checks first\n```json\n" + json.dumps({"blocks": answer}) + "\n```")
+    feedback = Feedback(resemblance="a table", suggestions=["make the neck longer"])
+    history = [record(0, parse_plan(giraffe(True), source="t"), feedback=feedback)]
+    replanner = llm_agents(client).replanner
+    plan = replanner.replan(ctx, history)
+
+    requests = fake_openai.requests
+    assert [r["temperature"] for r in requests] == [0.5, 0.5, 0.25]
+    assert requests[1]["messages"][: len(requests[0]["messages"])] == requests[0]["messages"]
+    assert requests[2]["messages"][: len(requests[1]["messages"])] == requests[1]["messages"]
+    assert requests[2]["messages"][-2]["content"] == "order: legs, torso, neck, head"
+    first = texts(requests[0])
+    assert '"iteration": 0' in first and "make the neck longer" in first
+    assert [b.position.z for b in plan.blocks] == [25, 25, 25, 25, 60, 95, 132.5]
+    snap = replanner.extras_for(1)["snap"]
+    assert snap["enabled"] is True
+    assert [(c["step"], c["z_from"], c["z_to"]) for c in snap["changed"]] == [(5, 63.0, 60.0)]
+    # the blocks above the torso were right for a torso at 63: they come down with it
+    assert snap["kept"] == []
+
+
+def test_replanner_without_snap_keeps_the_models_z(fake_openai, client, ctx):
+    answer = giraffe(True)
+    answer[4]["position"]["z"] = 63.0
+    fake_openai.push("plan", "order", json.dumps(answer))
+    history = [record(0, parse_plan(giraffe(True), source="t"))]
+    replanner = llm_agents(client, snap=False).replanner
+    plan = replanner.replan(ctx, history)
+    assert plan.blocks[4].position.z == 63.0
+    snap = replanner.extras_for(1)["snap"]
+    assert snap["enabled"] is False and snap["changed"] == []
+    assert snap["kept"][0]["step"] == 5 and snap["kept"][0]["gap_mm"] == 3.0

@@ -1,0 +1,82 @@
+"""The LLM Selector: disqualification, stable first, knockout in both orders.
+
+Against a real Chat Completions server on 127.0.0.1, with scripted answers.
+"""
+
+from __future__ import annotations
+
+from idfra.agents.llm import LLMSelector, llm_agents
+from idfra.plan import parse_plan
+from tests.agents.llm.builders import (
+    giraffe,
+    png,
+    record,
+)
+from tests.fake_openai_server import image_urls
+
+
+def test_selector_drops_missing_blocks_and_prefers_stable_without_a_call(fake_openai, client, ctx):
+    plan = parse_plan(giraffe(True), source="t")
+    history = [
+        record(0, plan, missing=["25x25x25-cuboid_7"]),
+        record(1, plan, stable=False),
+        record(2, plan, stable=True),
+        record(3, plan, stable=False),
+    ]
+    selection = llm_agents(client).selector.select(ctx, history)
+    assert selection.iteration == 2
+    assert fake_openai.requests == []
+    assert "missing blocks" in selection.reason and "unstable" in selection.reason
+
+
+def test_selector_asks_both_orders_and_a_disagreement_goes_to_the_later(
+    fake_openai, client, ctx, tmp_path
+):
+    plan = parse_plan(giraffe(True), source="t")
+    renders = [png(tmp_path / f"render_{i}.png", 40 * i) for i in range(2)]
+    history = [record(i, plan, render=renders[i]) for i in range(2)]
+    fake_openai.push('{"winner": "A"}', '{"reason": "first one", "winner": "A"}')
+    selection = llm_agents(client).selector.select(ctx, history)
+
+    assert selection.iteration == 1
+    first, second = fake_openai.requests
+    assert first["temperature"] == 0.0 and second["temperature"] == 0.0
+    assert image_urls(first) == list(reversed(image_urls(second)))
+    (match,) = selection.bracket
+    assert match["iterations"] == [0, 1] and match["winner"] == 1
+    assert [a["answer"] for a in match["answers"]] == ["A", "A"]
+    assert "disagreed" in match["reason"]
+
+
+def test_selector_knockout_follows_agreeing_answers(fake_openai, client, ctx, tmp_path):
+    plan = parse_plan(giraffe(True), source="t")
+    history = [record(i, plan, render=png(tmp_path / f"r{i}.png", 30 * i)) for i in range(3)]
+    # round 1: 0 vs 1 (both orders pick 0); 2 has a bye; round 2: 0 vs 2 (both pick 2)
+    fake_openai.push('{"winner": "A"}', '{"winner": "B"}', '{"winner": "B"}', '{"winner": "A"}')
+    selection = LLMSelector(client).select(ctx, history)
+    assert selection.iteration == 2
+    assert [m["winner"] for m in selection.bracket] == [0, 2]
+    assert [m["round"] for m in selection.bracket] == [1, 2]
+
+
+def test_selector_renders_a_missing_render_into_the_work_dir(fake_openai, client, ctx):
+    plan = parse_plan(giraffe(True), source="t")
+    history = [record(0, plan), record(1, plan)]
+    fake_openai.push('{"winner": "B"}', '{"winner": "A"}')
+    selection = LLMSelector(client).select(ctx, history)
+    assert selection.iteration == 1
+    assert (ctx.work_dir / "selector" / "render_00.png").is_file()
+    assert len(image_urls(fake_openai.requests[0])) == 2
+
+
+def test_selector_without_complete_plans_picks_the_fewest_missing(fake_openai, client, ctx):
+    plan = parse_plan(giraffe(True), source="t")
+    history = [
+        record(0, plan, missing=["a_1"]),
+        record(1, plan, missing=["a_1", "b_1"]),
+        record(2, plan, missing=["c_1"], stable=False),
+    ]
+    selection = LLMSelector(client).select(ctx, history)
+    assert selection.iteration == 0
+    assert "fewest" in selection.reason
+    assert fake_openai.requests == []
