@@ -2,13 +2,9 @@
 
 from __future__ import annotations
 
-import contextlib
-import io
 import json
-import os
 import re
 import subprocess
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -100,41 +96,6 @@ def ranking_with(target: str, rank: int):
         return json.dumps({"ranking": others})
 
     return reply
-
-
-MODEL_ENV = ("OPENAI_API_KEY", "OPENAI_BASE_URL", "IDFRA_MODEL")
-
-
-def idfra_process(*args: str) -> subprocess.CompletedProcess:
-    """``python -m idfra ARGS`` in a fresh process, without any model configured."""
-    env = {k: v for k, v in os.environ.items() if k not in MODEL_ENV}
-    return subprocess.run(
-        [sys.executable, "-m", "idfra", *args], capture_output=True, text=True, timeout=120, env=env
-    )
-
-
-def idfra(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
-    """The CLI's entry point run in this process (fast), as the shell would see it."""
-    from idfra.cli import main
-
-    saved_env = {k: os.environ.pop(k) for k in MODEL_ENV if k in os.environ}
-    os.environ.update(env or {})
-    saved_argv = sys.argv
-    sys.argv = ["idfra", *args]
-    out, err = io.StringIO(), io.StringIO()
-    code: int | str | None = 0
-    try:
-        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-            main()
-    except SystemExit as exc:
-        code = exc.code
-    finally:
-        sys.argv = saved_argv
-        for key in env or {}:
-            os.environ.pop(key, None)
-        os.environ.update(saved_env)
-    rc = code if isinstance(code, int) else (0 if code is None else 1)
-    return subprocess.CompletedProcess(args, rc, out.getvalue(), err.getvalue())
 
 
 def one_error_line(done: subprocess.CompletedProcess) -> str:

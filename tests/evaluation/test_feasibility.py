@@ -5,13 +5,14 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from tests.evaluation.helpers import idfra, one_error_line, write_run
+from tests.cli_runner import idfra_in_process
+from tests.evaluation.helpers import one_error_line, write_run
 
 GIRAFFE_PLAN = Path(__file__).parents[2] / "examples" / "giraffe_plan.json"
 
 
 def test_giraffe_plan_gives_one_row_and_the_mean_row_in_percent():
-    done = idfra(
+    done = idfra_in_process(
         "evaluate", "feasibility", str(GIRAFFE_PLAN), "--blocks", "giraffe", "--n", "2", "--json"
     )
     assert done.returncode == 0, done.stderr
@@ -28,12 +29,16 @@ def test_giraffe_plan_gives_one_row_and_the_mean_row_in_percent():
 
 
 def test_plan_file_without_blocks_and_missing_inputs_exit_2(tmp_path):
-    assert "--blocks" in one_error_line(idfra("evaluate", "feasibility", str(GIRAFFE_PLAN)))
+    assert "--blocks" in one_error_line(
+        idfra_in_process("evaluate", "feasibility", str(GIRAFFE_PLAN))
+    )
     assert "no such plan" in one_error_line(
-        idfra("evaluate", "feasibility", str(tmp_path / "none.json"), "--blocks", "giraffe")
+        idfra_in_process(
+            "evaluate", "feasibility", str(tmp_path / "none.json"), "--blocks", "giraffe"
+        )
     )
     assert "not an idfra run directory" in one_error_line(
-        idfra("evaluate", "feasibility", str(tmp_path))
+        idfra_in_process("evaluate", "feasibility", str(tmp_path))
     )
 
 
@@ -41,4 +46,4 @@ def test_unfinished_run_directory_is_bad_input(tmp_path):
     run = write_run(tmp_path / "run")
     summary = json.loads((run / "run.json").read_text())
     (run / "run.json").write_text(json.dumps({**summary, "final_plan": None}))
-    assert "no final plan" in one_error_line(idfra("evaluate", "feasibility", str(run)))
+    assert "no final plan" in one_error_line(idfra_in_process("evaluate", "feasibility", str(run)))

@@ -7,12 +7,13 @@ from pathlib import Path
 
 import pytest
 
-from tests.evaluation.helpers import idfra, idfra_process, one_error_line, ranking_with, write_run
+from tests.cli_runner import idfra, idfra_in_process
+from tests.evaluation.helpers import one_error_line, ranking_with, write_run
 
 
 def test_hand_written_run_gives_one_row_per_iteration(tmp_path):
     run = write_run(tmp_path / "run")
-    done = idfra("evaluate", "iterations", str(run), "--json")
+    done = idfra_in_process("evaluate", "iterations", str(run), "--json")
     assert done.returncode == 0, done.stderr
     report = json.loads(done.stdout)
     assert report["target"] == "giraffe" and report["selected_iteration"] == 0
@@ -29,7 +30,7 @@ def test_hand_written_run_gives_one_row_per_iteration(tmp_path):
 
 def test_table_truncates_the_judges_text(tmp_path):
     run = write_run(tmp_path / "run")
-    done = idfra("evaluate", "iterations", str(run))
+    done = idfra_in_process("evaluate", "iterations", str(run))
     assert done.returncode == 0, done.stderr
     assert "…" in done.stdout and "3/3" in done.stdout and "2/4" in done.stdout
     assert "selected iteration: 0" in done.stdout
@@ -38,7 +39,7 @@ def test_table_truncates_the_judges_text(tmp_path):
 def test_recognition_column_ranks_every_render(fake_openai, tmp_path):
     run = write_run(tmp_path / "run")
     fake_openai.push(*(ranking_with("giraffe", r) for r in (1, 1, 2, 4)))
-    done = idfra(
+    done = idfra_in_process(
         "evaluate", "iterations", str(run), "--recognition", "--trials", "2",
         "--base-url", fake_openai.url, "--json",
     )  # fmt: skip
@@ -50,31 +51,31 @@ def test_recognition_column_ranks_every_render(fake_openai, tmp_path):
 
 def test_not_a_run_directory_and_a_broken_run_json_exit_2(tmp_path):
     assert "not an idfra run directory" in one_error_line(
-        idfra("evaluate", "iterations", str(tmp_path))
+        idfra_in_process("evaluate", "iterations", str(tmp_path))
     )
     (tmp_path / "run.json").write_text("{not json")
-    assert "unreadable" in one_error_line(idfra("evaluate", "iterations", str(tmp_path)))
+    assert "unreadable" in one_error_line(idfra_in_process("evaluate", "iterations", str(tmp_path)))
 
 
 @pytest.fixture(scope="module")
 def offline_run(tmp_path_factory) -> Path:
     """A real two-iteration offline run (about 10 s)."""
     out = tmp_path_factory.mktemp("evaluate") / "run"
-    done = idfra_process("run", "giraffe", "--blocks", "giraffe", "--iterations", "2", "--no-gif",
+    done = idfra("run", "giraffe", "--blocks", "giraffe", "--iterations", "2", "--no-gif",
                  "--out", str(out), "--json")  # fmt: skip
     assert done.returncode in (0, 1), done.stderr
     return out
 
 
 def test_a_real_offline_run_reads_back_and_its_final_plan_is_buildable(offline_run):
-    done = idfra("evaluate", "iterations", str(offline_run), "--json")
+    done = idfra_in_process("evaluate", "iterations", str(offline_run), "--json")
     assert done.returncode == 0, done.stderr
     rows = json.loads(done.stdout)["iterations"]
     assert [r["index"] for r in rows] == [0, 1]
     assert all(r["blocks_used"] and r["blocks_total"] is not None for r in rows)
     assert all(r["render"] and Path(r["render"]).is_file() for r in rows)
     assert sum(r["selected"] for r in rows) == 1
-    built = idfra("evaluate", "feasibility", str(offline_run), "--n", "1", "--json")
+    built = idfra_in_process("evaluate", "feasibility", str(offline_run), "--n", "1", "--json")
     assert built.returncode == 0, built.stderr
     [row] = json.loads(built.stdout)["rows"]
     assert row["name"] == "giraffe" and row["blockset"] == "giraffe" and row["trials"] == 1

@@ -8,15 +8,8 @@ from pathlib import Path
 from idfra.evaluation.distractors import normalise, related
 from idfra.evaluation.recognition import recognise
 from idfra.llm import LLMClient
-from tests.evaluation.helpers import (
-    idfra,
-    idfra_process,
-    one_error_line,
-    ranking_with,
-    shown_names,
-    write_png,
-    write_run,
-)
+from tests.cli_runner import idfra, idfra_in_process
+from tests.evaluation.helpers import one_error_line, ranking_with, shown_names, write_png, write_run
 from tests.fake_openai_server import image_urls, last_user_text
 
 
@@ -84,7 +77,7 @@ def test_cli_ranks_a_run_directory_selected_render_and_keeps_transcripts(fake_op
     run = write_run(tmp_path / "run")
     fake_openai.default = ranking_with("giraffe", 1)
     out = tmp_path / "eval"
-    done = idfra(
+    done = idfra_in_process(
         "evaluate", "recognition", str(run), "--trials", "2", "--distractors", "4",
         "--base-url", fake_openai.url, "--out", str(out), "--json",
     )  # fmt: skip
@@ -98,9 +91,7 @@ def test_cli_ranks_a_run_directory_selected_render_and_keeps_transcripts(fake_op
 
 def test_without_key_or_base_url_exit_2_says_how_to_configure(tmp_path):
     image = write_png(tmp_path / "a.png")
-    line = one_error_line(
-        idfra_process("evaluate", "recognition", str(image), "--target", "giraffe")
-    )
+    line = one_error_line(idfra("evaluate", "recognition", str(image), "--target", "giraffe"))
     assert "OPENAI_API_KEY" in line and "--base-url" in line
 
 
@@ -108,9 +99,15 @@ def test_bad_inputs_exit_2_with_one_line(tmp_path):
     image = write_png(tmp_path / "a.png")
     env = {"OPENAI_BASE_URL": "http://127.0.0.1:9/v1"}
     assert "no such image" in one_error_line(
-        idfra("evaluate", "recognition", str(tmp_path / "nope.png"), "--target", "x", env=env)
+        idfra_in_process(
+            "evaluate", "recognition", str(tmp_path / "nope.png"), "--target", "x", env=env
+        )
     )
-    assert "--target" in one_error_line(idfra("evaluate", "recognition", str(image), env=env))
+    assert "--target" in one_error_line(
+        idfra_in_process("evaluate", "recognition", str(image), env=env)
+    )
     assert "--distractors" in one_error_line(
-        idfra("evaluate", "recognition", str(image), "-t", "giraffe", "-k", "500", env=env)
+        idfra_in_process(
+            "evaluate", "recognition", str(image), "-t", "giraffe", "-k", "500", env=env
+        )
     )

@@ -7,15 +7,14 @@ scripted server would: 0.5 design/replan/order, 0.25 position, 0.4 judge, 0 sele
 from __future__ import annotations
 
 import json
-import os
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pytest
 
+from tests.cli_runner import finish, idfra_popen
 from tests.fake_openai_server import Status, Text, by_temperature, image_urls, message_texts
 
 SECRET = "sk-test-secret-do-not-store-0123456789"
@@ -91,22 +90,10 @@ def script(plans_with_z: list[str], design_plan: str) -> object:
     )
 
 
-def run_cli(*args: str, url: str, **kwargs) -> subprocess.Popen:
-    env = {k: v for k, v in os.environ.items() if not k.startswith("OPENAI_")}
-    env["OPENAI_API_KEY"] = SECRET
-    return subprocess.Popen(
-        [sys.executable, "-m", "idfra", "run", *args, "--base-url", url, "--no-gif"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        env=env,
-        **kwargs,
+def run_cli(*args: str, url: str, **kwargs) -> subprocess.Popen[str]:
+    return idfra_popen(
+        "run", *args, "--base-url", url, "--no-gif", env={"OPENAI_API_KEY": SECRET}, **kwargs
     )
-
-
-def finish(proc: subprocess.Popen, timeout: float = 600) -> tuple[int, str, str]:
-    out, err = proc.communicate(timeout=timeout)
-    return proc.returncode, out, err
 
 
 def run_giraffe(url: str, out: Path, iterations: int) -> dict:

@@ -1,24 +1,14 @@
 """The whole loop with the offline agents and the real robot (what `make demo` runs)."""
 
 import json
-import subprocess
-import sys
+from functools import partial
 from pathlib import Path
 
 import pytest
 
+from tests.cli_runner import idfra as run_idfra
 
-def idfra(*args: str, env: dict | None = None, timeout: float = 600) -> subprocess.CompletedProcess:
-    import os
-
-    base = {k: v for k, v in os.environ.items() if k not in ("OPENAI_API_KEY", "OPENAI_BASE_URL")}
-    return subprocess.run(
-        [sys.executable, "-m", "idfra", *args],
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-        env={**base, **(env or {})},
-    )
+idfra = partial(run_idfra, timeout=600)
 
 
 @pytest.mark.timeout(600)

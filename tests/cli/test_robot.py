@@ -1,11 +1,12 @@
-"""`idfra execute` / `idfra trials`: the JSON objects and exit codes of the issue."""
+"""`idfra execute` / `idfra trials`: the JSON objects and exit codes."""
 
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
+from functools import partial
 from pathlib import Path
+
+from tests.cli_runner import idfra
 
 PLAN = [
     {"shape": "cuboid", "dimensions": {"x": 25, "y": 25, "z": 50}, "position": {"x": 0, "y": 0}},
@@ -13,10 +14,7 @@ PLAN = [
 ]
 
 
-def _idfra(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "idfra", *args], capture_output=True, text=True, timeout=240
-    )
+_idfra = partial(idfra, timeout=240)
 
 
 def test_execute_prints_one_json_object_and_writes_execution_json(tmp_path: Path):

@@ -1,19 +1,14 @@
+"""`idfra check`: the JSON contract, exit codes and one-line errors."""
+
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
-from .helpers import cuboid
+from tests.cli_runner import idfra
+from tests.foundation.helpers import cuboid
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "giraffe_plan.json"
-
-
-def idfra(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "idfra", *args], capture_output=True, text=True, timeout=120
-    )
 
 
 def test_check_json_is_one_object_with_the_contract_keys():
@@ -86,20 +81,6 @@ def test_bad_block_set_exits_two(tmp_path):
     )
     result = idfra("check", str(EXAMPLE), "--blocks", str(blocks))
     assert result.returncode == 2 and "number_available" in result.stderr
-
-
-def test_render_writes_a_png(tmp_path):
-    out = tmp_path / "r.png"
-    result = idfra("render", str(EXAMPLE), "--out", str(out), "--view", "front")
-    assert result.returncode == 0, result.stderr
-    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-
-
-def test_schema_and_blocksets_print_json():
-    schema = json.loads(idfra("schema", "plan").stdout)
-    assert "blocks" in schema["properties"]
-    sets = json.loads(idfra("blocksets", "--json").stdout)
-    assert sets["giraffe"]["small-25x25x25-cuboid"]["number_available"] == 6
 
 
 def test_error_text_keeps_brackets(tmp_path):
