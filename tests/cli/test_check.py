@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 
 from tests.cli_runner import idfra
-from tests.foundation.helpers import cuboid
+from tests.plans import cuboid
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "giraffe_plan.json"
 
