@@ -49,7 +49,7 @@ def import_alone(module: str, cwd: str) -> str | None:
     return f"{module} (exit {done.returncode}):\n    {tail}"
 
 
-def test_the_walk_finds_the_package_layers():
+def test_the_walk_finds_the_package_layers() -> None:
     modules = package_modules()
     assert {"idfra", "idfra.cli", "idfra.cli.app", "idfra.sim.robot", "idfra.llm.client"} <= set(
         modules
@@ -57,7 +57,7 @@ def test_the_walk_finds_the_package_layers():
     assert "idfra.__main__" not in modules
 
 
-def test_every_module_imports_alone_in_a_fresh_interpreter():
+def test_every_module_imports_alone_in_a_fresh_interpreter() -> None:
     modules = package_modules()
     with tempfile.TemporaryDirectory() as cwd, ThreadPoolExecutor(os.cpu_count() or 2) as pool:
         failures = [f for f in pool.map(lambda m: import_alone(m, cwd), modules) if f]

@@ -24,6 +24,7 @@ from idfra.config import (
     RECOGNITION_IMAGE_DETAIL,
     RECOGNITION_TEMPERATURE,
     RECOGNITION_TRIALS,
+    ImageDetail,
 )
 
 if TYPE_CHECKING:
@@ -49,7 +50,7 @@ TemperatureOption = Annotated[
     float, typer.Option("--temperature", min=0.0, max=2.0, help="Sampling temperature")
 ]
 DetailOption = Annotated[
-    str, typer.Option("--image-detail", help="Detail of the image sent: auto, low or high")
+    ImageDetail, typer.Option("--image-detail", help="Detail of the image sent")
 ]
 OutOption = Annotated[
     Path | None, typer.Option("--out", "-o", help="Keep transcripts and the answer cache here")

@@ -21,6 +21,7 @@ from idfra.config import (
     RECOGNITION_IMAGE_DETAIL,
     RECOGNITION_TEMPERATURE,
     RECOGNITION_TRIALS,
+    ImageDetail,
 )
 from idfra.errors import InputError, LLMAnswerError
 from idfra.evaluation.distractors import normalise, sample_candidates
@@ -129,7 +130,7 @@ def recognise(
     trials: int = DEFAULT_TRIALS,
     seed: int = 0,
     temperature: float = DEFAULT_TEMPERATURE,
-    detail: str = DEFAULT_IMAGE_DETAIL,
+    detail: ImageDetail = DEFAULT_IMAGE_DETAIL,
     source: str | None = None,
     say: Callable[[str], None] = lambda message: None,
 ) -> ImageRecognition:

@@ -13,6 +13,7 @@ Public API:
     read_transcript(run_dir)                 the run's llm/calls.jsonl lines
 """
 
+from idfra.config import ImageDetail
 from idfra.llm.cache import CachedAnswer, ResponseCache, cache_key
 from idfra.llm.client import (
     AnswerRejected,
@@ -24,7 +25,6 @@ from idfra.llm.client import (
 )
 from idfra.llm.jsonparse import JSONExtractError, extract_json, json_candidates, loads_tolerant
 from idfra.llm.messages import (
-    ImageDetail,
     ImageInput,
     Message,
     assistant_message,
