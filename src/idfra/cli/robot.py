@@ -21,7 +21,7 @@ from idfra.cli.app import (
 
 SeedOption = Annotated[int, typer.Option("--seed", help="Seed of the spawn layout")]
 
-# the keys of the issue's `execute` object (execution.json holds more)
+# the keys of the `idfra execute --json` object (execution.json holds more)
 EXECUTE_KEYS = (
     "success",
     "blocks_correct",

@@ -22,7 +22,7 @@ from idfra.blocks import BlockSet
 from idfra.check import PlanCheck, check_plan
 from idfra.plan import AssemblyPlan
 
-# A design uses at least this many blocks when the set has them (issue 5's bar).
+# A design uses at least this many blocks when the set has them (a recognisable minimum).
 MIN_BLOCKS = 5
 # How many trailing ornaments a failing composition may shed before the next one is tried.
 MAX_TRIMS = 4
