@@ -43,7 +43,7 @@ def build_options(noise_mm: float, noise_deg: float, spawn_all: bool) -> Any:
     return BuildOptions(pose_noise_mm=noise_mm, pose_noise_deg=noise_deg, spawn_all=spawn_all)
 
 
-# the keys of the issue's `execute` object (execution.json holds more)
+# the keys of the `idfra execute --json` object (execution.json holds more)
 EXECUTE_KEYS = (
     "success",
     "blocks_correct",

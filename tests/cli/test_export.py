@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
+from functools import partial
 from pathlib import Path
+
+from tests.cli_runner import idfra
 
 PLAN = [
     {"shape": "cuboid", "dimensions": {"x": 25, "y": 25, "z": 50}, "position": {"x": 0, "y": 0}},
@@ -19,10 +20,7 @@ LAYOUT = {
 }
 
 
-def _idfra(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "idfra", *args], capture_output=True, text=True, timeout=240
-    )
+_idfra = partial(idfra, timeout=240)
 
 
 def test_export_from_a_layout_picks_where_the_layout_says(tmp_path: Path):
