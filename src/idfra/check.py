@@ -16,9 +16,14 @@ from pydantic import BaseModel, Field
 from idfra.blocks import BlockSet
 from idfra.geometry import analyse, resolve_heights
 from idfra.inventory import Allocation, allocate
-from idfra.physics import StabilityResult, check_stability, check_stable_in_order
+from idfra.physics import (
+    MAX_PREFIX_CHECK_BLOCKS,
+    StabilityResult,
+    check_stability,
+    check_stable_in_order,
+)
 from idfra.plan import AssemblyPlan
-from idfra.statics import EquilibriumResult, prefix_equilibria
+from idfra.statics import EquilibriumResult, check_equilibrium, prefix_equilibria
 
 
 class Stability(StrEnum):
@@ -108,14 +113,18 @@ def check_plan(
     geometry = analyse(resolved)
     result: StabilityResult | None = None
     prefixes: list[EquilibriumResult] | None = None
+    whole: EquilibriumResult | None = None
     in_order: bool | None = None
     if physics and resolved.blocks:
         if mode.solves_statics:
-            prefixes = prefix_equilibria(resolved)
+            if len(resolved.blocks) <= MAX_PREFIX_CHECK_BLOCKS:
+                prefixes = prefix_equilibria(resolved)
+                whole = prefixes[-1]
+            else:  # as the simulation: very large plans are judged whole only
+                whole = check_equilibrium(resolved)
         if mode.simulates:
             result = check_stability(resolved)
         in_order = _in_order(resolved, result, prefixes, mode)
-    whole = prefixes[-1] if prefixes else None
     blocks = []
     for block, alloc, geo in zip(resolved.blocks, allocation.blocks, geometry, strict=True):
         drift = result.drifts[alloc.index] if result else None
