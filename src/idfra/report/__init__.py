@@ -1,0 +1,91 @@
+"""The HTML report of a run (IDfRA or Blox-Net) or an experiment directory.
+
+A report is one HTML file with its images inlined and its JavaScript (three.js, vendored
+in the package) embedded, so opening it makes no request to any host. An experiment's
+report links to one report per task, written into each task's run directory with the
+images linked beside it rather than copied.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from idfra.errors import IdfraError, InputError
+from idfra.report.bloxnet import bloxnet_page, is_bloxnet_dir
+from idfra.report.experiment import (
+    RUN_REPORT_NAME,
+    experiment_page,
+    is_experiment_dir,
+    link,
+)
+from idfra.report.files import ImageSources
+from idfra.report.pages import render_page
+from idfra.report.run import is_run_dir, run_page
+from idfra.storage import write_bytes_atomic
+
+DEFAULT_REPORT_NAME = "report.html"
+
+__all__ = ["DEFAULT_REPORT_NAME", "ReportResult", "report_kind", "write_report"]
+
+
+@dataclass
+class ReportResult:
+    kind: str  # "run" | "bloxnet" | "experiment"
+    path: Path
+    run_reports: list[Path] = field(default_factory=list)  # an experiment's per-task pages
+
+
+def report_kind(directory: Path) -> str:
+    """Which kind of directory this is; bad input when it is none of them."""
+    if not directory.is_dir():
+        raise InputError(f"{directory}: no such directory")
+    if is_experiment_dir(directory):
+        return "experiment"
+    if is_bloxnet_dir(directory):
+        return "bloxnet"
+    if is_run_dir(directory):
+        return "run"
+    raise InputError(
+        f"{directory}: not a run directory (no run.json or config.json), "
+        "a Blox-Net directory (no bloxnet.json) or an experiment (no experiment.json)"
+    )
+
+
+def _write(path: Path, html: str) -> None:
+    write_bytes_atomic(path, html.encode("utf-8"))
+
+
+def _run_html(directory: Path, kind: str, out: Path, *, inline: bool) -> str:
+    images = ImageSources(directory, out, inline=inline)
+    if kind == "bloxnet":
+        return render_page("bloxnet.html.j2", bloxnet_page(directory, images))
+    return render_page("run.html.j2", run_page(directory, images))
+
+
+def write_report(directory: Path, out: Path | None = None) -> ReportResult:
+    """Write the report of ``directory`` to ``out`` (default: ``directory/report.html``)."""
+    directory = Path(directory)
+    kind = report_kind(directory)
+    out = Path(out) if out is not None else directory / DEFAULT_REPORT_NAME
+    if out.is_dir():
+        raise InputError(f"{out}: is a directory; --out wants a file name such as report.html")
+    if kind != "experiment":
+        _write(out, _run_html(directory, kind, out, inline=True))
+        return ReportResult(kind, out)
+    page = experiment_page(directory, ImageSources(directory, out, inline=True))
+    written = []
+    for task in page.tasks:
+        if task.run_dir is None:
+            continue
+        target = task.run_dir / RUN_REPORT_NAME
+        try:
+            task_kind = report_kind(task.run_dir)
+            _write(target, _run_html(task.run_dir, task_kind, target, inline=False))
+        except IdfraError as exc:
+            task.error = task.error or f"no report: {exc}"
+            continue
+        task.report_href = link(out, target)
+        written.append(target)
+    _write(out, render_page("experiment.html.j2", page))
+    return ReportResult(kind, out, written)
