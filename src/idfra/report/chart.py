@@ -76,13 +76,19 @@ def iteration_chart(points: list[IterationPoint]) -> Chart:
     def y_of(value: float) -> float:
         return bottom - (bottom - top) * value / y_max
 
-    used = Series("blocks used", "used", [(x_of(i), y_of(p.blocks_used)) for i, p in enumerate(points)])
+    used = Series(
+        "blocks used", "used", [(x_of(i), y_of(p.blocks_used)) for i, p in enumerate(points)]
+    )
     missing = Series(
-        "missing blocks", "missing", [(x_of(i), y_of(p.missing_blocks)) for i, p in enumerate(points)]
+        "missing blocks",
+        "missing",
+        [(x_of(i), y_of(p.missing_blocks)) for i, p in enumerate(points)],
     )
     row_y = {row: bottom + 28 + 16 * n for n, row in enumerate(MARK_ROWS)}
     marks = [
-        Mark(x_of(i), row_y[row], row, getattr(p, row)) for i, p in enumerate(points) for row in MARK_ROWS
+        Mark(x_of(i), row_y[row], row, getattr(p, row))
+        for i, p in enumerate(points)
+        for row in MARK_ROWS
     ]
     return Chart(
         width=WIDTH,

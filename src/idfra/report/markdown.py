@@ -50,7 +50,7 @@ def parse_markdown(text: str) -> list[Block]:
             blocks.append(Block("table", table=Table(header=rows[0], rows=rows[1:])))
         else:
             paragraph = []
-            while i < len(lines) and lines[i].strip() and not lines[i].strip()[0] in "#|":
+            while i < len(lines) and lines[i].strip() and lines[i].strip()[0] not in "#|":
                 paragraph.append(lines[i].strip())
                 i += 1
             blocks.append(Block("paragraph", " ".join(paragraph)))

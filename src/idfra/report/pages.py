@@ -70,9 +70,13 @@ def _version() -> str:
 
 def render_page(template: str, page: Any) -> str:
     """The HTML of ``page`` through ``template`` (a file in the package's templates)."""
-    return environment().get_template(template).render(
-        page=page,
-        version=_version(),
-        generated=datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"),
-        **_assets(),
+    return (
+        environment()
+        .get_template(template)
+        .render(
+            page=page,
+            version=_version(),
+            generated=datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"),
+            **_assets(),
+        )
     )

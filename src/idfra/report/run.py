@@ -156,11 +156,15 @@ def run_page(root: Path, images: ImageSources) -> RunPage:
                 render=images.src(root / meta["render"]) if meta.get("render") else None,
                 keyframes=[
                     s
-                    for s in (images.src(folder / p) for p in (execution or {}).get("keyframes", []))
+                    for s in (
+                        images.src(folder / p) for p in (execution or {}).get("keyframes", [])
+                    )
                     if s
                 ],
                 views=[(name, s) for name, p in views.items() if (s := images.src(folder / p))],
-                gif=images.src(folder / execution["gif"]) if execution and execution.get("gif") else None,
+                gif=images.src(folder / execution["gif"])
+                if execution and execution.get("gif")
+                else None,
                 check=check,
                 robot=_robot(execution),
                 feedback=feedback,

@@ -1,0 +1,215 @@
+"""The survey's SQLite database: participants, the pairs they see, and their votes.
+
+Opened in WAL mode with ``synchronous=FULL``, so a vote whose commit returned is on disk
+even if the server is killed the next instant. The schema carries its version in
+``schema_version``; ``MIGRATIONS[n]`` takes a database from version n to n + 1.
+"""
+
+from __future__ import annotations
+
+import secrets
+import sqlite3
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from pathlib import Path
+
+from idfra.errors import InputError
+from idfra.survey.pairs import Pair
+
+BUSY_TIMEOUT_S = 10.0
+PARTICIPANT_TOKEN_BYTES = 18  # 144 bits: not guessable
+
+MIGRATIONS: list[str] = [
+    # 0 -> 1
+    """
+    CREATE TABLE pairs (
+        id TEXT PRIMARY KEY,
+        target TEXT NOT NULL,
+        run INTEGER NOT NULL,
+        left_method TEXT NOT NULL,
+        right_method TEXT NOT NULL,
+        left_image TEXT NOT NULL,
+        right_image TEXT NOT NULL
+    );
+    CREATE TABLE participants (
+        id TEXT PRIMARY KEY,
+        seed INTEGER NOT NULL,
+        created_at TEXT NOT NULL
+    );
+    CREATE TABLE votes (
+        id INTEGER PRIMARY KEY AUTOINCREMENT,
+        participant TEXT NOT NULL REFERENCES participants(id),
+        pair TEXT NOT NULL REFERENCES pairs(id),
+        choice TEXT NOT NULL CHECK (choice IN ('left', 'right')),
+        swapped INTEGER NOT NULL CHECK (swapped IN (0, 1)),
+        method TEXT NOT NULL,
+        created_at TEXT NOT NULL,
+        UNIQUE (participant, pair)
+    );
+    CREATE INDEX votes_by_pair ON votes(pair);
+    """,
+]
+SCHEMA_VERSION = len(MIGRATIONS)
+
+
+class DuplicateVote(Exception):
+    """The participant has already voted on this pair."""
+
+
+@dataclass(frozen=True)
+class Vote:
+    id: int
+    participant: str
+    pair: str
+    target: str
+    choice: str  # the side clicked, as the participant saw it
+    swapped: bool  # the participant saw the pairs file's right image on the left
+    method: str  # the method whose design was chosen
+    created_at: str
+
+
+def _now() -> str:
+    return datetime.now(UTC).isoformat(timespec="milliseconds")
+
+
+class SurveyDatabase:
+    """One connection, used under a lock (the server is one process)."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = Path(path)
+        if not self.path.parent.is_dir():
+            raise InputError(f"{self.path}: the folder for the database does not exist")
+        try:
+            self.conn = sqlite3.connect(
+                self.path, timeout=BUSY_TIMEOUT_S, isolation_level=None, check_same_thread=False
+            )
+            self.conn.execute("PRAGMA journal_mode=WAL")
+            self.conn.execute("PRAGMA synchronous=FULL")
+            self.conn.execute("PRAGMA foreign_keys=ON")
+            self._lock = threading.Lock()
+            self._migrate()
+        except sqlite3.DatabaseError as exc:
+            raise InputError(f"{self.path}: not a usable survey database ({exc})") from None
+
+    def close(self) -> None:
+        self.conn.close()
+
+    @contextmanager
+    def _transaction(self) -> Iterator[sqlite3.Connection]:
+        with self._lock:
+            self.conn.execute("BEGIN IMMEDIATE")
+            try:
+                yield self.conn
+            except BaseException:
+                self.conn.execute("ROLLBACK")
+                raise
+            self.conn.execute("COMMIT")
+
+    def schema_version(self) -> int:
+        exists = self.conn.execute(
+            "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'schema_version'"
+        ).fetchone()
+        if not exists:
+            return 0
+        row = self.conn.execute("SELECT version FROM schema_version").fetchone()
+        return int(row[0]) if row else 0
+
+    def _migrate(self) -> None:
+        with self._transaction() as conn:
+            conn.execute("CREATE TABLE IF NOT EXISTS schema_version (version INTEGER NOT NULL)")
+            row = conn.execute("SELECT version FROM schema_version").fetchone()
+            version = int(row[0]) if row else 0
+            if version > SCHEMA_VERSION:
+                raise InputError(
+                    f"{self.path}: written by a newer idfra (schema version {version}, "
+                    f"this one knows up to {SCHEMA_VERSION})"
+                )
+            for step in MIGRATIONS[version:]:
+                for statement in step.split(";"):
+                    if statement.strip():
+                        conn.execute(statement)
+            conn.execute("DELETE FROM schema_version")
+            conn.execute("INSERT INTO schema_version (version) VALUES (?)", (SCHEMA_VERSION,))
+
+    def register_pairs(self, pairs: list[Pair]) -> None:
+        """Record the pairs being served; a pair id that now means something else is an error
+        (its votes would be counted for the wrong methods)."""
+        with self._transaction() as conn:
+            for pair in pairs:
+                row = (pair.target, pair.run, pair.left_method, pair.right_method)
+                known = conn.execute(
+                    "SELECT target, run, left_method, right_method FROM pairs WHERE id = ?",
+                    (pair.id,),
+                ).fetchone()
+                if known is None:
+                    conn.execute(
+                        "INSERT INTO pairs VALUES (?, ?, ?, ?, ?, ?, ?)",
+                        (pair.id, *row, pair.left.key, pair.right.key),
+                    )
+                elif tuple(known) != row:
+                    raise InputError(
+                        f"{self.path}: pair {pair.id!r} was {tuple(known)} when votes began and "
+                        f"is {row} in the pairs file now"
+                    )
+
+    def add_participant(self) -> tuple[str, int]:
+        token = secrets.token_urlsafe(PARTICIPANT_TOKEN_BYTES)
+        seed = secrets.randbits(62)
+        with self._transaction() as conn:
+            conn.execute("INSERT INTO participants VALUES (?, ?, ?)", (token, seed, _now()))
+        return token, seed
+
+    def participant_seed(self, participant: str) -> int | None:
+        with self._lock:
+            row = self.conn.execute(
+                "SELECT seed FROM participants WHERE id = ?", (participant,)
+            ).fetchone()
+        return None if row is None else int(row[0])
+
+    def voted_pairs(self, participant: str) -> set[str]:
+        with self._lock:
+            rows = self.conn.execute(
+                "SELECT pair FROM votes WHERE participant = ?", (participant,)
+            ).fetchall()
+        return {r[0] for r in rows}
+
+    def add_vote(self, participant: str, pair: str, choice: str, swapped: bool, method: str) -> int:
+        """Store one vote; ``DuplicateVote`` when this participant already voted on the pair."""
+        try:
+            with self._transaction() as conn:
+                cursor = conn.execute(
+                    "INSERT INTO votes (participant, pair, choice, swapped, method, created_at) "
+                    "VALUES (?, ?, ?, ?, ?, ?)",
+                    (participant, pair, choice, int(swapped), method, _now()),
+                )
+        except sqlite3.IntegrityError as exc:
+            if "UNIQUE" in str(exc):
+                raise DuplicateVote(f"{participant} already voted on {pair}") from None
+            raise
+        return int(cursor.lastrowid or 0)
+
+    def votes(self) -> list[Vote]:
+        with self._lock:
+            rows = self.conn.execute(
+                "SELECT v.id, v.participant, v.pair, p.target, v.choice, v.swapped, v.method, "
+                "v.created_at FROM votes v JOIN pairs p ON p.id = v.pair ORDER BY v.id"
+            ).fetchall()
+        return [Vote(r[0], r[1], r[2], r[3], r[4], bool(r[5]), r[6], r[7]) for r in rows]
+
+    def pair_methods(self) -> list[tuple[str, str, str]]:
+        """(target, left method, right method) of every pair ever served."""
+        with self._lock:
+            rows = self.conn.execute(
+                "SELECT target, left_method, right_method FROM pairs ORDER BY rowid"
+            ).fetchall()
+        return [(r[0], r[1], r[2]) for r in rows]
+
+
+def open_existing(path: Path) -> SurveyDatabase:
+    """A database that must already exist (for results and export)."""
+    if not Path(path).is_file():
+        raise InputError(f"{path}: no such survey database")
+    return SurveyDatabase(path)
