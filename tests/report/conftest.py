@@ -1,0 +1,145 @@
+"""Real run directories for the report tests, made once per session through the CLI:
+an offline IDfRA run, an LLM run against the scripted server, a Blox-Net run, and an
+experiment directory built from them plus results files in the documented format."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from tests.browser import browser  # noqa: F401  (a fixture)
+from tests.fake_openai_server import FakeOpenAIServer, by_temperature
+from tests.pipeline.test_run_llm import giraffe_blocks
+
+RUN_TIMEOUT_S = 300
+SHAPE_SCORE = 0.73  # the scripted Judge's extra key, which the report must show
+LLM_FEEDBACK = json.dumps(
+    {
+        "unavailable_blocks": "none",
+        "missing_block_impact": "the horn stub does not exist in the set",
+        "resemblance": "a four-legged animal with a long neck",
+        "suggestions": ["add a head on the neck"],
+        "shape_score": SHAPE_SCORE,
+    }
+)
+
+
+def idfra(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess[str]:
+    base = {k: v for k, v in os.environ.items() if not k.startswith("OPENAI_")}
+    done = subprocess.run(
+        [sys.executable, "-m", "idfra", *args],
+        capture_output=True,
+        text=True,
+        timeout=RUN_TIMEOUT_S,
+        env={**base, **(env or {})},
+    )
+    assert done.returncode in (0, 1), done.stderr
+    return done
+
+
+@pytest.fixture(scope="session")
+def offline_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("offline") / "run"
+    idfra("run", "giraffe", "--blocks", "giraffe", "--agent", "offline", "--iterations", "2",
+          "--out", str(out))  # fmt: skip
+    return out
+
+
+@pytest.fixture(scope="session")
+def llm_run(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
+    """Two iterations; the replanned one asks for a block the set does not have."""
+    out = tmp_path_factory.mktemp("llm") / "run"
+    with_missing = json.dumps(giraffe_blocks(with_z=True, extra_cube=True))
+    with FakeOpenAIServer() as server:
+        server.default = by_temperature(
+            {
+                0.5: json.dumps(giraffe_blocks(with_z=False)),
+                0.25: with_missing,  # the Replanner's Position stage
+                0.4: LLM_FEEDBACK,
+                0.0: '{"winner": "A"}',
+            }
+        )
+        idfra("run", "giraffe", "--blocks", "giraffe", "--iterations", "2", "--no-gif",
+              "--out", str(out), "--base-url", server.url,
+              env={"OPENAI_API_KEY": "sk-test-report"})  # fmt: skip
+    yield out
+
+
+@pytest.fixture(scope="session")
+def bloxnet_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("bloxnet") / "run"
+    idfra("bloxnet", "giraffe", "--blocks", "giraffe", "--agent", "offline", "--out", str(out))
+    return out
+
+
+# Clearly test-only numbers: the page must show what the files say, whatever it is.
+TABLE1_MD = """# Table I: VLM recognisability
+
+| Method | N | Top-1 (%) | Mean rank | Relative rank | failed |
+|---|---|---|---|---|---|
+| IDfRA | 5 | 11.1 | 2.22 | 0.444 | 0 |
+| Blox-Net | 5 | 33.3 | 3.33 | 0.666 | 1 |
+
+Test fixture values, not measured.
+"""
+TABLE2_CSV = "method,target,blocks_correct_pct,success_pct,trials\nidfra,giraffe,97.5,90.0,4\n"
+
+
+def plot_fixture_fig5(path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(4, 3))
+    ax.plot([0, 1], [0.0, 0.25], "--", label="mean (test fixture values)")
+    ax.legend()
+    fig.savefig(path, dpi=60)
+    plt.close(fig)
+
+
+@pytest.fixture(scope="session")
+def experiment_dir(
+    tmp_path_factory: pytest.TempPathFactory, offline_run: Path, bloxnet_run: Path
+) -> Path:
+    root = tmp_path_factory.mktemp("experiment") / "exp"
+    idfra_dir = root / "runs" / "idfra" / "giraffe" / "0"
+    bloxnet_dir = root / "runs" / "bloxnet" / "giraffe" / "0"
+    shutil.copytree(offline_run, idfra_dir, ignore=shutil.ignore_patterns("report.html"))
+    shutil.copytree(bloxnet_run, bloxnet_dir, ignore=shutil.ignore_patterns("report.html"))
+    spec = {"name": "report-test", "targets": ["giraffe"], "methods": ["idfra", "bloxnet"],
+            "runs": 2, "seed": 0, "agent": "offline"}  # fmt: skip
+    tasks = [
+        {"method": "idfra", "target": "giraffe", "run": 0, "seed": 11, "status": "completed",
+         "seconds": 12.5, "worker": {"host": "test", "pid": 1}, "cost_usd": 0.0,
+         "run_dir": "runs/idfra/giraffe/0"},
+        {"method": "bloxnet", "target": "giraffe", "run": 0, "seed": 12, "status": "completed",
+         "seconds": 3.5, "worker": {"host": "test", "pid": 2}, "cost_usd": 0.0,
+         "run_dir": "runs/bloxnet/giraffe/0"},
+        {"method": "idfra", "target": "giraffe", "run": 1, "seed": 13, "status": "failed",
+         "seconds": 0.5, "worker": {"host": "test", "pid": 3}, "cost_usd": 0.0,
+         "run_dir": "runs/idfra/giraffe/1", "error": "test fixture: a failed task"},
+    ]  # fmt: skip
+    (root / "experiment.json").write_text(json.dumps({"spec": spec, "tasks": tasks}))
+    results = root / "results"
+    results.mkdir()
+    (results / "table1.md").write_text(TABLE1_MD)
+    (results / "table2.csv").write_text(TABLE2_CSV)
+    plot_fixture_fig5(results / "fig5.png")
+    summary = {
+        "spec": spec,
+        "tasks": {"total": 3, "completed": 2, "failed": 1},
+        "table1": [],
+        "table2": [],
+        "fig5": {"iterations": [0, 1], "mean": [0.0, 0.25], "std": [0.0, 0.125]},
+        "cost_usd": {"idfra": 0.0, "bloxnet": 0.0},
+    }
+    (results / "summary.json").write_text(json.dumps(summary))
+    return root

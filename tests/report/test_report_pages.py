@@ -1,0 +1,106 @@
+"""The report's HTML, read as text: what each kind of directory shows, and bad input."""
+
+from __future__ import annotations
+
+import json
+import re
+import shutil
+from pathlib import Path
+
+import pytest
+
+from idfra.errors import InputError
+from idfra.report import report_kind, write_report
+from tests.report.conftest import SHAPE_SCORE
+
+
+def srcs(html: str) -> list[str]:
+    return re.findall(r'<img[^>]* src="([^"]*)"', html)
+
+
+def test_offline_run_report_is_one_file_with_every_image_inlined(offline_run: Path, tmp_path: Path):
+    result = write_report(offline_run, tmp_path / "r.html")
+    html = result.path.read_text()
+    assert result.kind == "run"
+    assert 'id="iteration-0"' in html and 'id="iteration-1"' in html
+    images = srcs(html)
+    # per iteration: render, GIF, keyframes and final views
+    assert len(images) >= 2 * 4
+    assert all(src.startswith("data:image/") for src in images)
+    assert "https://" not in html and "http://" not in html.replace("http://www.w3.org", "")
+    assert "IDfRA run: giraffe" in html and "The Selector's bracket" in html
+    assert "THREE" in html and '"scenes"' in html
+
+
+def test_llm_run_report_shows_model_cost_missing_block_and_shape_score(
+    llm_run: Path, tmp_path: Path
+):
+    html = write_report(llm_run, tmp_path / "r.html").path.read_text()
+    summary = json.loads((llm_run / "run.json").read_text())
+    assert summary["usage"]["cost_usd"] > 0
+    assert f"${summary['usage']['cost_usd']:.4f}" in html
+    assert "gpt-4o" in html
+    assert "33x33x10-cuboid_1" in html  # iteration 1's missing block
+    assert f'class="shape-score">{SHAPE_SCORE}<' in html
+    assert "added: horn stub" in html  # what the Replanner changed
+    scenes = json.loads(re.search(r'id="scene-data">(.*?)</script>', html, re.S).group(1))
+    missing = [[b["name"] for b in s["blocks"] if b["missing"]] for s in scenes["scenes"]]
+    assert missing == [[], ["horn stub"]]
+
+
+def test_bloxnet_report_has_one_card_per_candidate(bloxnet_run: Path, tmp_path: Path):
+    summary = json.loads((bloxnet_run / "bloxnet.json").read_text())
+    html = write_report(bloxnet_run, tmp_path / "b.html").path.read_text()
+    for candidate in summary["candidates"]:
+        assert f'id="candidate-{candidate["index"]}"' in html
+    assert summary["selection_reason"] in html.replace("&#39;", "'")
+
+
+def test_experiment_report_shows_tables_tasks_and_links_run_reports(experiment_dir: Path):
+    result = write_report(experiment_dir)
+    html = result.path.read_text()
+    assert result.kind == "experiment" and result.path == experiment_dir / "report.html"
+    assert "<td>Blox-Net</td>" in html and "<td>33.3</td>" in html  # Table I from its Markdown
+    assert "<td>97.5</td>" in html  # Table II from its CSV
+    assert "test fixture: a failed task" in html
+    links = re.findall(r'class="run-report" href="([^"]+)"', html)
+    assert sorted(links) == [
+        "runs/bloxnet/giraffe/0/report.html",
+        "runs/idfra/giraffe/0/report.html",
+    ]
+    assert sorted(result.run_reports) == sorted(experiment_dir / link for link in links)
+    run_html = (experiment_dir / links[1]).read_text()
+    assert srcs(run_html) and all(not s.startswith("data:") for s in srcs(run_html))
+
+
+def test_an_image_path_leaving_the_run_directory_is_not_followed(offline_run: Path, tmp_path: Path):
+    copy = tmp_path / "run"
+    shutil.copytree(offline_run, copy)
+    marker = copy / "iterations" / "00" / "iteration.json"
+    meta = json.loads(marker.read_text())
+    secret = tmp_path / "outside.png"
+    shutil.copy(copy / meta["render"], secret)
+    meta["render"] = "../outside.png"
+    marker.write_text(json.dumps(meta))
+    html = write_report(copy).path.read_text()
+    section = html.split('id="iteration-0"')[1].split('id="iteration-1"')[0]
+    assert 'alt="render of iteration 0"' not in section
+    assert 'alt="render of iteration 1"' in html
+
+
+@pytest.mark.parametrize("content", [None, "notes.txt"])
+def test_a_directory_that_is_no_run_is_bad_input(tmp_path: Path, content: str | None):
+    if content:
+        (tmp_path / content).write_text("hello")
+    with pytest.raises(InputError, match="not a run directory"):
+        report_kind(tmp_path)
+    with pytest.raises(InputError, match="no such directory"):
+        report_kind(tmp_path / "absent")
+
+
+def test_a_damaged_run_file_names_the_file(offline_run: Path, tmp_path: Path):
+    copy = tmp_path / "run"
+    shutil.copytree(offline_run, copy)
+    (copy / "iterations" / "01" / "check.json").write_text("{not json")
+    with pytest.raises(InputError, match=r"01/check.json: not valid JSON"):
+        write_report(copy)
