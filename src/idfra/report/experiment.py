@@ -108,7 +108,12 @@ def experiment_page(root: Path, images: ImageSources) -> ExperimentPage:
     results = root / RESULTS_DIR
     summary = read_json_if(results / "summary.json") or {}
     spec = record.get("spec") or summary.get("spec") or {}
-    expected = ["table1.md", "table2.md", "fig5.png", "summary.json"]
+    expected = {
+        "table1.md or table1.csv": ("table1.md", "table1.csv"),
+        "table2.md or table2.csv": ("table2.md", "table2.csv"),
+        "fig5.png": ("fig5.png",),
+        "summary.json": ("summary.json",),
+    }
     return ExperimentPage(
         kind="experiment",
         title=f"Experiment: {spec.get('name', root.name)}",
@@ -120,7 +125,11 @@ def experiment_page(root: Path, images: ImageSources) -> ExperimentPage:
         counts=summary.get("tasks") or {},
         cost_usd=summary.get("cost_usd") or {},
         tasks=_tasks(record, root),
-        missing=[f"{RESULTS_DIR}/{name}" for name in expected if not (results / name).is_file()],
+        missing=[
+            f"{RESULTS_DIR}/{label}"
+            for label, names in expected.items()
+            if not any((results / name).is_file() for name in names)
+        ],
     )
 
 

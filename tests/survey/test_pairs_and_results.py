@@ -1,0 +1,128 @@
+"""The pairs file's checks, the Wilson interval, the results object, export and plot."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from pathlib import Path
+
+import pytest
+
+from idfra.errors import InputError
+from idfra.survey import (
+    SurveyDatabase,
+    load_pairs,
+    plot_results,
+    survey_results,
+    votes_csv,
+    wilson_interval,
+)
+from idfra.survey.order import participant_order
+
+
+def edit_pairs(pairs_file: Path, change) -> Path:
+    data = json.loads(pairs_file.read_text())
+    change(data["pairs"])
+    pairs_file.write_text(json.dumps(data))
+    return pairs_file
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (lambda p: p[0]["left"].update(image="../outside.png"), "leaves the pairs file's folder"),
+        (lambda p: p[0]["left"].update(image="/etc/passwd"), "must be relative"),
+        (lambda p: p[0]["left"].update(image="images/absent.png"), "cannot read the image"),
+        (lambda p: p[0]["left"].update(image="pairs.json"), "not a PNG, JPEG or GIF"),
+        (lambda p: p[1].update(id=p[0]["id"]), "used twice"),
+        (lambda p: p[0]["right"].update(method=p[0]["left"]["method"]), "compares two methods"),
+        (lambda p: p[0].pop("target"), r"pairs\.0\.target"),
+        (lambda p: p.clear(), "pairs"),
+    ],
+)
+def test_bad_pairs_files_say_what_is_wrong(pairs_file: Path, change, message: str):
+    edit_pairs(pairs_file, change)
+    with pytest.raises(InputError, match=message):
+        load_pairs(pairs_file)
+
+
+def test_unreadable_pairs_file_is_bad_input(tmp_path: Path):
+    with pytest.raises(InputError, match="cannot read the pairs file"):
+        load_pairs(tmp_path / "absent.json")
+    (tmp_path / "p.json").write_text("{")
+    with pytest.raises(InputError, match="not valid JSON"):
+        load_pairs(tmp_path / "p.json")
+
+
+@pytest.mark.parametrize(
+    ("wins", "total", "low", "high"),
+    [
+        (5, 10, 0.2366, 0.7634),
+        (0, 10, 0.0, 0.2775),
+        (10, 10, 0.7225, 1.0),
+    ],
+)
+def test_wilson_interval_matches_published_values(wins, total, low, high):
+    got = wilson_interval(wins, total)
+    assert got == pytest.approx((low, high), abs=5e-5)
+
+
+def test_wilson_bounds_are_where_the_score_test_just_rejects():
+    wins, total, z = 813, 1500, 1.959963984540054
+    p_hat = wins / total
+    for bound in wilson_interval(wins, total):
+        score = abs(p_hat - bound) / math.sqrt(bound * (1 - bound) / total)
+        assert score == pytest.approx(z, rel=1e-9)
+
+
+def test_wilson_interval_of_no_votes_is_everything():
+    assert wilson_interval(0, 0) == (0.0, 1.0)
+
+
+def test_order_is_a_seeded_permutation(pair_set):
+    first = participant_order(pair_set.pairs, 7, swap=True)
+    again = participant_order(pair_set.pairs, 7, swap=True)
+    other = [participant_order(pair_set.pairs, s, swap=True) for s in range(8, 20)]
+    ids = [s.pair.id for s in first]
+    assert ids == [s.pair.id for s in again] and sorted(ids) == sorted(p.id for p in pair_set.pairs)
+    assert any([s.pair.id for s in o] != ids for o in other)
+    kept = participant_order(pair_set.pairs, 7, swap=False)
+    assert not any(s.swapped for s in kept)
+    assert all(s.left_key == s.pair.left.key for s in kept)
+
+
+def test_results_count_votes_per_target_and_overall(pairs_file: Path, tmp_path: Path):
+    db = SurveyDatabase(tmp_path / "v.sqlite")
+    try:
+        db.register_pairs(load_pairs(pairs_file).pairs)
+        people = [db.add_participant()[0] for _ in range(3)]
+        for person, method in zip(people, ["idfra", "idfra", "bloxnet"], strict=True):
+            db.add_vote(person, "giraffe-0", "left", False, method)
+        db.add_vote(people[0], "house-1", "right", True, "bloxnet")
+        results = survey_results(db)
+        text = votes_csv(db.votes())
+    finally:
+        db.close()
+    assert results["total_votes"] == 4
+    by_target = {t["target"]: t for t in results["targets"]}
+    assert list(by_target) == ["giraffe", "house", "shark"]
+    assert by_target["giraffe"]["votes"] == {"idfra": 2, "bloxnet": 1}
+    assert by_target["giraffe"]["win_rate"]["idfra"]["rate"] == pytest.approx(2 / 3)
+    low, high = wilson_interval(2, 3)
+    assert by_target["giraffe"]["win_rate"]["idfra"]["low"] == pytest.approx(low)
+    assert by_target["giraffe"]["win_rate"]["idfra"]["high"] == pytest.approx(high)
+    assert by_target["shark"]["votes"] == {"idfra": 0, "bloxnet": 0}
+    assert results["overall"]["votes"] == {"idfra": 2, "bloxnet": 2}
+    assert results["overall"]["win_rate"]["bloxnet"]["rate"] == 0.5
+    rows = list(csv.DictReader(io.StringIO(text)))
+    assert [(r["pair"], r["choice"], r["swapped"], r["method"]) for r in rows] == [
+        ("giraffe-0", "left", "0", "idfra"),
+        ("giraffe-0", "left", "0", "idfra"),
+        ("giraffe-0", "left", "0", "bloxnet"),
+        ("house-1", "right", "1", "bloxnet"),
+    ]
+    plot = tmp_path / "fig4.png"
+    plot_results(results, plot)
+    assert plot.read_bytes().startswith(b"\x89PNG")
