@@ -27,6 +27,7 @@ from idfra.survey.database import DuplicateVote, SurveyDatabase
 from idfra.survey.order import Showing, participant_order
 from idfra.survey.pairs import PairSet
 from idfra.survey.results import survey_results
+from idfra.survey.writer import GroupWriter
 
 MAX_BODY_BYTES = 4096  # a vote is a few dozen bytes
 ORDER_CACHE_SIZE = 4096  # participants whose order is kept computed
@@ -62,6 +63,7 @@ def create_app(
 ) -> Starlette:
     """The app serving ``pairs`` and recording votes in ``db``."""
     db.register_pairs(pairs.pairs)
+    writer = GroupWriter(db)
     total = len(pairs.pairs)
     page = _page_html()
 
@@ -77,7 +79,8 @@ def create_app(
         return JSONResponse({"pairs": total})
 
     async def new_participant(request: Request) -> Response:
-        token, _ = db.add_participant()
+        job, token, _ = db.participant_job()
+        await writer.submit(job)
         return JSONResponse({"participant": token}, status_code=201)
 
     async def next_pair(request: Request) -> Response:
@@ -125,12 +128,14 @@ def create_app(
         if showing is None:
             return _error(404, "unknown pair")
         try:
-            vote_id = db.add_vote(
-                body.participant,
-                body.pair,
-                body.choice,
-                showing.swapped,
-                showing.method_of(body.choice),
+            vote_id = await writer.submit(
+                db.vote_job(
+                    body.participant,
+                    body.pair,
+                    body.choice,
+                    showing.swapped,
+                    showing.method_of(body.choice),
+                )
             )
         except DuplicateVote:
             return _error(409, "this participant has already voted on this pair")
@@ -173,4 +178,5 @@ def create_app(
             Route("/images/{key}", image),
         ],
         exception_handlers={404: not_found, 405: not_found},
+        lifespan=writer.running,
     )

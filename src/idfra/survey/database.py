@@ -10,11 +10,11 @@ from __future__ import annotations
 import secrets
 import sqlite3
 import threading
-from collections.abc import Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
+from typing import Any
 
 from idfra.errors import InputError
 from idfra.survey.pairs import Pair
@@ -75,50 +75,87 @@ def _now() -> str:
     return datetime.now(UTC).isoformat(timespec="milliseconds")
 
 
+WriteJob = Callable[[sqlite3.Connection], Any]
+
+
+@dataclass(frozen=True)
+class JobOutcome:
+    value: Any = None
+    error: Exception | None = None
+
+
+def _connect(path: Path) -> sqlite3.Connection:
+    conn = sqlite3.connect(
+        path, timeout=BUSY_TIMEOUT_S, isolation_level=None, check_same_thread=False
+    )
+    conn.execute("PRAGMA journal_mode=WAL")
+    conn.execute("PRAGMA synchronous=FULL")
+    conn.execute("PRAGMA foreign_keys=ON")
+    return conn
+
+
 class SurveyDatabase:
-    """One connection, used under a lock (the server is one process)."""
+    """A writing and a reading connection, each used under its own lock.
+
+    Writes go through ``write_batch``: several jobs in one transaction, so one fsync
+    covers every vote that arrived while the previous commit was on its way to disk (the
+    server's group commit). Reads never wait for a commit: WAL lets them run beside it.
+    """
 
     def __init__(self, path: Path) -> None:
         self.path = Path(path)
         if not self.path.parent.is_dir():
             raise InputError(f"{self.path}: the folder for the database does not exist")
+        self._write_lock = threading.Lock()
+        self._read_lock = threading.Lock()
         try:
-            self.conn = sqlite3.connect(
-                self.path, timeout=BUSY_TIMEOUT_S, isolation_level=None, check_same_thread=False
-            )
-            self.conn.execute("PRAGMA journal_mode=WAL")
-            self.conn.execute("PRAGMA synchronous=FULL")
-            self.conn.execute("PRAGMA foreign_keys=ON")
-            self._lock = threading.Lock()
+            self.writer = _connect(self.path)
             self._migrate()
+            self.reader = _connect(self.path)
         except sqlite3.DatabaseError as exc:
             raise InputError(f"{self.path}: not a usable survey database ({exc})") from None
 
-    def close(self) -> None:
-        self.conn.close()
+    @property
+    def conn(self) -> sqlite3.Connection:
+        """The reading connection (for pragmas and queries)."""
+        return self.reader
 
-    @contextmanager
-    def _transaction(self) -> Iterator[sqlite3.Connection]:
-        with self._lock:
-            self.conn.execute("BEGIN IMMEDIATE")
+    def close(self) -> None:
+        with self._write_lock, self._read_lock:
+            self.reader.close()
+            self.writer.close()
+
+    def write_batch(self, jobs: list[WriteJob]) -> list[JobOutcome]:
+        """Run every job in one transaction; a job's expected failure (a duplicate vote)
+        is its outcome and does not undo the others."""
+        outcomes = []
+        with self._write_lock:
+            self.writer.execute("BEGIN IMMEDIATE")
             try:
-                yield self.conn
+                for job in jobs:
+                    try:
+                        outcomes.append(JobOutcome(value=job(self.writer)))
+                    except DuplicateVote as exc:
+                        outcomes.append(JobOutcome(error=exc))
             except BaseException:
-                self.conn.execute("ROLLBACK")
+                self.writer.execute("ROLLBACK")
                 raise
-            self.conn.execute("COMMIT")
+            self.writer.execute("COMMIT")
+        return outcomes
+
+    def write(self, job: WriteJob) -> Any:
+        outcome = self.write_batch([job])[0]
+        if outcome.error is not None:
+            raise outcome.error
+        return outcome.value
 
     def schema_version(self) -> int:
-        exists = self.conn.execute(
-            "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'schema_version'"
-        ).fetchone()
-        if not exists:
-            return 0
-        row = self.conn.execute("SELECT version FROM schema_version").fetchone()
+        with self._read_lock:
+            row = self.reader.execute("SELECT version FROM schema_version").fetchone()
         return int(row[0]) if row else 0
 
     def _migrate(self) -> None:
-        with self._transaction() as conn:
+        def migrate(conn: sqlite3.Connection) -> None:
             conn.execute("CREATE TABLE IF NOT EXISTS schema_version (version INTEGER NOT NULL)")
             row = conn.execute("SELECT version FROM schema_version").fetchone()
             version = int(row[0]) if row else 0
@@ -134,10 +171,13 @@ class SurveyDatabase:
             conn.execute("DELETE FROM schema_version")
             conn.execute("INSERT INTO schema_version (version) VALUES (?)", (SCHEMA_VERSION,))
 
+        self.write(migrate)
+
     def register_pairs(self, pairs: list[Pair]) -> None:
         """Record the pairs being served; a pair id that now means something else is an error
         (its votes would be counted for the wrong methods)."""
-        with self._transaction() as conn:
+
+        def register(conn: sqlite3.Connection) -> None:
             for pair in pairs:
                 row = (pair.target, pair.run, pair.left_method, pair.right_method)
                 known = conn.execute(
@@ -155,45 +195,63 @@ class SurveyDatabase:
                         f"is {row} in the pairs file now"
                     )
 
-    def add_participant(self) -> tuple[str, int]:
+        self.write(register)
+
+    @staticmethod
+    def participant_job() -> tuple[WriteJob, str, int]:
+        """A job adding a new participant, with the token and seed it will store."""
         token = secrets.token_urlsafe(PARTICIPANT_TOKEN_BYTES)
         seed = secrets.randbits(62)
-        with self._transaction() as conn:
+
+        def add(conn: sqlite3.Connection) -> None:
             conn.execute("INSERT INTO participants VALUES (?, ?, ?)", (token, seed, _now()))
+
+        return add, token, seed
+
+    def add_participant(self) -> tuple[str, int]:
+        job, token, seed = self.participant_job()
+        self.write(job)
         return token, seed
 
-    def participant_seed(self, participant: str) -> int | None:
-        with self._lock:
-            row = self.conn.execute(
-                "SELECT seed FROM participants WHERE id = ?", (participant,)
-            ).fetchone()
-        return None if row is None else int(row[0])
+    @staticmethod
+    def vote_job(participant: str, pair: str, choice: str, swapped: bool, method: str) -> WriteJob:
+        """A job storing one vote (its id); ``DuplicateVote`` for a second vote on a pair."""
 
-    def voted_pairs(self, participant: str) -> set[str]:
-        with self._lock:
-            rows = self.conn.execute(
-                "SELECT pair FROM votes WHERE participant = ?", (participant,)
-            ).fetchall()
-        return {r[0] for r in rows}
-
-    def add_vote(self, participant: str, pair: str, choice: str, swapped: bool, method: str) -> int:
-        """Store one vote; ``DuplicateVote`` when this participant already voted on the pair."""
-        try:
-            with self._transaction() as conn:
+        def add(conn: sqlite3.Connection) -> int:
+            try:
                 cursor = conn.execute(
                     "INSERT INTO votes (participant, pair, choice, swapped, method, created_at) "
                     "VALUES (?, ?, ?, ?, ?, ?)",
                     (participant, pair, choice, int(swapped), method, _now()),
                 )
-        except sqlite3.IntegrityError as exc:
-            if "UNIQUE" in str(exc):
-                raise DuplicateVote(f"{participant} already voted on {pair}") from None
-            raise
-        return int(cursor.lastrowid or 0)
+            except sqlite3.IntegrityError as exc:
+                if "UNIQUE" in str(exc):
+                    raise DuplicateVote(f"{participant} already voted on {pair}") from None
+                raise
+            return int(cursor.lastrowid or 0)
+
+        return add
+
+    def add_vote(self, participant: str, pair: str, choice: str, swapped: bool, method: str) -> int:
+        return int(self.write(self.vote_job(participant, pair, choice, swapped, method)))
+
+    def participant_seed(self, participant: str) -> int | None:
+        with self._read_lock:
+            row = self.reader.execute(
+                "SELECT seed FROM participants WHERE id = ?", (participant,)
+            ).fetchone()
+        return None if row is None else int(row[0])
+
+    def voted_pairs(self, participant: str) -> set[str]:
+        with self._read_lock:
+            rows = self.reader.execute(
+                "SELECT pair FROM votes WHERE participant = ?", (participant,)
+            ).fetchall()
+        return {r[0] for r in rows}
 
     def votes(self) -> list[Vote]:
-        with self._lock:
-            rows = self.conn.execute(
+        with self._read_lock:
+            rows = self.reader.execute(
                 "SELECT v.id, v.participant, v.pair, p.target, v.choice, v.swapped, v.method, "
                 "v.created_at FROM votes v JOIN pairs p ON p.id = v.pair ORDER BY v.id"
             ).fetchall()
@@ -201,8 +259,8 @@ class SurveyDatabase:
 
     def pair_methods(self) -> list[tuple[str, str, str]]:
         """(target, left method, right method) of every pair ever served."""
-        with self._lock:
-            rows = self.conn.execute(
+        with self._read_lock:
+            rows = self.reader.execute(
                 "SELECT target, left_method, right_method FROM pairs ORDER BY rowid"
             ).fetchall()
         return [(r[0], r[1], r[2]) for r in rows]
