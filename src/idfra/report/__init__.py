@@ -8,6 +8,7 @@ images linked beside it rather than copied.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -53,7 +54,10 @@ def report_kind(directory: Path) -> str:
 
 
 def _write(path: Path, html: str) -> None:
-    write_bytes_atomic(path, html.encode("utf-8"))
+    try:
+        write_bytes_atomic(path, html.encode("utf-8"))
+    except OSError as exc:
+        raise InputError(f"{path}: cannot write the report ({exc.strerror})") from None
 
 
 def _run_html(directory: Path, kind: str, out: Path, *, inline: bool) -> str:
@@ -63,8 +67,19 @@ def _run_html(directory: Path, kind: str, out: Path, *, inline: bool) -> str:
     return render_page("run.html.j2", run_page(directory, images))
 
 
-def write_report(directory: Path, out: Path | None = None) -> ReportResult:
-    """Write the report of ``directory`` to ``out`` (default: ``directory/report.html``)."""
+def write_report(
+    directory: Path,
+    out: Path | None = None,
+    *,
+    progress: Callable[[int, int], None] | None = None,
+) -> ReportResult:
+    """Write the report of ``directory`` to ``out`` (default: ``directory/report.html``).
+
+    Args:
+        directory: a run, Blox-Net or experiment directory.
+        out: the HTML file to write.
+        progress: told ``(done, total)`` as an experiment's run reports are written.
+    """
     directory = Path(directory)
     kind = report_kind(directory)
     out = Path(out) if out is not None else directory / DEFAULT_REPORT_NAME
@@ -75,7 +90,10 @@ def write_report(directory: Path, out: Path | None = None) -> ReportResult:
         return ReportResult(kind, out)
     page = experiment_page(directory, ImageSources(directory, out, inline=True))
     written = []
-    for task in page.tasks:
+    with_runs = [task for task in page.tasks if task.run_dir is not None]
+    for done, task in enumerate(with_runs):
+        if progress is not None:
+            progress(done, len(with_runs))
         if task.run_dir is None:
             continue
         target = task.run_dir / RUN_REPORT_NAME
@@ -87,5 +105,7 @@ def write_report(directory: Path, out: Path | None = None) -> ReportResult:
             continue
         task.report_href = link(out, target)
         written.append(target)
+    if progress is not None:
+        progress(len(with_runs), len(with_runs))
     _write(out, render_page("experiment.html.j2", page))
     return ReportResult(kind, out, written)
