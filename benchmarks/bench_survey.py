@@ -1,6 +1,6 @@
 """Survey throughput: 20 concurrent participants vote through every pair over HTTP.
 
-The server runs in its own process (as ``idfra survey serve`` does), the clients in threads
+The server runs in its own process (``idfra survey serve``), the clients in threads
 of this one, each on one keep-alive connection doing what the page does: next, then vote.
 Prints votes per second (acknowledged 201s over the wall time) and request latencies.
 
@@ -44,14 +44,11 @@ def write_pairs(folder: Path, count: int) -> Path:
 
 
 def start_server(pairs: Path, db: Path) -> tuple[subprocess.Popen[str], int]:
-    code = (
-        "import sys; from pathlib import Path; from idfra.survey import serve; "
-        "serve(Path(sys.argv[1]), Path(sys.argv[2]), port=0, admin_token=sys.argv[3], "
-        "say=lambda line: print(line, file=sys.stderr, flush=True))"
-    )
     proc = subprocess.Popen(
-        [sys.executable, "-c", code, str(pairs), str(db), TOKEN], stderr=subprocess.PIPE, text=True
-    )
+        [sys.executable, "-m", "idfra", "survey", "serve", str(pairs), "--db", str(db),
+         "--port", "0", "--admin-token", TOKEN],
+        stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
     deadline = time.monotonic() + START_TIMEOUT_S
     assert proc.stderr is not None
     while time.monotonic() < deadline:

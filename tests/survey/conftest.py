@@ -135,19 +135,15 @@ def method_shown(pairs: PairSet, url: str) -> str:
 
 
 class ServerProcess:
-    """``serve`` in its own process, so it can be killed like a real server."""
+    """``idfra survey serve`` in its own process, so it can be killed like a real server."""
 
     def __init__(self, pairs_file: Path, db: Path) -> None:
-        code = (
-            "import sys; from pathlib import Path; from idfra.survey import serve; "
-            "serve(Path(sys.argv[1]), Path(sys.argv[2]), port=0, admin_token=sys.argv[3], "
-            "say=lambda line: print(line, file=sys.stderr, flush=True))"
-        )
         self.proc = subprocess.Popen(
-            [sys.executable, "-c", code, str(pairs_file), str(db), ADMIN_TOKEN],
+            [sys.executable, "-m", "idfra", "survey", "serve", str(pairs_file), "--db", str(db),
+             "--port", "0", "--admin-token", ADMIN_TOKEN],
             stderr=subprocess.PIPE,
             text=True,
-        )
+        )  # fmt: skip
         self.port = self._port()
 
     def _port(self) -> int:

@@ -3,6 +3,7 @@ on the same database."""
 
 from __future__ import annotations
 
+import http.client
 import threading
 import time
 from pathlib import Path
@@ -33,7 +34,7 @@ def test_every_acknowledged_vote_survives_sigkill_and_restart(pairs_file: Path, 
                 if client.vote(participant, pair, "left").status == 201:
                     with lock:
                         acknowledged.append((participant, pair))
-        except OSError:
+        except (OSError, http.client.HTTPException):
             return  # the server was killed under this request: its vote was never acknowledged
         finally:
             client.close()

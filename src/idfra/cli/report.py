@@ -46,6 +46,8 @@ def report_command(
     else:
         stderr.print(f"wrote {result.path} ({result.kind} report)")
         if result.run_reports:
-            stderr.print(f"and {len(result.run_reports)} run reports, one in each task's run directory")
+            stderr.print(
+                f"and {len(result.run_reports)} run reports, one in each task's run directory"
+            )
     if open_report:
         webbrowser.open(result.path.resolve().as_uri())

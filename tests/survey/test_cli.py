@@ -1,0 +1,88 @@
+"""`idfra survey serve|results|export` through the command line."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import socket
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from tests.survey.conftest import Client, ServerProcess
+
+CLI_TIMEOUT_S = 60
+
+
+def idfra(*args: str) -> subprocess.CompletedProcess[str]:
+    env = {k: v for k, v in os.environ.items() if not k.startswith("IDFRA_")}
+    return subprocess.run(
+        [sys.executable, "-m", "idfra", *args],
+        capture_output=True,
+        text=True,
+        timeout=CLI_TIMEOUT_S,
+        env=env,
+    )
+
+
+def one_error_line(done: subprocess.CompletedProcess[str]) -> str:
+    assert done.returncode == 2, done.stderr
+    assert "Traceback" not in done.stderr
+    lines = [line for line in done.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1, done.stderr
+    return lines[0]
+
+
+def test_results_and_export_read_what_was_voted(pairs_file: Path, tmp_path: Path):
+    db = tmp_path / "votes.sqlite"
+    server = ServerProcess(pairs_file, db)
+    try:
+        client = Client(server.port)
+        for _ in range(2):
+            participant = client.join()
+            while (answer := client.next(participant)).status == 200:
+                assert client.vote(participant, answer.body["pair"], "right").status == 201
+        served = client.results().body
+        client.close()
+    finally:
+        server.kill()
+    done = idfra("survey", "results", "--db", str(db), "--json", "--plot", str(tmp_path / "f.png"))
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout) == served
+    assert served["total_votes"] == 12
+    assert (tmp_path / "f.png").read_bytes().startswith(b"\x89PNG")
+    table = idfra("survey", "results", "--db", str(db))
+    assert table.returncode == 0 and "overall" in table.stdout and "12 votes" in table.stdout
+    exported = idfra("survey", "export", "--db", str(db), "--csv")
+    assert exported.returncode == 0, exported.stderr
+    rows = list(csv.DictReader(io.StringIO(exported.stdout)))
+    assert len(rows) == 12 and {r["choice"] for r in rows} == {"right"}
+    assert {r["method"] for r in rows} == {"idfra", "bloxnet"}
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["results", "--db", "{tmp}/absent.sqlite"], "no such survey database"),
+        (["export", "--db", "{tmp}/absent.sqlite", "--csv"], "no such survey database"),
+        (["serve", "{tmp}/absent.json", "--db", "{tmp}/v.sqlite"], "cannot read the pairs file"),
+        (["serve", "{pairs}", "--db", "{tmp}/no/dir/v.sqlite"], "does not exist"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_2(args, message, pairs_file: Path, tmp_path: Path):
+    args = [a.format(tmp=tmp_path, pairs=pairs_file) for a in args]
+    assert message in one_error_line(idfra("survey", *args))
+
+
+def test_serving_on_a_port_in_use_is_bad_input(pairs_file: Path, tmp_path: Path):
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        done = idfra("survey", "serve", str(pairs_file), "--db", str(tmp_path / "v.sqlite"),
+                     "--port", str(port))  # fmt: skip
+    assert "cannot listen" in one_error_line(done)
