@@ -46,8 +46,9 @@ def idfra(*args: str, env: dict[str, str] | None = None) -> subprocess.Completed
 
 @pytest.fixture(scope="session")
 def offline_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """One iteration with its build GIF (the LLM run has two, without GIFs)."""
     out = tmp_path_factory.mktemp("offline") / "run"
-    idfra("run", "giraffe", "--blocks", "giraffe", "--agent", "offline", "--iterations", "2",
+    idfra("run", "giraffe", "--blocks", "giraffe", "--agent", "offline", "--iterations", "1",
           "--out", str(out))  # fmt: skip
     return out
 
@@ -75,7 +76,8 @@ def llm_run(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
 @pytest.fixture(scope="session")
 def bloxnet_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("bloxnet") / "run"
-    idfra("bloxnet", "giraffe", "--blocks", "giraffe", "--agent", "offline", "--out", str(out))
+    idfra("bloxnet", "giraffe", "--blocks", "giraffe", "--agent", "offline", "--candidates", "3",
+          "--out", str(out))  # fmt: skip
     return out
 
 

@@ -12,6 +12,8 @@ import pytest
 from idfra.report import write_report
 from tests.browser import keep_screenshot, open_page, pixels
 
+pytestmark = pytest.mark.slow
+
 COLOURED = 60  # max - min channel: the viewer's background and grid are grey, blocks are not
 MIN_COLOURED_SHARE = 0.01
 MIN_CHANGED_SHARE = 0.01

@@ -13,6 +13,8 @@ from idfra.errors import InputError
 from idfra.report import report_kind, write_report
 from tests.report.conftest import SHAPE_SCORE
 
+pytestmark = pytest.mark.slow
+
 
 def srcs(html: str) -> list[str]:
     return re.findall(r'<img[^>]* src="([^"]*)"', html)
@@ -22,10 +24,11 @@ def test_offline_run_report_is_one_file_with_every_image_inlined(offline_run: Pa
     result = write_report(offline_run, tmp_path / "r.html")
     html = result.path.read_text()
     assert result.kind == "run"
-    assert 'id="iteration-0"' in html and 'id="iteration-1"' in html
+    assert 'id="iteration-0"' in html and 'id="iteration-1"' not in html
     images = srcs(html)
-    # per iteration: render, GIF, keyframes and final views
-    assert len(images) >= 2 * 4
+    # render, GIF, a keyframe per block and three final views
+    assert len(images) >= 2 + 3 + 3
+    assert sum(src.startswith("data:image/gif") for src in images) == 1
     assert all(src.startswith("data:image/") for src in images)
     assert "https://" not in html and "http://" not in html.replace("http://www.w3.org", "")
     assert "IDfRA run: giraffe" in html and "The Selector's bracket" in html
@@ -73,9 +76,9 @@ def test_experiment_report_shows_tables_tasks_and_links_run_reports(experiment_d
     assert srcs(run_html) and all(not s.startswith("data:") for s in srcs(run_html))
 
 
-def test_an_image_path_leaving_the_run_directory_is_not_followed(offline_run: Path, tmp_path: Path):
+def test_an_image_path_leaving_the_run_directory_is_not_followed(llm_run: Path, tmp_path: Path):
     copy = tmp_path / "run"
-    shutil.copytree(offline_run, copy)
+    shutil.copytree(llm_run, copy)
     marker = copy / "iterations" / "00" / "iteration.json"
     meta = json.loads(marker.read_text())
     secret = tmp_path / "outside.png"
@@ -98,9 +101,9 @@ def test_a_directory_that_is_no_run_is_bad_input(tmp_path: Path, content: str | 
         report_kind(tmp_path / "absent")
 
 
-def test_a_damaged_run_file_names_the_file(offline_run: Path, tmp_path: Path):
+def test_a_damaged_run_file_names_the_file(llm_run: Path, tmp_path: Path):
     copy = tmp_path / "run"
-    shutil.copytree(offline_run, copy)
+    shutil.copytree(llm_run, copy)
     (copy / "iterations" / "01" / "check.json").write_text("{not json")
     with pytest.raises(InputError, match=r"01/check.json: not valid JSON"):
         write_report(copy)

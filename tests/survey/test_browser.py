@@ -6,9 +6,13 @@ from __future__ import annotations
 from collections import Counter
 from typing import Any
 
+import pytest
+
 from idfra.survey.pairs import PairSet
 from tests.browser import keep_screenshot, open_page
 from tests.survey.conftest import Client, method_shown
+
+pytestmark = pytest.mark.slow
 
 
 def wait_for_pair(page: Any, k: int, total: int) -> None:
