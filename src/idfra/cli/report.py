@@ -28,8 +28,11 @@ def report_command(
     ] = False,
     json_out: JsonOption = False,
 ) -> None:
-    """Write an HTML report: timeline, 3-D viewer and plots of a run, or an experiment's
-    tables and figures with a report per task."""
+    """Write one self-contained HTML report of a run or an experiment.
+
+    A run's report has a timeline, the Selector's bracket, a 3-D viewer and plots; an
+    experiment's has its tables and figures and a report per task.
+    """
     import webbrowser
 
     from idfra.report import write_report

@@ -123,7 +123,7 @@ def plot_results(results: dict[str, Any], path: Path) -> None:
     ax.set_xticklabels(
         [f"{name}\n(n={sum(votes.values())})" for name, _, votes in rows], rotation=45, ha="right"
     )
-    ax.set_ylabel("preferred in % of votes (95 % Wilson interval)")
+    ax.set_ylabel("% of votes (95 % Wilson interval)")
     ax.set_ylim(0, 100)
     ax.legend()
     fig.tight_layout()
