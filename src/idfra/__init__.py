@@ -34,7 +34,7 @@ _EXPORTS: dict[str, str] = {
     "check_plan": "idfra.check",
     "PlanCheck": "idfra.check",
     "execute_plan": "idfra.sim.executor",
-    "ExecutionResult": "idfra.sim.executor",
+    "ExecutionResult": "idfra.outcome",
     "IdfraError": "idfra.errors",
     "InputError": "idfra.errors",
 }
@@ -63,8 +63,9 @@ if TYPE_CHECKING:
     from idfra.check import PlanCheck, check_plan
     from idfra.errors import IdfraError, InputError
     from idfra.inventory import Allocation, allocate
+    from idfra.outcome import ExecutionResult
     from idfra.plan import AssemblyPlan, PlacedBlock, load_plan, parse_plan
-    from idfra.sim.executor import ExecutionResult, execute_plan
+    from idfra.sim.executor import execute_plan
 
 
 def __getattr__(name: str) -> Any:
