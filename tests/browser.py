@@ -1,7 +1,8 @@
 """Headless Chromium for the tests: Debian's ``chromium`` driven by Playwright.
 
 Playwright never downloads a browser here; ``make setup`` installs Debian's package when
-``/usr/bin/chromium`` is missing. Import the fixtures into a conftest to use them.
+``/usr/bin/chromium`` is missing. The root conftest shares the ``browser`` fixture: one
+Chromium per session.
 """
 
 from __future__ import annotations

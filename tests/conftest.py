@@ -6,6 +6,7 @@ from collections.abc import Iterator
 
 import pytest
 
+from tests.browser import browser  # noqa: F401  (one headless Chromium for the whole session)
 from tests.fake_openai_server import FakeOpenAIServer
 
 

@@ -14,7 +14,6 @@ from pathlib import Path
 
 import pytest
 
-from tests.browser import browser  # noqa: F401  (a fixture)
 from tests.fake_openai_server import FakeOpenAIServer, by_temperature
 from tests.pipeline.test_run_llm import giraffe_blocks
 

@@ -20,7 +20,6 @@ from PIL import Image, ImageDraw
 
 from idfra.survey import SurveyServer, load_pairs
 from idfra.survey.pairs import PairSet
-from tests.browser import browser  # noqa: F401  (a fixture)
 
 ADMIN_TOKEN = "test-admin-token-0123456789"
 TARGETS = ("giraffe", "house", "shark")
