@@ -18,6 +18,8 @@ COLOURED = 60  # max - min channel: the viewer's background and grid are grey, b
 MIN_COLOURED_SHARE = 0.01
 MIN_CHANGED_SHARE = 0.01
 DRAG_PX = 160
+WHEEL_PX = 600
+ZOOM_GROWTH = 1.2
 
 
 def images_loaded(page: Any) -> tuple[int, int]:
@@ -40,7 +42,7 @@ def coloured_share(shot: np.ndarray) -> float:
 
 
 def check_viewer(page: Any, name: str) -> np.ndarray:
-    """The canvas draws coloured blocks, and dragging across it changes the picture."""
+    """The canvas draws coloured blocks, dragging across it turns them and the wheel zooms."""
     canvas = page.locator("#viewer")
     canvas.scroll_into_view_if_needed()
     before = pixels(canvas.screenshot())
@@ -55,6 +57,10 @@ def check_viewer(page: Any, name: str) -> np.ndarray:
     changed = float((np.abs(after - before).max(axis=2) > 30).mean())
     assert changed > MIN_CHANGED_SHARE
     assert coloured_share(after) > MIN_COLOURED_SHARE
+    page.mouse.wheel(0, -WHEEL_PX)  # zoom in: the blocks fill more of the canvas
+    page.wait_for_timeout(100)
+    zoomed = pixels(canvas.screenshot())
+    assert coloured_share(zoomed) > coloured_share(after) * ZOOM_GROWTH
     keep_screenshot(page, f"report-{name}.png")
     return after
 

@@ -38,7 +38,7 @@ class IterationCard:
     index: int
     failed: str | None
     render: str | None
-    keyframes: list[str]
+    keyframes: list[tuple[str, str]]  # (what it shows, src)
     views: list[tuple[str, str]]
     gif: str | None
     check: CheckReport
@@ -101,6 +101,21 @@ def _robot(execution: dict[str, Any] | None) -> Robot | None:
     )
 
 
+def _keyframes(
+    folder: Path, execution: dict[str, Any] | None, images: ImageSources
+) -> list[tuple[str, str]]:
+    """The build's keyframes in order, each with a caption from its file name."""
+    frames = []
+    for entry in (execution or {}).get("keyframes", []):
+        relative = entry.get("path") if isinstance(entry, dict) else entry
+        if not isinstance(relative, str) or not relative:
+            continue
+        src = images.src(folder / relative)
+        if src:
+            frames.append((Path(relative).stem.replace("_", " "), src))
+    return frames
+
+
 def _feedback_texts(feedback: dict[str, Any] | None) -> list[tuple[str, str]]:
     if not feedback:
         return []
@@ -154,13 +169,7 @@ def run_page(root: Path, images: ImageSources) -> RunPage:
                 index=index,
                 failed=meta.get("failed"),
                 render=images.src(root / meta["render"]) if meta.get("render") else None,
-                keyframes=[
-                    s
-                    for s in (
-                        images.src(folder / p) for p in (execution or {}).get("keyframes", [])
-                    )
-                    if s
-                ],
+                keyframes=_keyframes(folder, execution, images),
                 views=[(name, s) for name, p in views.items() if (s := images.src(folder / p))],
                 gif=images.src(folder / execution["gif"])
                 if execution and execution.get("gif")
