@@ -11,7 +11,7 @@ from pathlib import Path
 from idfra.survey import open_existing
 from tests.survey.conftest import Client, ServerProcess
 
-VOTERS = 6
+VOTERS = 12
 KILL_AFTER_VOTES = 15
 
 
