@@ -2,7 +2,9 @@
 
 The server runs in its own process (``idfra survey serve``), the clients in threads
 of this one, each on one keep-alive connection doing what the page does: next, then vote.
-Prints votes per second (acknowledged 201s over the wall time) and request latencies.
+Prints votes per second (acknowledged 201s over the wall time) and request latencies, then,
+side by side on the database alone, votes/s with one transaction (one fsync) per vote and
+with the server's group commit (one transaction per batch of concurrent votes).
 
 Run: .venv/bin/python benchmarks/bench_survey.py [--clients 20] [--pairs 60]
 """
@@ -88,6 +90,28 @@ def participant(
     conn.close()
 
 
+def database_alone(pairs_path: Path, folder: Path, votes: int, batch: int) -> float:
+    """Votes/s written straight to a fresh database, ``batch`` votes per transaction."""
+    from idfra.survey import SurveyDatabase, load_pairs
+
+    pairs = load_pairs(pairs_path).pairs
+    db = SurveyDatabase(folder / f"alone-{batch}.sqlite")
+    try:
+        db.register_pairs(pairs)
+        people = [db.add_participant()[0] for _ in range(-(-votes // len(pairs)))]
+        jobs = [
+            db.vote_job(person, pair.id, "left", False, pair.left_method)
+            for person in people
+            for pair in pairs
+        ][:votes]
+        began = time.perf_counter()
+        for start in range(0, len(jobs), batch):
+            db.write_batch(jobs[start : start + batch])
+        return len(jobs) / (time.perf_counter() - began)
+    finally:
+        db.close()
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--clients", type=int, default=20)
@@ -114,6 +138,8 @@ def main() -> None:
         finally:
             proc.terminate()
             proc.wait(timeout=10)
+        one = database_alone(pairs, Path(scratch), 300, 1)
+        grouped = database_alone(pairs, Path(scratch), 300, args.clients)
     total = sum(votes)
     assert total == args.clients * args.pairs, (total, args.clients * args.pairs)
     latencies.sort()
@@ -125,6 +151,10 @@ def main() -> None:
     print(
         f"request latency: median {1000 * statistics.median(latencies):.1f} ms, "
         f"p95 {1000 * latencies[int(0.95 * len(latencies))]:.1f} ms"
+    )
+    print(
+        f"database alone, 300 votes: one transaction per vote {one:.0f} votes/s; "
+        f"{args.clients} per transaction (group commit) {grouped:.0f} votes/s"
     )
 
 
