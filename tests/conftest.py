@@ -6,8 +6,10 @@ from collections.abc import Iterator
 
 import pytest
 
-from tests.browser import browser  # noqa: F401  (one headless Chromium for the whole session)
 from tests.fake_openai_server import FakeOpenAIServer
+
+# session fixtures shared by several test packages: one Chromium, one set of real runs
+pytest_plugins = ("tests.browser", "tests.report.runs")
 
 
 @pytest.fixture

@@ -11,7 +11,7 @@ import pytest
 
 from idfra.errors import InputError
 from idfra.report import report_kind, write_report
-from tests.report.conftest import SHAPE_SCORE
+from tests.report.runs import SHAPE_SCORE
 
 pytestmark = pytest.mark.slow
 

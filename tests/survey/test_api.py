@@ -12,7 +12,7 @@ import pytest
 
 from idfra.survey import open_existing
 from idfra.survey.pairs import PairSet
-from tests.survey.conftest import ADMIN_TOKEN, Client, method_shown
+from tests.survey.helpers import ADMIN_TOKEN, Client, method_shown
 
 PARTICIPANTS = 20
 

@@ -10,7 +10,7 @@ import pytest
 
 from idfra.survey.pairs import PairSet
 from tests.browser import keep_screenshot, open_page
-from tests.survey.conftest import Client, method_shown
+from tests.survey.helpers import Client, method_shown
 
 pytestmark = pytest.mark.slow
 

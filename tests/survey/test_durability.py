@@ -9,7 +9,7 @@ import time
 from pathlib import Path
 
 from idfra.survey import open_existing
-from tests.survey.conftest import Client, ServerProcess
+from tests.survey.helpers import Client, ServerProcess
 
 VOTERS = 12
 KILL_AFTER_VOTES = 15

@@ -3,26 +3,13 @@
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
+from tests.cli_runner import idfra, idfra_in_process
+
 pytestmark = pytest.mark.slow
-
-CLI_TIMEOUT_S = 120
-
-
-def idfra(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "idfra", *args],
-        capture_output=True,
-        text=True,
-        timeout=CLI_TIMEOUT_S,
-        env=dict(os.environ),
-    )
 
 
 def test_report_writes_the_html_and_says_where(bloxnet_run: Path, tmp_path: Path):
@@ -41,7 +28,7 @@ def test_report_of_an_experiment_lists_its_run_reports(experiment_dir: Path):
 
 def test_report_of_something_else_is_one_line_and_exit_2(tmp_path: Path):
     for target in (tmp_path, tmp_path / "absent"):
-        done = idfra("report", str(target))
+        done = idfra_in_process("report", str(target))
         assert done.returncode == 2
         assert "Traceback" not in done.stderr
         assert len([line for line in done.stderr.splitlines() if line.strip()]) == 1

@@ -1,19 +1,19 @@
-"""Real run directories for the report tests, made once per session through the CLI:
+"""Real run directories for the report tests (a plugin of the root conftest, so they are
+made once per session wherever they are used), through the CLI:
 an offline IDfRA run, an LLM run against the scripted server, a Blox-Net run, and an
 experiment directory built from them plus results files in the documented format."""
 
 from __future__ import annotations
 
 import json
-import os
 import shutil
 import subprocess
-import sys
 from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 
+from tests import cli_runner
 from tests.fake_openai_server import FakeOpenAIServer, by_temperature
 from tests.pipeline.test_run_llm import giraffe_blocks
 
@@ -31,14 +31,7 @@ LLM_FEEDBACK = json.dumps(
 
 
 def idfra(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess[str]:
-    base = {k: v for k, v in os.environ.items() if not k.startswith("OPENAI_")}
-    done = subprocess.run(
-        [sys.executable, "-m", "idfra", *args],
-        capture_output=True,
-        text=True,
-        timeout=RUN_TIMEOUT_S,
-        env={**base, **(env or {})},
-    )
+    done = cli_runner.idfra(*args, env=env, timeout=RUN_TIMEOUT_S)
     assert done.returncode in (0, 1), done.stderr
     return done
 

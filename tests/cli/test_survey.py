@@ -5,28 +5,19 @@ from __future__ import annotations
 import csv
 import io
 import json
-import os
 import socket
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
-from tests.survey.conftest import Client, ServerProcess
+from tests.cli_runner import idfra
+from tests.survey.helpers import Client, ServerProcess, write_pairs
 
-CLI_TIMEOUT_S = 60
 
-
-def idfra(*args: str) -> subprocess.CompletedProcess[str]:
-    env = {k: v for k, v in os.environ.items() if not k.startswith("IDFRA_")}
-    return subprocess.run(
-        [sys.executable, "-m", "idfra", *args],
-        capture_output=True,
-        text=True,
-        timeout=CLI_TIMEOUT_S,
-        env=env,
-    )
+@pytest.fixture
+def pairs_file(tmp_path: Path) -> Path:
+    return write_pairs(tmp_path / "survey")
 
 
 def one_error_line(done: subprocess.CompletedProcess[str]) -> str:
