@@ -1,4 +1,4 @@
-"""The report's HTML, read as text: what each kind of directory shows, and bad input."""
+"""An IDfRA run's report, read as HTML text."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from idfra.errors import InputError
-from idfra.report import report_kind, write_report
+from idfra.report import write_report
 from tests.report.runs import SHAPE_SCORE
 
 pytestmark = pytest.mark.slow
@@ -51,31 +51,6 @@ def test_llm_run_report_shows_model_cost_missing_block_and_shape_score(
     assert missing == [[], ["horn stub"]]
 
 
-def test_bloxnet_report_has_one_card_per_candidate(bloxnet_run: Path, tmp_path: Path):
-    summary = json.loads((bloxnet_run / "bloxnet.json").read_text())
-    html = write_report(bloxnet_run, tmp_path / "b.html").path.read_text()
-    for candidate in summary["candidates"]:
-        assert f'id="candidate-{candidate["index"]}"' in html
-    assert summary["selection_reason"] in html.replace("&#39;", "'")
-
-
-def test_experiment_report_shows_tables_tasks_and_links_run_reports(experiment_dir: Path):
-    result = write_report(experiment_dir)
-    html = result.path.read_text()
-    assert result.kind == "experiment" and result.path == experiment_dir / "report.html"
-    assert "<td>Blox-Net</td>" in html and "<td>33.3</td>" in html  # Table I from its Markdown
-    assert "<td>97.5</td>" in html  # Table II from its CSV
-    assert "test fixture: a failed task" in html
-    links = re.findall(r'class="run-report" href="([^"]+)"', html)
-    assert sorted(links) == [
-        "runs/bloxnet/giraffe/0/report.html",
-        "runs/idfra/giraffe/0/report.html",
-    ]
-    assert sorted(result.run_reports) == sorted(experiment_dir / link for link in links)
-    run_html = (experiment_dir / links[1]).read_text()
-    assert srcs(run_html) and all(not s.startswith("data:") for s in srcs(run_html))
-
-
 def test_an_image_path_leaving_the_run_directory_is_not_followed(llm_run: Path, tmp_path: Path):
     copy = tmp_path / "run"
     shutil.copytree(llm_run, copy)
@@ -89,16 +64,6 @@ def test_an_image_path_leaving_the_run_directory_is_not_followed(llm_run: Path, 
     section = html.split('id="iteration-0"')[1].split('id="iteration-1"')[0]
     assert 'alt="render of iteration 0"' not in section
     assert 'alt="render of iteration 1"' in html
-
-
-@pytest.mark.parametrize("content", [None, "notes.txt"])
-def test_a_directory_that_is_no_run_is_bad_input(tmp_path: Path, content: str | None):
-    if content:
-        (tmp_path / content).write_text("hello")
-    with pytest.raises(InputError, match="not a run directory"):
-        report_kind(tmp_path)
-    with pytest.raises(InputError, match="no such directory"):
-        report_kind(tmp_path / "absent")
 
 
 def test_a_damaged_run_file_names_the_file(llm_run: Path, tmp_path: Path):

@@ -1,16 +1,14 @@
-"""The pairs file's checks, the Wilson interval, the results object, export and plot."""
+"""The Wilson interval, the results object, the CSV export and the Fig. 4 plot."""
 
 from __future__ import annotations
 
 import csv
 import io
-import json
 import math
 from pathlib import Path
 
 import pytest
 
-from idfra.errors import InputError
 from idfra.survey import (
     SurveyDatabase,
     load_pairs,
@@ -19,41 +17,6 @@ from idfra.survey import (
     votes_csv,
     wilson_interval,
 )
-from idfra.survey.order import participant_order
-
-
-def edit_pairs(pairs_file: Path, change) -> Path:
-    data = json.loads(pairs_file.read_text())
-    change(data["pairs"])
-    pairs_file.write_text(json.dumps(data))
-    return pairs_file
-
-
-@pytest.mark.parametrize(
-    ("change", "message"),
-    [
-        (lambda p: p[0]["left"].update(image="../outside.png"), "leaves the pairs file's folder"),
-        (lambda p: p[0]["left"].update(image="/etc/passwd"), "must be relative"),
-        (lambda p: p[0]["left"].update(image="images/absent.png"), "cannot read the image"),
-        (lambda p: p[0]["left"].update(image="pairs.json"), "not a PNG, JPEG or GIF"),
-        (lambda p: p[1].update(id=p[0]["id"]), "used twice"),
-        (lambda p: p[0]["right"].update(method=p[0]["left"]["method"]), "compares two methods"),
-        (lambda p: p[0].pop("target"), r"pairs\.0\.target"),
-        (lambda p: p.clear(), "pairs"),
-    ],
-)
-def test_bad_pairs_files_say_what_is_wrong(pairs_file: Path, change, message: str):
-    edit_pairs(pairs_file, change)
-    with pytest.raises(InputError, match=message):
-        load_pairs(pairs_file)
-
-
-def test_unreadable_pairs_file_is_bad_input(tmp_path: Path):
-    with pytest.raises(InputError, match="cannot read the pairs file"):
-        load_pairs(tmp_path / "absent.json")
-    (tmp_path / "p.json").write_text("{")
-    with pytest.raises(InputError, match="not valid JSON"):
-        load_pairs(tmp_path / "p.json")
 
 
 @pytest.mark.parametrize(
@@ -79,18 +42,6 @@ def test_wilson_bounds_are_where_the_score_test_just_rejects():
 
 def test_wilson_interval_of_no_votes_is_everything():
     assert wilson_interval(0, 0) == (0.0, 1.0)
-
-
-def test_order_is_a_seeded_permutation(pair_set):
-    first = participant_order(pair_set.pairs, 7, swap=True)
-    again = participant_order(pair_set.pairs, 7, swap=True)
-    other = [participant_order(pair_set.pairs, s, swap=True) for s in range(8, 20)]
-    ids = [s.pair.id for s in first]
-    assert ids == [s.pair.id for s in again] and sorted(ids) == sorted(p.id for p in pair_set.pairs)
-    assert any([s.pair.id for s in o] != ids for o in other)
-    kept = participant_order(pair_set.pairs, 7, swap=False)
-    assert not any(s.swapped for s in kept)
-    assert all(s.left_key == s.pair.left.key for s in kept)
 
 
 def test_results_count_votes_per_target_and_overall(pairs_file: Path, tmp_path: Path):

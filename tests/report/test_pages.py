@@ -1,0 +1,41 @@
+"""Rendering pages: package templates, escaping, and the table-cell filter."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import pytest
+
+from idfra.report.pages import _cell, environment
+
+
+def test_every_template_and_the_vendored_script_ship_with_the_package():
+    env = environment()
+    for name in ("run.html.j2", "bloxnet.html.j2", "experiment.html.j2", "macros.html.j2"):
+        assert env.get_template(name) is not None
+    from importlib import resources
+
+    vendor = resources.files("idfra.report").joinpath("vendor")
+    assert "OrbitControls" in vendor.joinpath("three-orbit.min.js").read_text(encoding="utf-8")
+    assert "MIT License" in vendor.joinpath("LICENSE").read_text(encoding="utf-8")
+
+
+@pytest.mark.parametrize(
+    ("value", "text"),
+    [(None, ""), (True, "yes"), (0.123456, "0.1235"), ([1, "a"], "1, a"), ({"a": 1}, '{"a": 1}')],
+)
+def test_cells_read_as_a_person_would(value, text):
+    assert _cell(value) == text
+
+
+def test_text_from_files_is_escaped():
+    @dataclass
+    class Page:
+        title: str
+
+    html = (
+        environment()
+        .from_string("<h1>{{ page.title }}</h1>")
+        .render(page=Page("<script>alert(1)</script>"))
+    )
+    assert "<script>" not in html and "&lt;script&gt;" in html
