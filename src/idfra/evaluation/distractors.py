@@ -1,8 +1,10 @@
 """The distractor names of the recognition test (paper §IV-B, after Blox-Net).
 
-The pool holds everyday objects of the kinds the paper's targets come from (animals, buildings
-and landmarks, furniture, vehicles, food, household things, ...), so a distractor is a
-plausible answer, not an absurd one. Unlike the authors' script (reference §9, item 40), the
+The pool (``data/distractors.json``, about 200 names) holds the paper's 15 targets and objects
+grouped by themes related to them (savanna and farm animals, sea life, landmarks, buildings,
+furniture, instruments, appliances, machines, vehicles, boats, food, nature, ...), as the
+paper asked GPT-4o for 200 related objects: a distractor is a plausible answer, not an absurd
+one. Unlike the authors' script (reference §9, item 40), the
 target never appears among its own distractors, nor does a synonym of it or a name that
 contains it or is contained in it ("tower" for "Eiffel Tower"): such a name would be a second
 right answer.
@@ -10,7 +12,9 @@ right answer.
 
 from __future__ import annotations
 
+import json
 import re
+from importlib import resources
 from typing import TYPE_CHECKING
 
 from idfra.errors import InputError
@@ -18,32 +22,17 @@ from idfra.errors import InputError
 if TYPE_CHECKING:
     import numpy as np
 
-OBJECT_POOL: dict[str, tuple[str, ...]] = {
-    "animals": (
-        "giraffe", "elephant", "zebra", "lion", "horse", "camel", "sheep", "cow", "dog", "cat",
-        "rabbit", "kangaroo", "dinosaur", "snake", "turtle", "duck", "penguin", "owl",
-    ),
-    "sea life": ("shark", "whale", "dolphin", "octopus", "crab", "starfish", "jellyfish"),
-    "buildings and landmarks": (
-        "house", "castle", "Taj Mahal", "Eiffel Tower", "Leaning Tower of Pisa", "pyramid",
-        "lighthouse", "windmill", "temple", "church", "skyscraper", "barn", "igloo", "bridge",
-        "arch", "gate", "well", "fountain",
-    ),
-    "furniture": (
-        "sofa", "chair", "table", "dining table set", "bed", "bookshelf", "desk", "stool",
-        "bench", "wardrobe", "side table", "lamp", "ceiling fan", "piano", "cabinet",
-    ),
-    "vehicles": (
-        "car", "truck", "bus", "train", "ship", "sailboat", "airplane", "helicopter",
-        "bicycle", "rocket", "tractor", "submarine", "tank",
-    ),
-    "food": ("burger", "wedding cake", "sandwich", "ice cream cone", "donut", "pizza"),
-    "household and tools": (
-        "filament roll", "robot", "cup", "teapot", "vase", "clock", "television", "camera",
-        "guitar", "drum", "trophy", "hammer", "umbrella", "bottle",
-    ),
-    "nature and scenes": ("tree", "jungle", "mountain", "flower", "mushroom", "snowman"),
-}  # fmt: skip
+POOL_FILE = "distractors.json"  # package data beside this module, in data/
+
+
+def load_pool() -> dict[str, tuple[str, ...]]:
+    """The pool from its package data file: theme -> names (about 200, in file order)."""
+    text = resources.files("idfra.evaluation").joinpath("data", POOL_FILE).read_text("utf-8")
+    themes = json.loads(text)["themes"]
+    return {theme: tuple(names) for theme, names in themes.items()}
+
+
+OBJECT_POOL: dict[str, tuple[str, ...]] = load_pool()
 
 # names that mean the same thing; each group is excluded whole when one of it is the target
 SYNONYMS: tuple[frozenset[str], ...] = (
@@ -64,6 +53,7 @@ SYNONYMS: tuple[frozenset[str], ...] = (
     frozenset({"cup", "mug"}),
     frozenset({"rabbit", "bunny"}),
     frozenset({"skyscraper", "tower block"}),
+    frozenset({"house", "cottage"}),
 )
 
 

@@ -13,6 +13,7 @@ import random
 import re
 import threading
 import time
+from contextlib import AbstractContextManager, nullcontext
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from datetime import UTC, datetime
@@ -133,6 +134,8 @@ class LLMClient:
         seed: Seeds the backoff jitter.
         sleep: Waits between retries (tests pass a recorder).
         env: Environment to read (default `os.environ`).
+        request_slot: Held around every HTTP request (a limit on requests in flight shared
+            with other clients, processes or hosts); None: no limit.
 
     Raises:
         ConfigError: neither a key nor a base URL, or a malformed base URL.
@@ -156,8 +159,10 @@ class LLMClient:
         seed: int = 0,
         sleep: Callable[[float], None] = time.sleep,
         env: Mapping[str, str] | None = None,
+        request_slot: Callable[[], AbstractContextManager[object]] | None = None,
     ) -> None:
         env = os.environ if env is None else env
+        self._request_slot = request_slot
         self.model = (model or DEFAULT_MODEL).strip()
         if not self.model:
             raise ConfigError("the model name is empty")
@@ -451,7 +456,8 @@ class LLMClient:
             if retry:
                 self._sleep(delay)
             try:
-                return self._sdk.chat.completions.create(**request), retry
+                with self._request_slot() if self._request_slot else nullcontext():
+                    return self._sdk.chat.completions.create(**request), retry
             except openai.APIStatusError as err:
                 status = err.status_code
                 detail = self._redacted(_error_detail(err))

@@ -1,0 +1,168 @@
+"""Where tasks run: in this process (``--workers 1``), or as Ray tasks on a local Ray with K
+CPUs (``--workers K``) or on an existing cluster (``--address auto|ray://HOST:10001``).
+
+A backend takes task submissions and hands back outcomes in the order they finish.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Protocol
+
+from idfra.errors import ConfigError
+from idfra.experiment.limiter import ActorSlots, FileSlots, RequestLimiter, SlotCounter
+from idfra.experiment.tasks import Task, TaskOutcome, TaskSettings, execute_task
+
+RAY_BIND_ADDRESS = "127.0.0.1"  # a local Ray listens on loopback only
+SLOTS_DIR = ".request-slots"
+
+
+@dataclass(frozen=True)
+class Submission:
+    task: Task
+    attempt: int
+
+
+class Backend(Protocol):
+    limiter: RequestLimiter
+
+    def submit(self, submission: Submission) -> None: ...
+
+    def next_finished(self) -> tuple[Submission, TaskOutcome]: ...
+
+    def pending(self) -> int: ...
+
+    def close(self) -> None: ...
+
+
+class InProcessBackend:
+    """Runs each task when asked for the next outcome: one at a time, no Ray (debugging)."""
+
+    def __init__(self, settings: TaskSettings, root: Path, max_requests: int) -> None:
+        self.settings = settings
+        self.root = root
+        self.limiter: RequestLimiter = FileSlots(root / SLOTS_DIR, max_requests)
+        self._queue: list[Submission] = []
+        self.started_s = 0.0
+
+    def submit(self, submission: Submission) -> None:
+        self._queue.append(submission)
+
+    def next_finished(self) -> tuple[Submission, TaskOutcome]:
+        submission = self._queue.pop(0)
+        return submission, execute_task(submission.task, self.settings, self.root, self.limiter)
+
+    def pending(self) -> int:
+        return len(self._queue)
+
+    def close(self) -> None:
+        self._queue.clear()
+
+
+class RayBackend:
+    """Ray tasks, one CPU each. Starts (and stops) a local Ray, or joins a cluster.
+
+    Args:
+        workers: CPUs of the local Ray (ignored with ``address``).
+        address: "auto" or "ray://host:10001" to join a running cluster.
+    """
+
+    def __init__(
+        self,
+        settings: TaskSettings,
+        root: Path,
+        max_requests: int,
+        *,
+        workers: int,
+        address: str | None,
+    ) -> None:
+        try:
+            import ray
+        except ImportError:
+            raise ConfigError("--workers > 1 and --address need the ray package") from None
+        self.settings = settings
+        self.root = root
+        started = time.perf_counter()
+        self._owns_cluster = address is None
+        try:
+            if address is None:
+                ray.init(
+                    num_cpus=workers,
+                    include_dashboard=False,
+                    logging_level=logging.ERROR,
+                    log_to_driver=False,
+                    _node_ip_address=RAY_BIND_ADDRESS,
+                    configure_logging=True,
+                )
+            else:
+                ray.init(address=address, logging_level=logging.ERROR, log_to_driver=False)
+        except (ConnectionError, ValueError, RuntimeError) as exc:
+            where = address or "a local Ray"
+            raise ConfigError(f"--address: cannot start or join {where} ({exc})") from None
+        self.started_s = time.perf_counter() - started
+        if address is None:
+            self.limiter: RequestLimiter = FileSlots(root / SLOTS_DIR, max_requests)
+        else:  # workers on other hosts share no disk: an actor counts the slots
+            counter = ray.remote(num_cpus=0)(SlotCounter).remote(max_requests)
+            self.limiter = ActorSlots(counter)
+        self._remote: Callable[..., Any] = ray.remote(num_cpus=1, max_retries=0)(_ray_task)
+        self._running: dict[Any, Submission] = {}
+
+    def submit(self, submission: Submission) -> None:
+        ref = self._remote.remote(  # type: ignore[attr-defined]
+            submission.task, self.settings, str(self.root), self.limiter
+        )
+        self._running[ref] = submission
+
+    def next_finished(self) -> tuple[Submission, TaskOutcome]:
+        import ray
+
+        done, _ = ray.wait(list(self._running), num_returns=1)
+        ref = done[0]
+        submission = self._running.pop(ref)
+        try:
+            outcome: TaskOutcome = ray.get(ref)
+        except Exception as exc:  # the worker died (killed, out of memory): a failed attempt
+            outcome = TaskOutcome(
+                status="failed",
+                seconds=0.0,
+                host="?",
+                pid=0,
+                cost_usd=0.0,
+                error=f"worker lost: {type(exc).__name__}: {str(exc).splitlines()[0][:300]}",
+            )
+        return submission, outcome
+
+    def pending(self) -> int:
+        return len(self._running)
+
+    def close(self) -> None:
+        import ray
+
+        for ref in self._running:
+            ray.cancel(ref, force=True)
+        self._running.clear()
+        ray.shutdown()
+
+
+def _ray_task(
+    task: Task, settings: TaskSettings, root: str, limiter: RequestLimiter
+) -> TaskOutcome:
+    os.environ.setdefault("PYTHONHASHSEED", "0")
+    return execute_task(task, settings, Path(root), limiter)
+
+
+def open_backend(
+    settings: TaskSettings, root: Path, max_requests: int, *, workers: int, address: str | None
+) -> Backend:
+    """In process for one worker and no address; else Ray."""
+    if workers < 1:
+        raise ConfigError(f"--workers must be at least 1, got {workers}")
+    if workers == 1 and address is None:
+        return InProcessBackend(settings, root, max_requests)
+    return RayBackend(settings, root, max_requests, workers=workers, address=address)

@@ -1,0 +1,183 @@
+"""Run an experiment: every task once, skipping complete ones, retrying a failure once.
+
+The driver owns ``experiment.json`` (rewritten atomically as each task ends); the workers own
+their run directories. Rerunning the same spec into the same directory skips complete tasks
+and resumes partial ones.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from idfra.errors import InputError
+from idfra.experiment.backends import Submission, open_backend
+from idfra.experiment.record import (
+    RECORD_FILE,
+    ExperimentRecord,
+    TaskRecord,
+    WorkerInfo,
+    load_record,
+    save_record,
+    spec_json,
+)
+from idfra.experiment.spec import ExperimentSpec
+from idfra.experiment.tasks import Task, TaskOutcome, TaskSettings, is_complete, plan_tasks
+
+MAX_ATTEMPTS = 2  # a failed task is retried once
+
+
+def prepare_record(spec: ExperimentSpec, root: Path) -> ExperimentRecord:
+    """The record to continue: a new one, or the directory's own for the same spec.
+
+    Raises:
+        InputError: the directory holds an experiment of another spec.
+    """
+    tasks = plan_tasks(spec)
+    fresh = [TaskRecord.of(task, root) for task in tasks]
+    if not (root / RECORD_FILE).is_file():
+        return ExperimentRecord(spec=spec_json(spec), tasks=fresh)
+    record = load_record(root)
+    if record.spec != spec_json(spec):
+        changed = sorted(
+            k for k in {*record.spec, *spec_json(spec)}
+            if record.spec.get(k) != spec_json(spec).get(k)
+        )  # fmt: skip
+        raise InputError(
+            f"{root}: holds an experiment of another spec (differs in: {', '.join(changed)}); "
+            "rerun with the same spec or choose another --out"
+        )
+    known = {t.run_dir: t for t in record.tasks}
+    record.tasks = [known.get(t.run_dir, t) for t in fresh]
+    return record
+
+
+class ProgressSink:
+    """Where the runner reports: a bar (done/total, ETA) and a line per finished task."""
+
+    def start(self, total: int, done: int) -> None: ...
+
+    def finished(self, line: str) -> None: ...
+
+    def advance(self) -> None: ...
+
+    def stop(self) -> None: ...
+
+
+class RichProgress(ProgressSink):
+    """A rich progress bar on stderr."""
+
+    def __init__(self) -> None:
+        from rich.console import Console
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            TextColumn,
+            TimeElapsedColumn,
+            TimeRemainingColumn,
+        )
+
+        self.console = Console(stderr=True, markup=False, highlight=False)
+        self.bar = Progress(
+            TextColumn("tasks"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+            TextColumn("ETA"),
+            TimeRemainingColumn(),
+            console=self.console,
+            transient=False,
+        )
+        self.task_id: Any = None
+
+    def start(self, total: int, done: int) -> None:
+        self.bar.start()
+        self.task_id = self.bar.add_task("tasks", total=total, completed=done)
+
+    def finished(self, line: str) -> None:
+        self.bar.console.print(line)
+
+    def advance(self) -> None:
+        self.bar.advance(self.task_id)
+
+    def stop(self) -> None:
+        self.bar.stop()
+
+
+def run_experiment(
+    spec: ExperimentSpec,
+    root: Path,
+    *,
+    workers: int = 1,
+    address: str | None = None,
+    progress: ProgressSink | None = None,
+    say: Callable[[str], None] = lambda message: None,
+) -> ExperimentRecord:
+    """Every task of ``spec`` into ``root``; returns the final record.
+
+    Raises:
+        InputError: the directory holds another spec; bad ``--workers`` / ``--address``.
+    """
+    root = Path(root)
+    root.mkdir(parents=True, exist_ok=True)
+    record = prepare_record(spec, root)
+    sink = progress or ProgressSink()
+    tasks = plan_tasks(spec)
+    for task in tasks:
+        entry = record.find(task, root)
+        if is_complete(task, root):
+            entry.status = "completed"
+        elif entry.status == "completed":  # its run directory was removed: run it again
+            entry.status = "pending"
+        if entry.status == "failed":  # a new command gives a failed task a new chance
+            entry.status, entry.attempts, entry.error = "pending", 0, None
+    save_record(root, record)
+    todo = [t for t in tasks if record.find(t, root).status != "completed"]
+    done = len(tasks) - len(todo)
+    if done:
+        say(f"{done} of {len(tasks)} tasks already complete: skipped")
+    if not todo:
+        return record
+    backend = open_backend(
+        TaskSettings.of(spec),
+        root,
+        spec.max_concurrent_requests,
+        workers=workers,
+        address=address,
+    )
+    if getattr(backend, "started_s", 0.0):
+        say(f"ray: started in {backend.started_s:.1f} s")
+    sink.start(len(tasks), done)
+    try:
+        for task in todo:
+            backend.submit(Submission(task, 1))
+        while backend.pending():
+            submission, outcome = backend.next_finished()
+            line = _record_outcome(record.find(submission.task, root), submission, outcome)
+            if outcome.status == "failed" and submission.attempt < MAX_ATTEMPTS:
+                sink.finished(f"{line}: retrying")
+                backend.submit(Submission(submission.task, submission.attempt + 1))
+            else:
+                sink.finished(line)
+                sink.advance()
+            save_record(root, record)
+    finally:
+        sink.stop()
+        backend.close()
+    return record
+
+
+def _record_outcome(entry: TaskRecord, submission: Submission, outcome: TaskOutcome) -> str:
+    entry.status = outcome.status
+    entry.seconds = outcome.seconds
+    entry.worker = WorkerInfo(host=outcome.host, pid=outcome.pid)
+    entry.cost_usd = outcome.cost_usd
+    entry.attempts = submission.attempt
+    entry.error = outcome.error
+    task: Task = submission.task
+    what = f"{task.method} {task.target!r} run {task.run}"
+    if outcome.status == "completed":
+        return f"done: {what} in {outcome.seconds:.1f} s (${outcome.cost_usd:.4f})"
+    return f"failed: {what} (attempt {submission.attempt}): {outcome.error}"

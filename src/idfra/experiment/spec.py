@@ -1,0 +1,338 @@
+"""The experiment spec: one TOML file that says what the paper's §IV compares.
+
+A pydantic model: an unknown key or a bad value is an `InputError` that names the key
+(``spec.toml: bloxnet.candidates: ...``), raised before any task starts.
+"""
+
+from __future__ import annotations
+
+import os
+import tomllib
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from idfra.baseline.bloxnet import MAX_CANDIDATES, MAX_CORRECTIONS
+from idfra.config import DEFAULT_ITERATIONS, DEFAULT_MODEL
+from idfra.errors import ConfigError, InputError
+
+Method = Literal["idfra", "bloxnet"]
+METHODS: tuple[Method, ...] = ("idfra", "bloxnet")
+PAPER = "paper"
+
+# The paper's 15 targets (§IV) with the block set each was designed with.
+PAPER_TARGETS: tuple[tuple[str, str], ...] = (
+    ("Bridge", "bridge"),
+    ("Burger", "burger"),
+    ("Ceiling Fan", "ceilingfan"),
+    ("Couch", "couch"),
+    ("Dining Table Set", "dining"),
+    ("Eiffel Tower", "eiffel_tower"),
+    ("Giraffe", "giraffe"),
+    ("House", "house"),
+    ("Jungle", "jungle"),
+    ("Piano", "piano"),
+    ("Robot", "robot"),
+    ("Shark", "shark"),
+    ("Sheep", "sheep"),
+    ("Ship", "ship"),
+    ("Taj Mahal", "tajmahal"),
+)
+# Table II's six designs (§IV-C, after Blox-Net).
+PAPER_FEASIBILITY_TARGETS = ("Giraffe", "House", "Jungle", "Robot", "Shark", "Taj Mahal")
+PAPER_RUNS = 3  # Table I is averaged over three runs
+PAPER_N = (5, 10, 15, 20)
+PAPER_RECOGNITION_TRIALS = 3
+PAPER_FEASIBILITY_TRIALS = 10
+PAPER_CANDIDATES = 10  # Blox-Net's designs per prompt (its Fig. 3b)
+DEFAULT_MAX_CONCURRENT_REQUESTS = 4
+JUDGES = ("rules", "vlm")
+MANUAL_JUDGE_PREFIX = "manual:"
+
+
+def target_key(name: str) -> str:
+    """How target names compare: case and spacing do not matter."""
+    return " ".join(name.casefold().split())
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class TargetEntry(_Section):
+    """A target and the block set it is designed with."""
+
+    target: str = Field(min_length=1)
+    blocks: str = Field(min_length=1)
+
+    @field_validator("target", "blocks")
+    @classmethod
+    def _stripped(cls, value: str) -> str:
+        value = value.strip()
+        if not value:
+            raise ValueError("must not be empty")
+        return value
+
+
+class IdfraSettings(_Section):
+    iterations: int = Field(DEFAULT_ITERATIONS, ge=1, le=100)
+    gif: bool = True  # record a GIF per robot build
+
+
+class BloxnetSettings(_Section):
+    candidates: int = Field(PAPER_CANDIDATES, ge=1, le=MAX_CANDIDATES)
+    corrections: int = Field(2, ge=0, le=MAX_CORRECTIONS)
+
+
+class RecognitionSettings(_Section):
+    n: list[int] = Field(default_factory=lambda: list(PAPER_N), min_length=1)
+    trials: int = Field(PAPER_RECOGNITION_TRIALS, ge=1, le=100)
+    model: str | None = None  # the evaluator; the designer's model when not given
+    base_url: str | None = None  # the evaluator's server; the designer's when not given
+
+    @field_validator("n")
+    @classmethod
+    def _list_lengths(cls, values: list[int]) -> list[int]:
+        for value in values:
+            if value < 2:
+                raise ValueError(f"each N must be at least 2 (the target and a distractor), got {value}")
+        if len(set(values)) != len(values):
+            raise ValueError(f"each N once, got {values}")
+        return values
+
+
+class FeasibilitySettings(_Section):
+    targets: list[str] | None = None  # None: the paper's six that the experiment has
+    trials: int = Field(PAPER_FEASIBILITY_TRIALS, ge=1, le=1000)
+
+
+class IterationsSettings(_Section):
+    judge: str = "rules"  # "rules" | "vlm" | "manual:verdicts.csv"
+
+    @field_validator("judge")
+    @classmethod
+    def _known_judge(cls, value: str) -> str:
+        if value in JUDGES:
+            return value
+        if value.startswith(MANUAL_JUDGE_PREFIX) and value[len(MANUAL_JUDGE_PREFIX) :].strip():
+            return value
+        raise ValueError(f'must be "rules", "vlm" or "manual:FILE.csv", got {value!r}')
+
+    @property
+    def manual_file(self) -> Path | None:
+        if not self.judge.startswith(MANUAL_JUDGE_PREFIX):
+            return None
+        return Path(self.judge[len(MANUAL_JUDGE_PREFIX) :].strip())
+
+
+class ExperimentSpec(_Section):
+    """What an experiment runs: targets × methods × runs, the agents, and the evaluation."""
+
+    name: str = "experiment"
+    targets: Literal["paper"] | list[str | TargetEntry] = PAPER
+    methods: list[Method] = Field(default_factory=lambda: list(METHODS), min_length=1)
+    runs: int = Field(PAPER_RUNS, ge=1, le=100)
+    seed: int = 0
+    agent: Literal["llm", "offline"] = "llm"
+    model: str = DEFAULT_MODEL
+    base_url: str | None = None
+    max_concurrent_requests: int = Field(DEFAULT_MAX_CONCURRENT_REQUESTS, ge=1, le=256)
+    idfra: IdfraSettings = Field(default_factory=IdfraSettings)
+    bloxnet: BloxnetSettings = Field(default_factory=BloxnetSettings)
+    recognition: RecognitionSettings = Field(default_factory=RecognitionSettings)
+    feasibility: FeasibilitySettings = Field(default_factory=FeasibilitySettings)
+    iterations: IterationsSettings = Field(default_factory=IterationsSettings)
+
+    @field_validator("methods")
+    @classmethod
+    def _methods_once(cls, values: list[Method]) -> list[Method]:
+        if len(set(values)) != len(values):
+            raise ValueError(f"each method once, got {values}")
+        return values
+
+    @field_validator("targets")
+    @classmethod
+    def _some_targets(cls, value: Any) -> Any:
+        if isinstance(value, list) and not value:
+            raise ValueError('name at least one target, or "paper"')
+        return value
+
+    @model_validator(mode="after")
+    def _resolvable(self) -> ExperimentSpec:
+        # resolution raises InputError naming the key; pydantic would reword a ValueError
+        self.target_entries()
+        self.feasibility_targets()
+        check_list_lengths(self)
+        return self
+
+    def target_entries(self) -> list[TargetEntry]:
+        """Every target with its block set, in spec order.
+
+        Raises:
+            InputError: an unknown target or block set, or a target named twice.
+        """
+        from idfra.blocks import load_blockset
+
+        if self.targets == PAPER:
+            return [TargetEntry(target=t, blocks=b) for t, b in PAPER_TARGETS]
+        entries: list[TargetEntry] = []
+        seen: set[str] = set()
+        for index, item in enumerate(self.targets):
+            where = f"targets[{index}]"
+            entry = item if isinstance(item, TargetEntry) else _paper_or_bundled(item, where)
+            try:
+                load_blockset(entry.blocks)
+            except InputError as exc:
+                raise InputError(f"{where}.blocks: unknown block set ({exc})") from None
+            if target_key(entry.target) in seen:
+                raise InputError(f"{where}: target {entry.target!r} is named twice")
+            seen.add(target_key(entry.target))
+            entries.append(entry)
+        return entries
+
+    def feasibility_targets(self) -> list[TargetEntry]:
+        """The targets of Table II (each with its own block set)."""
+        by_key = {target_key(e.target): e for e in self.target_entries()}
+        if self.feasibility.targets is None:
+            keys = [target_key(t) for t in PAPER_FEASIBILITY_TARGETS]
+            return [by_key[k] for k in keys if k in by_key]
+        chosen = []
+        for index, name in enumerate(self.feasibility.targets):
+            entry = by_key.get(target_key(name))
+            if entry is None:
+                raise InputError(
+                    f"feasibility.targets[{index}]: {name!r} is not one of the experiment's "
+                    "targets"
+                )
+            chosen.append(entry)
+        return chosen
+
+    @property
+    def evaluator_model(self) -> str:
+        return self.recognition.model or self.model
+
+    @property
+    def evaluator_base_url(self) -> str | None:
+        return self.recognition.base_url or self.base_url
+
+
+def _paper_or_bundled(name: str, where: str) -> TargetEntry:
+    """A target named alone: a paper target, or one whose name is a bundled block set."""
+    from idfra.blocks import bundled_names
+
+    name = name.strip()
+    if not name:
+        raise InputError(f"{where}: the target name is empty")
+    for target, blocks in PAPER_TARGETS:
+        if target_key(target) == target_key(name):
+            return TargetEntry(target=name, blocks=blocks)
+    set_name = "_".join(target_key(name).split())
+    if set_name in bundled_names():
+        return TargetEntry(target=name, blocks=set_name)
+    known = ", ".join(t for t, _ in PAPER_TARGETS)
+    raise InputError(
+        f"{where}: unknown target {name!r}: name a paper target ({known}) or give its block "
+        f'set: {{target = "{name}", blocks = "SET"}}'
+    )
+
+
+def _key_of(location: tuple[int | str, ...]) -> str:
+    key = ""
+    for part in location:
+        if isinstance(part, int):
+            key += f"[{part}]"
+        elif part in ("str", "TargetEntry", "list[union[str,TargetEntry]]", "literal['paper']"):
+            continue  # pydantic's names of union branches, not keys
+        else:
+            key += f".{part}" if key else str(part)
+    return key or "(top level)"
+
+
+def parse_spec(data: Mapping[str, Any], *, source: str = "spec") -> ExperimentSpec:
+    """A spec from parsed TOML; errors name ``source`` and the key."""
+    try:
+        return ExperimentSpec.model_validate(dict(data))
+    except InputError as exc:
+        raise InputError(f"{source}: {exc}") from None
+    except ValidationError as exc:
+        error = _most_specific(exc)
+        key = _key_of(tuple(error["loc"]))
+        if error["type"] == "extra_forbidden":
+            raise InputError(f"{source}: {key}: unknown key") from None
+        message = str(error["msg"]).removeprefix("Value error, ")
+        raise InputError(f"{source}: {key}: {message}") from None
+
+
+def _most_specific(exc: ValidationError) -> Any:
+    errors = exc.errors()
+    unknown = [e for e in errors if e["type"] == "extra_forbidden"]
+    return unknown[0] if unknown else max(errors, key=lambda e: len(e["loc"]))
+
+
+def load_spec(path: Path) -> ExperimentSpec:
+    """Read and validate a spec file. A ``manual:FILE`` judge is resolved beside the spec.
+
+    Raises:
+        InputError: unreadable, not TOML, an unknown key or a bad value (naming the key).
+    """
+    try:
+        data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read the spec ({exc.strerror})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{path}: not valid TOML ({exc})") from None
+    spec = parse_spec(data, source=str(path))
+    manual = spec.iterations.manual_file
+    if manual is not None and not manual.is_absolute():
+        resolved = (Path(path).parent / manual).resolve()
+        judge = f"{MANUAL_JUDGE_PREFIX}{resolved}"
+        spec = spec.model_copy(update={"iterations": IterationsSettings(judge=judge)})
+    return spec
+
+
+def check_model_access(spec: ExperimentSpec, env: Mapping[str, str] | None = None) -> None:
+    """``agent = "llm"`` needs a key or a server before any task starts.
+
+    Raises:
+        ConfigError: naming the ``agent`` key.
+    """
+    env = os.environ if env is None else env
+    if spec.agent != "llm":
+        return
+    if env.get("OPENAI_API_KEY", "").strip() or spec.base_url or env.get("OPENAI_BASE_URL"):
+        return
+    raise ConfigError(
+        'agent: "llm" needs a model server: set OPENAI_API_KEY, or give base_url in the spec '
+        '(or OPENAI_BASE_URL); or use agent = "offline"'
+    )
+
+
+def evaluator_configured(spec: ExperimentSpec, env: Mapping[str, str] | None = None) -> bool:
+    """Whether Table I (and the vlm judge) can ask a model."""
+    env = os.environ if env is None else env
+    return bool(
+        env.get("OPENAI_API_KEY", "").strip()
+        or spec.evaluator_base_url
+        or env.get("OPENAI_BASE_URL", "").strip()
+    )
+
+
+def check_list_lengths(spec: ExperimentSpec) -> None:
+    """Every N of Table I fits the distractor pool of every target.
+
+    Raises:
+        InputError: naming ``recognition.n[i]``.
+    """
+    from idfra.evaluation.distractors import distractor_pool
+
+    entries = spec.target_entries()
+    for index, n in enumerate(spec.recognition.n):
+        for entry in entries:
+            available = len(distractor_pool(entry.target))
+            if n - 1 > available:
+                raise InputError(
+                    f"recognition.n[{index}]: N = {n} needs {n - 1} distractors but the pool "
+                    f"has {available} for {entry.target!r}"
+                )
