@@ -29,6 +29,12 @@ RENDER_TARGET_M = (0.0, 0.0, 0.1)
 RENDER_FOV_DEG = 10.0
 RENDER_DISTANCE_M = RENDER_HALF_WIDTH_M / math.tan(math.radians(RENDER_FOV_DEG / 2.0))
 BACKGROUND_RGB = (235, 238, 242)
+# fitted renders (recognition, survey): the structure spans this share of the image
+FIT_FILL = 0.8
+FIT_MIN_EXTENT_M = 0.02
+SEGMENT_BODY_MASK = (
+    (1 << 24) - 1
+)  # PyBullet's segmentation: body id in the low 24 bits  # a window never narrower than this (a single small block)
 
 
 @dataclass(frozen=True)
@@ -47,17 +53,40 @@ VIEWS: dict[str, CameraView] = {
 }
 
 
-def render_world(world: StabilityWorld, view: str, size: int = RENDER_SIZE_PX) -> np.ndarray:
+@dataclass(frozen=True)
+class Framing:
+    """What the camera looks at (world metres) and the half width of the window there."""
+
+    target: tuple[float, float, float] = RENDER_TARGET_M
+    half_width_m: float = RENDER_HALF_WIDTH_M
+
+    @property
+    def distance_m(self) -> float:
+        return self.half_width_m / math.tan(math.radians(RENDER_FOV_DEG / 2.0))
+
+
+def render_world(
+    world: StabilityWorld, view: str, size: int = RENDER_SIZE_PX, framing: Framing | None = None
+) -> np.ndarray:
     """An RGB image (size × size × 3, uint8) of a world with visual shapes."""
+    return _capture(world, view, size, framing)[0]
+
+
+def _capture(
+    world: StabilityWorld, view: str, size: int, framing: Framing | None
+) -> tuple[np.ndarray, np.ndarray]:
+    """The RGB image and the body id under each pixel (-1: background)."""
     if view not in VIEWS:
         raise InputError(f"unknown view {view!r} (choose from {', '.join(VIEWS)})")
+    framing = framing or Framing()
     camera = VIEWS[view]
     direction = np.asarray(camera.direction) / np.linalg.norm(camera.direction)
-    target = np.asarray(RENDER_TARGET_M)
-    eye = target + RENDER_DISTANCE_M * direction
+    target = np.asarray(framing.target)
+    distance = framing.distance_m
+    eye = target + distance * direction
     view_matrix = world.client.computeViewMatrix(eye.tolist(), target.tolist(), list(camera.up))
     projection = world.client.computeProjectionMatrixFOV(
-        RENDER_FOV_DEG, 1.0, RENDER_DISTANCE_M / 4.0, RENDER_DISTANCE_M * 2.0
+        RENDER_FOV_DEG, 1.0, distance / 4.0, distance * 2.0
     )
     _, _, rgba, _, segmentation = world.client.getCameraImage(
         size,
@@ -69,9 +98,10 @@ def render_world(world: StabilityWorld, view: str, size: int = RENDER_SIZE_PX) -
         shadow=1,
     )
     image = np.reshape(np.asarray(rgba, dtype=np.uint8), (size, size, 4))[:, :, :3].copy()
-    background = np.reshape(np.asarray(segmentation), (size, size)) < 0
-    image[background] = BACKGROUND_RGB
-    return image
+    bodies = np.reshape(np.asarray(segmentation), (size, size)) & SEGMENT_BODY_MASK
+    bodies[np.reshape(np.asarray(segmentation), (size, size)) < 0] = -1
+    image[bodies < 0] = BACKGROUND_RGB
+    return image, bodies
 
 
 def render_plan(
@@ -85,6 +115,64 @@ def render_plan(
         if settle:
             world.settle(stop_when_unstable=False)
         return render_world(world, view, size)
+
+
+def fitted_framing(world: StabilityWorld, view: str, fill: float = FIT_FILL) -> Framing:
+    """A window around the world's blocks as the camera sees them, so their extent spans
+    ``fill`` of the image along its longer axis (the image is square)."""
+    if not world.bodies:
+        return Framing()
+    corners = []
+    for body in world.bodies:
+        low, high = world.client.getAABB(body)
+        corners += [(x, y, z) for x in (low[0], high[0]) for y in (low[1], high[1])
+                    for z in (low[2], high[2])]  # fmt: skip
+    points = np.asarray(corners)
+    camera = VIEWS[view]
+    forward = -np.asarray(camera.direction) / np.linalg.norm(camera.direction)
+    right = np.cross(forward, camera.up)
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    centre = (points.min(axis=0) + points.max(axis=0)) / 2.0
+    across = (points - centre) @ right
+    upward = (points - centre) @ up
+    # shift the centre so the projected box is centred, then size the window to it
+    centre = (
+        centre + right * (across.max() + across.min()) / 2 + up * (upward.max() + upward.min()) / 2
+    )
+    extent = max(across.max() - across.min(), upward.max() - upward.min(), FIT_MIN_EXTENT_M)
+    return Framing(target=tuple(float(v) for v in centre), half_width_m=extent / 2.0 / fill)
+
+
+@dataclass(frozen=True)
+class FittedRender:
+    image: np.ndarray
+    fill: float  # the structure's pixel extent over the image's shorter side (0..1)
+
+
+def render_plan_fitted(
+    plan: AssemblyPlan, *, view: str = "iso", size: int = RENDER_SIZE_PX, fill: float = FIT_FILL
+) -> FittedRender:
+    """The settled plan in its planned colours, the camera fitted to the structure's box."""
+    plan = resolve_heights(plan)
+    with StabilityWorld(visual=True) as world:
+        for block in plan.blocks:
+            world.add(block)
+        world.settle(stop_when_unstable=False)
+        image, bodies = _capture(world, view, size, fitted_framing(world, view, fill))
+        blocks = np.isin(bodies, world.bodies)
+    return FittedRender(image=image, fill=structure_fill(blocks))
+
+
+def structure_fill(mask: np.ndarray) -> float:
+    """How much of the image's shorter side the masked pixels span (the longer of their box's
+    width and height)."""
+    rows = np.flatnonzero(mask.any(axis=1))
+    cols = np.flatnonzero(mask.any(axis=0))
+    if not len(rows):
+        return 0.0
+    span = max(rows[-1] - rows[0] + 1, cols[-1] - cols[0] + 1)
+    return round(float(span) / min(mask.shape), 4)
 
 
 def save_png(image: np.ndarray, path: Path) -> None:

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 from pydantic import BaseModel
 
 from idfra.errors import InputError
-from idfra.evaluation.iterations import read_run
+from idfra.evaluation.runs import selected_design
 
 if TYPE_CHECKING:
     from idfra.blocks import BlockSet
@@ -50,21 +50,18 @@ class FeasibilityTable(BaseModel):
 
 
 def resolve_plan(source: Path, blocks: str | None) -> PlanEntry:
-    """A plan file (needs ``blocks``) or a run directory (its final plan and block set)."""
+    """A plan file (needs ``blocks``) or a run directory of either method (its final plan and
+    block set)."""
     from idfra.blocks import load_blockset
     from idfra.plan import load_plan
 
     if source.is_dir():
-        summary = read_run(source)
-        final = summary.get("final_plan")
-        if not isinstance(final, str):
-            raise InputError(f"{source}: the run has no final plan yet (unfinished run?)")
-        plan = load_plan(source / final)
-        blockset_name = blocks or summary.get("blockset")
-        if not isinstance(blockset_name, str):
-            raise InputError(f"{source}: run.json names no block set; pass --blocks")
-        target = summary.get("target")
-        name = target if isinstance(target, str) and target else source.name
+        design = selected_design(source)
+        plan = load_plan(design.plan_path)
+        blockset_name = blocks or design.blockset
+        if blockset_name is None:
+            raise InputError(f"{source}: the run names no block set; pass --blocks")
+        name = design.target or source.name
         return PlanEntry(str(source), name, plan, load_blockset(blockset_name))
     if not source.is_file():
         raise InputError(f"{source}: no such plan file or run directory")

@@ -18,7 +18,6 @@ from pydantic import BaseModel, model_validator
 
 from idfra.errors import InputError, LLMAnswerError
 from idfra.evaluation.distractors import normalise, sample_candidates
-from idfra.evaluation.iterations import iteration_render, read_run
 
 if TYPE_CHECKING:
     import numpy as np
@@ -187,14 +186,15 @@ def summarise(
 
 
 def resolve_image(source: Path) -> tuple[Path, str | None]:
-    """An image file as given, or a run directory's selected render; plus the run's target."""
+    """An image file as given, or a run directory's selected render (an ``idfra run`` or an
+    ``idfra bloxnet`` directory); plus the run's target."""
+    from idfra.evaluation.runs import selected_design
+
     if source.is_dir():
-        summary = read_run(source)
-        selected = summary.get("selected_iteration")
-        if not isinstance(selected, int):
-            raise InputError(f"{source}: the run has no selected iteration yet (unfinished run?)")
-        target = summary.get("target")
-        return iteration_render(source, selected), target if isinstance(target, str) else None
+        design = selected_design(source)
+        if design.render is None:
+            raise InputError(f"{source}: the selected design has no render.png")
+        return design.render, design.target
     if not source.is_file():
         raise InputError(f"{source}: no such image or run directory")
     return source, None

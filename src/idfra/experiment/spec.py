@@ -97,7 +97,9 @@ class RecognitionSettings(_Section):
     def _list_lengths(cls, values: list[int]) -> list[int]:
         for value in values:
             if value < 2:
-                raise ValueError(f"each N must be at least 2 (the target and a distractor), got {value}")
+                raise ValueError(
+                    f"each N must be at least 2 (the target and a distractor), got {value}"
+                )
         if len(set(values)) != len(values):
             raise ValueError(f"each N once, got {values}")
         return values
@@ -203,8 +205,7 @@ class ExperimentSpec(_Section):
             entry = by_key.get(target_key(name))
             if entry is None:
                 raise InputError(
-                    f"feasibility.targets[{index}]: {name!r} is not one of the experiment's "
-                    "targets"
+                    f"feasibility.targets[{index}]: {name!r} is not one of the experiment's targets"
                 )
             chosen.append(entry)
         return chosen
