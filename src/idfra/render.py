@@ -31,10 +31,8 @@ RENDER_DISTANCE_M = RENDER_HALF_WIDTH_M / math.tan(math.radians(RENDER_FOV_DEG /
 BACKGROUND_RGB = (235, 238, 242)
 # fitted renders (recognition, survey): the structure spans this share of the image
 FIT_FILL = 0.8
-FIT_MIN_EXTENT_M = 0.02
-SEGMENT_BODY_MASK = (
-    (1 << 24) - 1
-)  # PyBullet's segmentation: body id in the low 24 bits  # a window never narrower than this (a single small block)
+FIT_MIN_EXTENT_M = 0.02  # a window never narrower than this (a single small block)
+SEGMENT_BODY_MASK = (1 << 24) - 1  # PyBullet's segmentation: the body id is in the low 24 bits
 
 
 @dataclass(frozen=True)

@@ -1,5 +1,5 @@
 """`idfra bloxnet` end to end: offline on giraffe, and with the LLM against a real local
-Chat Completions server scripted by temperature (0.5 design, 0.25 correction, 0 rating)."""
+Chat Completions server scripted by temperature (0.5 design, 0 correction and rating)."""
 
 from __future__ import annotations
 
@@ -31,8 +31,9 @@ def bloxnet(*args: str, api_key: str | None = None) -> subprocess.CompletedProce
 def test_offline_giraffe_selects_a_stable_candidate(tmp_path: Path):
     out = tmp_path / "bx"
     done = bloxnet(
-        "giraffe", "--blocks", "giraffe", "--agent", "offline", "--out", str(out), "--json"
-    )
+        "giraffe", "--blocks", "giraffe", "--agent", "offline", "-n", "3", "--out", str(out),
+        "--json",
+    )  # fmt: skip
     assert done.returncode == 0, done.stderr
     summary = json.loads(done.stdout)
     assert summary["agent"] == "offline" and summary["usage"] is None
@@ -86,6 +87,22 @@ GUESSES = json.dumps({"description": "legs under a slab", "guesses": ["table", "
 RATINGS: list[str] = []
 
 
+def is_correction(request: dict) -> bool:
+    return "is unstable and falls" in "\n".join(message_texts(request))
+
+
+def corrections_then_ratings(corrections: list[str]):
+    """Temperature 0 serves the corrections (in order) and the rating stages."""
+    queue = list(corrections)
+
+    def reply(request: dict) -> str:
+        if is_correction(request):
+            return queue.pop(0) if len(queue) > 1 else queue[0]
+        return rating_answers(request)
+
+    return reply
+
+
 def test_llm_baseline_corrects_rates_and_selects_the_stable_best_rated(fake_openai, tmp_path):
     unstable, stable = positions(50), positions(32.5)
     # candidate 0 falls and stays unstable through both corrections, though rated best
@@ -93,14 +110,14 @@ def test_llm_baseline_corrects_rates_and_selects_the_stable_best_rated(fake_open
     fake_openai.default = by_temperature(
         {
             0.5: design_dialogue(unstable) + design_dialogue(stable) + design_dialogue(stable),
-            0.25: [positions(52), positions(55)],  # each correction still falls
-            0.0: rating_answers,
+            # corrections run at 0 as in the release; each correction still falls
+            0.0: corrections_then_ratings([positions(52), positions(55)]),
         }
     )
     out = tmp_path / "bx"
     done = bloxnet(
         "giraffe", "-b", "giraffe", "--agent", "llm", "--base-url", fake_openai.url,
-        "--out", str(out), "--json", api_key=SECRET,
+        "-n", "3", "--out", str(out), "--json", api_key=SECRET,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
     summary = json.loads(done.stdout)
@@ -111,7 +128,8 @@ def test_llm_baseline_corrects_rates_and_selects_the_stable_best_rated(fake_open
     assert "highest rating 4" in summary["selection_reason"]
     assert json.loads((out / "final_plan.json").read_text())["blocks"][5]["position"]["x"] == 32.5
 
-    corrections = [r for r in fake_openai.requests if r.get("temperature") == 0.25]
+    corrections = [r for r in fake_openai.requests if is_correction(r)]
+    assert all(r["temperature"] == 0.0 for r in corrections)
     assert len(corrections) == 2 == len(first["corrections"])
     fell = first["corrections"][0]["instability"]
     assert fell["name"] == "long neck" and fell["displacement_mm"] > 10
@@ -119,7 +137,9 @@ def test_llm_baseline_corrects_rates_and_selects_the_stable_best_rated(fake_open
     assert 'block 6 "long neck" is unstable and falls' in text
     assert f"{fell['moved_mm'][0]:.2f} mm in x" in text
     assert len(image_urls(corrections[0])) == 2  # the front and side views, block in red
-    rated = [r for r in fake_openai.requests if r.get("temperature") == 0.0]
+    rated = [
+        r for r in fake_openai.requests if r.get("temperature") == 0.0 and not is_correction(r)
+    ]
     assert len(rated) == 6 and all(len(image_urls(r)) == 1 for r in rated)
     assert json.loads((out / "candidates" / "00" / "rating.json").read_text())["guesses"] == [
         "table",
@@ -136,7 +156,7 @@ def test_every_candidate_is_its_own_design_sample(fake_openai, tmp_path: Path):
     fake_openai.default = by_temperature({0.5: positions(32.5), 0.0: rating_answers})
     done = bloxnet(
         "giraffe", "-b", "giraffe", "--agent", "llm", "--base-url", fake_openai.url,
-        "--out", str(tmp_path / "bx"), "--json", api_key=SECRET,
+        "-n", "3", "--out", str(tmp_path / "bx"), "--json", api_key=SECRET,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
     assert sum(1 for r in fake_openai.requests if r.get("temperature") == 0.5) == 3 * 4

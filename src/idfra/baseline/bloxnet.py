@@ -30,7 +30,7 @@ from idfra.plan import AssemblyPlan
 from idfra.render import render_plan, save_png
 from idfra.storage import write_json_atomic
 
-DEFAULT_CANDIDATES = 3
+DEFAULT_CANDIDATES = 10  # the release's num_structures and its Fig. 3b
 DEFAULT_CORRECTIONS = 2
 MAX_CANDIDATES = 20
 MAX_CORRECTIONS = 5

@@ -18,7 +18,6 @@ from idfra.agents.llm.schemas import PlanAnswer
 from idfra.agents.offline import OfflineReplanner
 from idfra.baseline.stability import Instability
 from idfra.check import CheckReport
-from idfra.config import TEMPERATURES
 from idfra.geometry import resolve_heights
 from idfra.llm import LLMClient, system_message, user_message
 from idfra.llm.messages import ImageDetail
@@ -26,6 +25,7 @@ from idfra.plan import AssemblyPlan
 from idfra.render import render_plan
 
 CORRECT_STAGE = "bloxnet.correct"
+CORRECTION_TEMPERATURE = 0.0  # the release's default temperature for every non-design call
 HIGHLIGHT_RGBA = (1.0, 0.0, 0.0, 1.0)
 OTHER_RGBA = (1.0, 1.0, 1.0, 1.0)
 CORRECTION_VIEWS = ("front", "side")
@@ -77,7 +77,7 @@ class LLMCorrector:
         self,
         client: LLMClient,
         *,
-        temperature: float = TEMPERATURES.position,
+        temperature: float = CORRECTION_TEMPERATURE,
         images: bool = True,
         image_detail: ImageDetail = "auto",
     ) -> None:

@@ -99,10 +99,20 @@ def evaluate_experiment(
                     "fill": d.fill,
                 }
                 for d in designs
-            ],  # fmt: skip
+            ],
         },
     )
     return summary
+
+
+def _render_entry(design: Design, root: Path) -> dict[str, Any]:
+    return {
+        "method": design.method,
+        "target": design.target,
+        "run": design.run,
+        "image": str(design.render.relative_to(root)),
+        "fill": design.fill,
+    }
 
 
 def _evaluator(

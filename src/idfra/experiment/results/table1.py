@@ -201,8 +201,13 @@ def markdown(table: Table1) -> str:
             f"| {row['n']} | {row['method']} | {row['top1']:.2f}% | {row['mean_rank']:.2f} | "
             f"{row['relative_rank']:.2f}% | {row['trials']} | {row['failed']} |"
         )
-    out += ["", "## Per target", "", "| target | N | Method | Top-1 | Average Ranking | "
-            "Relative Ranking | trials | failed |", "|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    out += [
+        "",
+        "## Per target",
+        "",
+        "| target | N | Method | Top-1 | Average Ranking | Relative Ranking | trials | failed |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for row in sorted(table.per_target, key=lambda r: (r["target"], r["n"])):
         out.append(
             f"| {row['target']} | {row['n']} | {row['method']} | {row['top1']:.2f}% | "
