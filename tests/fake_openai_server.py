@@ -78,6 +78,8 @@ class FakeOpenAIServer:
         self._lock = threading.Lock()
         self._server: ThreadingHTTPServer | None = None
         self._thread: threading.Thread | None = None
+        self.in_flight = 0  # chat requests being answered now
+        self.max_in_flight = 0  # the most answered at once since start
 
     # -- scripting and inspection ---------------------------------------------------------
     def push(self, *replies: Reply) -> None:
@@ -146,6 +148,15 @@ class FakeOpenAIServer:
         with self._lock:
             self.received.append(Recorded(path, headers, body))
 
+    def _enter(self) -> None:
+        with self._lock:
+            self.in_flight += 1
+            self.max_in_flight = max(self.max_in_flight, self.in_flight)
+
+    def _leave(self) -> None:
+        with self._lock:
+            self.in_flight -= 1
+
 
 class _Handler(BaseHTTPRequestHandler):
     fake: FakeOpenAIServer
@@ -166,6 +177,13 @@ class _Handler(BaseHTTPRequestHandler):
             return
         headers = {name.lower(): value for name, value in self.headers.items()}
         self.fake._record(self.path, headers, body)
+        self.fake._enter()
+        try:
+            self._answer(body)
+        finally:
+            self.fake._leave()
+
+    def _answer(self, body: dict[str, Any]) -> None:
         reply = self.fake._next_reply(body)
         if reply.delay_s:
             time.sleep(reply.delay_s)
@@ -295,3 +313,48 @@ def image_details(request: dict[str, Any]) -> list[str | None]:
         for part in message["content"]
         if part.get("type") == "image_url"
     ]
+
+
+# -- the recognition test (Table I) ----------------------------------------------------------
+def shown_names(request: dict[str, Any]) -> list[str]:
+    """The candidate names a recognition request lists (its first JSON list line)."""
+    for message in request.get("messages", []):
+        if message.get("role") != "user":
+            continue
+        for text in message_texts({"messages": [message]}):
+            for line in text.splitlines():
+                if line.startswith("["):
+                    return list(json.loads(line))
+    return []
+
+
+def is_reask(request: dict[str, Any]) -> bool:
+    """Whether the request re-asks after an invalid answer (it carries that answer)."""
+    return any(m.get("role") == "assistant" for m in request.get("messages", []))
+
+
+def alphabetical_ranker(
+    invalid: Callable[[list[str]], bool] = lambda names: False,
+) -> Callable[[dict[str, Any]], str]:
+    """Ranking answers that are known in advance: the names shown, sorted case-insensitively.
+
+    The first question (and its re-asks) whose names satisfy ``invalid`` gets an answer that
+    leaves a name out every time, so that trial stays without a valid ranking.
+    """
+    state = {"invalid_open": True, "in_invalid": False}
+    lock = threading.Lock()
+
+    def reply(request: dict[str, Any]) -> str:
+        names = shown_names(request)
+        with lock:
+            if not is_reask(request):
+                state["in_invalid"] = state["invalid_open"] and invalid(names)
+                if state["in_invalid"]:
+                    state["invalid_open"] = False
+            broken = state["in_invalid"]
+        ranking = sorted(names, key=str.casefold)
+        if broken:
+            ranking = ranking[1:]
+        return json.dumps({"ranking": ranking})
+
+    return reply

@@ -1,0 +1,102 @@
+"""Table I with the local scripted server (ranking answers known in advance), and the other
+result files of an experiment directory."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from idfra.evaluation.distractors import all_names
+from idfra.experiment import evaluate_experiment
+from tests.experiment.helpers import experiment_dir
+from tests.fake_openai_server import FakeOpenAIServer, alphabetical_ranker, is_reask, shown_names
+
+FIRST, LAST = "Aardvark den", "Zzyzx tower"  # sort before and after every pool name
+
+
+def spec(base_url: str | None, runs: int = 2) -> dict:
+    value: dict = {
+        "name": "t1",
+        "targets": [{"target": FIRST, "blocks": "giraffe"}, {"target": LAST, "blocks": "house"}],
+        "runs": runs,
+        "agent": "offline",
+        "model": "designer-model",
+        "idfra": {"iterations": 2},
+        "recognition": {"n": [5, 10], "trials": 2, "model": "judge-model"},
+        "feasibility": {"targets": []},
+    }
+    if base_url:
+        value["recognition"]["base_url"] = base_url
+    return value
+
+
+def test_table1_counts_an_answer_that_stays_invalid_as_rank_n(tmp_path: Path):
+    names = [n.casefold() for n in all_names()]
+    assert FIRST.casefold() < min(names) and LAST.casefold() > max(names)
+    with FakeOpenAIServer() as server:
+        # the first list of 5 names holding FIRST (idfra, run 0, N = 5, trial 0) stays invalid
+        server.default = alphabetical_ranker(
+            invalid=lambda shown: len(shown) == 5 and FIRST in shown
+        )
+        root = experiment_dir(tmp_path / "exp", spec(server.url), [(0, True, True)] * 2)
+        summary = evaluate_experiment(root, env={})
+        asked = [r for r in server.requests if not is_reask(r)]
+    assert summary["table1"] == [
+        {"method": "idfra", "n": 5, "top1": 37.5, "mean_rank": 3.5, "relative_rank": 70.0,
+         "trials": 8, "failed": 1},
+        {"method": "bloxnet", "n": 5, "top1": 50.0, "mean_rank": 3.0, "relative_rank": 60.0,
+         "trials": 8, "failed": 0},
+        {"method": "idfra", "n": 10, "top1": 50.0, "mean_rank": 5.5, "relative_rank": 55.0,
+         "trials": 8, "failed": 0},
+        {"method": "bloxnet", "n": 10, "top1": 50.0, "mean_rank": 5.5, "relative_rank": 55.0,
+         "trials": 8, "failed": 0},
+    ]  # fmt: skip
+    results = root / "results"
+    lines = [json.loads(x) for x in (results / "recognition_trials.jsonl").read_text().splitlines()]
+    assert len(lines) == 2 * 2 * 2 * 2 * 2 == len(asked)
+    assert [line["candidates"] for line in lines] == [shown_names(r) for r in asked]
+    failed = [line for line in lines if line["error"]]
+    assert len(failed) == 1
+    assert failed[0] | {"error": None, "candidates": None, "image": None} == {
+        "method": "idfra", "target": FIRST, "run": 0, "n": 5, "trial": 0, "image": None,
+        "candidates": None, "ranking": None, "target_rank": 5, "error": None,
+    }  # fmt: skip
+    # both methods' designs of a target in a run are ranked against the same lists
+    key = ("target", "run", "n", "trial")
+    lists = {}
+    for line in lines:
+        lists.setdefault(tuple(line[k] for k in key), []).append(line["candidates"])
+    assert all(len(v) == 2 and v[0] == v[1] for v in lists.values())
+    assert "| 5 | idfra | 37.50% | 3.50 | 70.00% | 8 | 1 |" in (results / "table1.md").read_text()
+    assert "Evaluator model: judge-model" in (results / "table1.md").read_text()
+    csv_rows = (results / "table1.csv").read_text().splitlines()
+    assert csv_rows[0] == "method,n,target,top1,mean_rank,relative_rank,trials,failed"
+    # run 0: ranks 5 (failed) and 1; run 1: 1 and 1
+    assert f"idfra,5,{FIRST},75.0,2.0,40.0,4,1" in csv_rows
+    evaluation = json.loads((results / "evaluation.json").read_text())
+    assert evaluation["evaluator_model"] == "judge-model"
+    assert len(evaluation["renders"]) == 8
+    assert all(r["fill"] >= 0.6 for r in evaluation["renders"])
+
+
+def test_without_a_model_table1_is_not_assessed_and_the_rest_is_written(tmp_path: Path):
+    root = experiment_dir(tmp_path / "exp", spec(None, 1), [(0, True, True), (1, True, True)])
+    summary = evaluate_experiment(root, env={})
+    assert set(summary) == {"spec", "tasks", "table1", "table2", "fig5", "cost_usd"}
+    assert summary["tasks"] == {"total": 4, "completed": 4, "failed": 0}
+    assert summary["table1"] == [] and summary["table2"] == []
+    assert summary["fig5"] == {"iterations": [1], "mean": [0.0], "std": [0.0]}
+    assert summary["cost_usd"] == {"idfra": 0.0, "bloxnet": 0.0}
+    results = root / "results"
+    assert "not assessed: no model server configured" in (results / "table1.md").read_text()
+    assert json.loads((results / "summary.json").read_text()) == summary
+    pairs = json.loads((results / "survey" / "pairs.json").read_text())["pairs"]
+    assert [(p["target"], p["run"]) for p in pairs] == [(FIRST, 0), (LAST, 0)]
+    for pair in pairs:
+        assert set(pair) == {"id", "target", "run", "left", "right"}
+        assert {pair["left"]["method"], pair["right"]["method"]} == {"idfra", "bloxnet"}
+        for side in ("left", "right"):
+            assert (results / "survey" / pair[side]["image"]).is_file()
+    again = evaluate_experiment(root, env={})
+    assert again == summary
+    assert json.loads((results / "survey" / "pairs.json").read_text())["pairs"] == pairs
