@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from idfra.errors import InputError
-from idfra.experiment.backends import Submission, open_backend
+from idfra.experiment.backends import Backend, Submission, open_backend
 from idfra.experiment.record import (
     RECORD_FILE,
     ExperimentRecord,
@@ -114,8 +114,11 @@ def run_experiment(
     address: str | None = None,
     progress: ProgressSink | None = None,
     say: Callable[[str], None] = lambda message: None,
+    backend: Backend | None = None,
 ) -> ExperimentRecord:
     """Every task of ``spec`` into ``root``; returns the final record.
+
+    ``backend`` replaces the one ``workers`` and ``address`` choose (tests script outcomes).
 
     Raises:
         InputError: the directory holds another spec; bad ``--workers`` / ``--address``.
@@ -140,7 +143,7 @@ def run_experiment(
         say(f"{done} of {len(tasks)} tasks already complete: skipped")
     if not todo:
         return record
-    backend = open_backend(
+    backend = backend or open_backend(
         TaskSettings.of(spec),
         root,
         spec.max_concurrent_requests,
