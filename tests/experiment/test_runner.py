@@ -72,7 +72,8 @@ def test_a_failed_task_is_retried_once_then_recorded_and_the_rest_goes_on(tmp_pa
     assert saved == record.model_dump(mode="json")
     idfra, bloxnet = saved["tasks"]
     assert idfra["status"] == "completed" and idfra["attempts"] == 2 and idfra["error"] is None
-    assert idfra["worker"] == {"host": "host-a", "pid": 42} and idfra["cost_usd"] == 0.25
+    assert idfra["worker"] == {"host": "host-a", "pid": 42, "max_rss_mb": None}
+    assert idfra["cost_usd"] == 0.25
     assert idfra["run_dir"] == "runs/idfra/giraffe/0" and idfra["seconds"] == 1.5
     assert bloxnet["status"] == "failed" and bloxnet["error"] == "boom 2"
     assert sum("retrying" in line for line in sink.lines) == 2

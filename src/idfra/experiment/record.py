@@ -19,6 +19,7 @@ RECORD_FILE = "experiment.json"
 class WorkerInfo(BaseModel):
     host: str
     pid: int
+    max_rss_mb: float | None = None  # the worker's peak resident memory after the task
 
 
 class TaskRecord(BaseModel):

@@ -175,7 +175,7 @@ def run_experiment(
 def _record_outcome(entry: TaskRecord, submission: Submission, outcome: TaskOutcome) -> str:
     entry.status = outcome.status
     entry.seconds = outcome.seconds
-    entry.worker = WorkerInfo(host=outcome.host, pid=outcome.pid)
+    entry.worker = WorkerInfo(host=outcome.host, pid=outcome.pid, max_rss_mb=outcome.max_rss_mb)
     entry.cost_usd = outcome.cost_usd
     entry.attempts = submission.attempt
     entry.error = outcome.error
@@ -184,3 +184,18 @@ def _record_outcome(entry: TaskRecord, submission: Submission, outcome: TaskOutc
     if outcome.status == "completed":
         return f"done: {what} in {outcome.seconds:.1f} s (${outcome.cost_usd:.4f})"
     return f"failed: {what} (attempt {submission.attempt}): {outcome.error}"
+
+
+def check_address(address: str | None) -> None:
+    """``--address``: "auto", "ray://HOST:PORT" or "HOST:PORT" (Ray's own forms).
+
+    Raises:
+        InputError: anything else.
+    """
+    import re
+
+    if address is None or address == "auto":
+        return
+    if re.fullmatch(r"(ray://)?[A-Za-z0-9_.\-\[\]:]+:\d{1,5}", address):
+        return
+    raise InputError(f"--address must be auto, ray://HOST:PORT or HOST:PORT, got {address!r}")

@@ -123,6 +123,7 @@ class TaskOutcome:
     pid: int
     cost_usd: float
     error: str | None = None
+    max_rss_mb: float | None = None  # the worker process's peak resident memory so far
 
 
 def execute_task(
@@ -150,7 +151,15 @@ def execute_task(
         pid=os.getpid(),
         cost_usd=run_cost_usd(folder),
         error=error or (None if is_complete(task, root) else "the run left no final plan"),
+        max_rss_mb=peak_rss_mb(),
     )
+
+
+def peak_rss_mb() -> float:
+    """This process's peak resident memory (Linux reports KiB)."""
+    import resource
+
+    return round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, 1)
 
 
 def run_cost_usd(folder: Path) -> float:
