@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import io
 import math
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +18,7 @@ from idfra.errors import InputError
 from idfra.geometry import resolve_heights
 from idfra.physics import StabilityWorld
 from idfra.plan import AssemblyPlan
+from idfra.sim.cameras import CameraView
 from idfra.storage import write_bytes_atomic
 
 RENDER_SIZE_PX = 512
@@ -33,14 +33,6 @@ BACKGROUND_RGB = (235, 238, 242)
 FIT_FILL = 0.8
 FIT_MIN_EXTENT_M = 0.02  # a window never narrower than this (a single small block)
 SEGMENT_BODY_MASK = (1 << 24) - 1  # PyBullet's segmentation: the body id is in the low 24 bits
-
-
-@dataclass(frozen=True)
-class CameraView:
-    """Where an orthographic camera looks from (a direction from the target) and its up."""
-
-    direction: tuple[float, float, float]
-    up: tuple[float, float, float]
 
 
 VIEWS: dict[str, CameraView] = {

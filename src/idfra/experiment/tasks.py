@@ -176,20 +176,20 @@ def run_cost_usd(folder: Path) -> float:
 
 
 def _client(settings: TaskSettings, folder: Path, limiter: RequestLimiter | None) -> Any:
-    from idfra.llm import LLMClient
+    from idfra.agents.factory import ModelSettings, llm_client
 
-    return LLMClient(
-        model=settings.model,
-        base_url=settings.base_url,
-        run_dir=folder,
-        request_slot=limiter.slot if limiter is not None else None,
+    model = ModelSettings.layered(
+        command_line={"model": settings.model, "base_url": settings.base_url}
+    )
+    return llm_client(
+        model, folder, needs='agent = "llm"', request_slot=limiter.slot if limiter else None
     )
 
 
 def _run_idfra(
     task: Task, settings: TaskSettings, folder: Path, limiter: RequestLimiter | None
 ) -> None:
-    from idfra.agents.llm import llm_agents
+    from idfra.agents.factory import build_agents
     from idfra.agents.offline import offline_agents
     from idfra.pipeline import Loop, RunConfig, RunStore, resume_records
     from idfra.robot_builder import RobotBuilder
@@ -210,12 +210,8 @@ def _run_idfra(
             gif=settings.gif,
         )
         records = []
-    if config.agent == "llm":
-        agents = llm_agents(_client(settings, folder, limiter))
-        fallback = offline_agents(seed=config.seed).designer
-    else:
-        agents = offline_agents(seed=config.seed)
-        fallback = None
+    agents = build_agents(config, folder, request_slot=limiter.slot if limiter else None)
+    fallback = offline_agents(seed=config.seed).designer if config.agent == "llm" else None
     Loop(config, agents, RobotBuilder(), store, fallback_designer=fallback).run(records)
 
 
