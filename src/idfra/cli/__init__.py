@@ -49,6 +49,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "robot",
     "schema",
     "evaluate",
+    "experiment",
 )
 
 __all__ = ["COMMAND_MODULES", "main", "register_commands"]

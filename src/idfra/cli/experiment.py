@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from idfra.cli.app import JsonOption, app, print_json, say_unless, stderr, stdout
+from idfra.cli.app import JsonOption, app, print_json, say_unless, stderr
 
 experiment_app = typer.Typer(
     help="Experiments: targets × methods × runs from a TOML spec, then Table I, Table II, "
@@ -84,12 +84,14 @@ def run_command(
             )  # fmt: skip
             return
         for task in tasks:
-            stdout.print(
+            typer.echo(
                 f"{task.method:8} {task.target!r} run {task.run} (blocks {task.blocks}, "
                 f"seed {task.seed}) -> {task.run_dir(out)}"
             )
         for line in describe(found):
-            stdout.print(line)
+            typer.echo(line)
+        if not evaluator_configured(spec):
+            typer.echo("Table I: not assessed (no model server for the evaluator)")
         return
     for line in describe(found):
         say(line)
@@ -138,5 +140,5 @@ def _finish(summary: dict, root: Path, json_out: bool) -> None:
     )
     results = root / "results"
     for name in ("table1.md", "table2.md"):
-        stdout.print((results / name).read_text(encoding="utf-8"))
+        typer.echo((results / name).read_text(encoding="utf-8"))
     stderr.print(f"results: {results}", highlight=False)

@@ -1,0 +1,203 @@
+"""``idfra experiment`` through the command line: bad specs exit 2 naming the key before any
+task starts; an offline experiment on two Ray workers; resuming after a kill."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from tests.evaluation.helpers import MODEL_ENV, idfra, one_error_line
+
+SMALL_SET = {
+    "small-25x25x25-cuboid": {
+        "dimensions": {"x": 25, "y": 25, "z": 25}, "shape": "cuboid", "number_available": 2,
+    },
+    "large-90x70x20-cuboid": {
+        "dimensions": {"x": 90, "y": 70, "z": 20}, "shape": "cuboid", "number_available": 1,
+    },
+}  # fmt: skip
+
+
+def write_spec(folder: Path, body: str) -> Path:
+    """A spec whose targets use a three-block set (fast robot builds)."""
+    blocks = folder / "small.json"
+    blocks.write_text(json.dumps(SMALL_SET))
+    path = folder / "exp.toml"
+    path.write_text(body.replace("SMALL", json.dumps(str(blocks))))
+    return path
+
+
+OFFLINE = """
+name = "cli"
+targets = [{target = "tower", blocks = SMALL}, {target = "table", blocks = SMALL}]
+runs = 2
+agent = "offline"
+[idfra]
+iterations = 2
+gif = false
+[bloxnet]
+candidates = 2
+corrections = 1
+[recognition]
+n = [5]
+[feasibility]
+targets = ["tower"]
+trials = 1
+"""
+
+
+def test_init_prints_valid_specs():
+    small, paper = idfra("experiment", "init"), idfra("experiment", "init", "--paper")
+    assert small.returncode == 0 == paper.returncode
+    assert tomllib.loads(small.stdout)["agent"] == "offline"
+    assert tomllib.loads(paper.stdout)["targets"] == "paper"
+
+
+@pytest.mark.parametrize(
+    ("replace", "by", "expected"),
+    [
+        (
+            '{target = "table", blocks = SMALL}',
+            '{target = "unicorn", blocks = "nope"}',
+            "targets[1].blocks: unknown block set",
+        ),
+        ("n = [5]", "n = [5, 400]", "recognition.n[1]: N = 400"),
+        ("runs = 2", "runs = 0", "runs: Input should be greater than or equal to 1"),
+        ('agent = "offline"', 'agent = "llm"', 'agent: "llm" needs a model server'),
+        ("runs = 2", "runz = 2", "runz: unknown key"),
+    ],
+)
+def test_bad_spec_exits_2_with_one_line_naming_the_key(tmp_path, replace, by, expected):
+    spec = write_spec(tmp_path, OFFLINE.replace(replace, by))
+    out = tmp_path / "exp"
+    line = one_error_line(idfra("experiment", "run", str(spec), "--out", str(out)))
+    assert expected in line
+    assert not out.exists()  # nothing started
+
+
+def test_dry_run_lists_the_tasks_and_the_estimate_and_starts_nothing(tmp_path):
+    spec = write_spec(tmp_path, OFFLINE)
+    out = tmp_path / "exp"
+    done = idfra("experiment", "run", str(spec), "--out", str(out), "--dry-run", "--json")
+    assert done.returncode == 0, done.stderr
+    plan = json.loads(done.stdout)
+    assert [t["run_dir"] for t in plan["tasks"]][:3] == [
+        "runs/idfra/tower/0", "runs/idfra/tower/1", "runs/idfra/table/0",
+    ]  # fmt: skip
+    assert len(plan["tasks"]) == 8 and plan["estimate"]["calls"] == 0
+    assert not out.exists()
+
+
+def experiment_process(*args: str) -> list[str]:
+    return [sys.executable, "-m", "idfra", "experiment", *args]
+
+
+def clean_env() -> dict[str, str]:
+    return {k: v for k, v in os.environ.items() if k not in MODEL_ENV}
+
+
+@pytest.mark.slow
+def test_offline_experiment_on_two_ray_workers(tmp_path: Path):
+    spec = write_spec(tmp_path, OFFLINE)
+    out = tmp_path / "exp"
+    done = subprocess.run(
+        experiment_process("run", str(spec), "--out", str(out), "--workers", "2", "--json"),
+        capture_output=True, text=True, timeout=400, env=clean_env(),
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr[-3000:]
+    summary = json.loads(done.stdout)
+    assert summary == json.loads((out / "results" / "summary.json").read_text())
+    assert summary["tasks"] == {"total": 8, "completed": 8, "failed": 0}
+    record = json.loads((out / "experiment.json").read_text())
+    assert record["spec"]["name"] == "cli"
+    pids = set()
+    for task in record["tasks"]:
+        assert task["status"] == "completed" and task["attempts"] == 1, task
+        assert set(task) >= {"method", "target", "run", "seed", "status", "seconds", "worker",
+                             "cost_usd", "run_dir"}  # fmt: skip
+        folder = out / task["run_dir"]
+        assert (folder / ("run.json" if task["method"] == "idfra" else "bloxnet.json")).is_file()
+        assert (folder / "final_plan.json").is_file()
+        pids.add(task["worker"]["pid"])
+    assert len(pids) == 2  # two Ray workers, neither of them the driver
+    for pid in pids:  # the local Ray was shut down with its workers
+        with pytest.raises(ProcessLookupError):
+            os.kill(pid, 0)
+    assert {(r["method"], r["target"]) for r in summary["table2"]} == {
+        ("idfra", "tower"), ("bloxnet", "tower"),
+    }  # fmt: skip
+    assert summary["fig5"]["iterations"] == [1] and summary["table1"] == []
+    results = out / "results"
+    assert "not assessed" in (results / "table1.md").read_text()
+    assert len((results / "fig5.csv").read_text().splitlines()) == 1 + 2 * 2
+    assert len(json.loads((results / "survey" / "pairs.json").read_text())["pairs"]) == 4
+    again = subprocess.run(
+        experiment_process("evaluate", str(out), "--json"),
+        capture_output=True, text=True, timeout=200, env=clean_env(),
+    )  # fmt: skip
+    assert again.returncode == 0, again.stderr[-2000:]
+    assert json.loads(again.stdout) == summary
+
+
+RESUME = """
+name = "resume"
+targets = [{target = "tower", blocks = SMALL}]
+runs = 2
+agent = "offline"
+[idfra]
+iterations = 3
+gif = false
+[bloxnet]
+candidates = 1
+[recognition]
+n = [5]
+[feasibility]
+targets = []
+"""
+
+
+@pytest.mark.slow
+def test_a_killed_experiment_resumes_without_redoing_complete_work(tmp_path: Path):
+    spec = write_spec(tmp_path, RESUME)
+    out = tmp_path / "exp"
+    first = out / "runs" / "idfra" / "tower" / "0"
+    partial = out / "runs" / "idfra" / "tower" / "1" / "iterations" / "00" / "iteration.json"
+    process = subprocess.Popen(
+        experiment_process("run", str(spec), "--out", str(out), "--workers", "1"),
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=clean_env(),
+        start_new_session=True,
+    )  # fmt: skip
+    try:
+        deadline = time.monotonic() + 240
+        while not ((first / "run.json").is_file() and partial.is_file()):
+            assert process.poll() is None, "the experiment ended before it could be killed"
+            assert time.monotonic() < deadline, "no task completed in time"
+            time.sleep(0.1)
+    finally:
+        os.killpg(process.pid, signal.SIGKILL)
+        process.wait(timeout=30)
+    assert (
+        not (out / "runs" / "idfra" / "tower" / "1" / "run.json").is_file()
+        or not (out / "runs" / "idfra" / "tower" / "1" / "final_plan.json").is_file()
+    )
+    done_files = sorted(p for p in first.rglob("*") if p.is_file())
+    stamps = {p: p.stat().st_mtime_ns for p in [*done_files, partial]}
+    done = subprocess.run(
+        experiment_process("run", str(spec), "--out", str(out), "--workers", "1"),
+        capture_output=True, text=True, timeout=300, env=clean_env(),
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert "1 of 4 tasks already complete: skipped" in done.stderr
+    assert {p: p.stat().st_mtime_ns for p in stamps} == stamps  # nothing complete was redone
+    record = json.loads((out / "experiment.json").read_text())
+    assert [t["status"] for t in record["tasks"]] == ["completed"] * 4
+    resumed = json.loads((out / "runs" / "idfra" / "tower" / "1" / "run.json").read_text())
+    assert [i["index"] for i in resumed["iterations"]] == [0, 1, 2]
