@@ -139,12 +139,21 @@ def test_offline_experiment_on_two_ray_workers(tmp_path: Path):
     assert "not assessed" in (results / "table1.md").read_text()
     assert len((results / "fig5.csv").read_text().splitlines()) == 1 + 2 * 2
     assert len(json.loads((results / "survey" / "pairs.json").read_text())["pairs"]) == 4
-    again = subprocess.run(
-        experiment_process("evaluate", str(out), "--json"),
-        capture_output=True, text=True, timeout=200, env=clean_env(),
-    )  # fmt: skip
-    assert again.returncode == 0, again.stderr[-2000:]
-    assert json.loads(again.stdout) == summary
+    assert done.stderr.count("done: ") == 8 and "ray: started in" in done.stderr
+
+
+def test_evaluate_prints_exactly_the_summary_and_refuses_a_non_experiment(tmp_path: Path):
+    from tests.experiment.helpers import experiment_dir
+
+    spec = {"targets": [{"target": "Zebra", "blocks": "giraffe"}], "runs": 1,
+            "agent": "offline", "recognition": {"n": [5]}}  # fmt: skip
+    root = experiment_dir(tmp_path / "exp", spec, [(0, True, True), (0, False, True)])
+    done = idfra("experiment", "evaluate", str(root), "--json")
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout) == json.loads((root / "results" / "summary.json").read_text())
+    assert json.loads(done.stdout)["fig5"] == {"iterations": [1], "mean": [0.0], "std": [0.0]}
+    line = one_error_line(idfra("experiment", "evaluate", str(tmp_path)))
+    assert "not an experiment directory (no experiment.json)" in line
 
 
 RESUME = """

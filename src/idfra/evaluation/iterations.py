@@ -44,6 +44,11 @@ class IterationsReport(BaseModel):
 def read_run(run_dir: Path) -> dict[str, Any]:
     """A run directory's run.json (DESIGN §6)."""
     path = run_dir / "run.json"
+    if not path.is_file() and (run_dir / "bloxnet.json").is_file():
+        raise InputError(
+            f"{run_dir}: a Blox-Net run has candidates, not iterations (evaluate recognition "
+            "and feasibility take it)"
+        )
     if not path.is_file():
         raise InputError(f"{run_dir}: not an idfra run directory (no run.json)")
     summary = _read_json(path)
