@@ -132,7 +132,8 @@ def fitted_framing(world: StabilityWorld, view: str, fill: float = FIT_FILL) -> 
         centre + right * (across.max() + across.min()) / 2 + up * (upward.max() + upward.min()) / 2
     )
     extent = max(across.max() - across.min(), upward.max() - upward.min(), FIT_MIN_EXTENT_M)
-    return Framing(target=tuple(float(v) for v in centre), half_width_m=extent / 2.0 / fill)
+    target = (float(centre[0]), float(centre[1]), float(centre[2]))
+    return Framing(target=target, half_width_m=float(extent) / 2.0 / fill)
 
 
 @dataclass(frozen=True)
@@ -162,8 +163,9 @@ def structure_fill(mask: np.ndarray) -> float:
     cols = np.flatnonzero(mask.any(axis=0))
     if not len(rows):
         return 0.0
-    span = max(rows[-1] - rows[0] + 1, cols[-1] - cols[0] + 1)
-    return round(float(span) / min(mask.shape), 4)
+    span = max(int(rows[-1] - rows[0]) + 1, int(cols[-1] - cols[0]) + 1)
+    shorter = int(min(mask.shape))
+    return round(span / shorter, 4)
 
 
 def save_png(image: np.ndarray, path: Path) -> None:

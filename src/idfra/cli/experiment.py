@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -129,7 +129,7 @@ def evaluate_command(directory: DirArgument, json_out: JsonOption = False) -> No
     _finish(summary, directory, json_out)
 
 
-def _finish(summary: dict, root: Path, json_out: bool) -> None:
+def _finish(summary: dict[str, Any], root: Path, json_out: bool) -> None:
     if json_out:
         print_json(summary)
         return

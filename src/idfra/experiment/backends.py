@@ -9,7 +9,6 @@ from __future__ import annotations
 import logging
 import os
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Protocol
@@ -30,6 +29,7 @@ class Submission:
 
 class Backend(Protocol):
     limiter: RequestLimiter
+    started_s: float  # how long the backend took to start (Ray), 0 in process
 
     def submit(self, submission: Submission) -> None: ...
 
@@ -87,6 +87,7 @@ class RayBackend:
             raise ConfigError("--workers > 1 and --address need the ray package") from None
         self.settings = settings
         self.root = root
+        self.started_s = 0.0
         started = time.perf_counter()
         self._owns_cluster = address is None
         try:
@@ -110,13 +111,11 @@ class RayBackend:
         else:  # workers on other hosts share no disk: an actor counts the slots
             counter = ray.remote(num_cpus=0)(SlotCounter).remote(max_requests)
             self.limiter = ActorSlots(counter)
-        self._remote: Callable[..., Any] = ray.remote(num_cpus=1, max_retries=0)(_ray_task)
+        self._remote: Any = ray.remote(num_cpus=1, max_retries=0)(_ray_task)
         self._running: dict[Any, Submission] = {}
 
     def submit(self, submission: Submission) -> None:
-        ref = self._remote.remote(  # type: ignore[attr-defined]
-            submission.task, self.settings, str(self.root), self.limiter
-        )
+        ref = self._remote.remote(submission.task, self.settings, str(self.root), self.limiter)
         self._running[ref] = submission
 
     def next_finished(self) -> tuple[Submission, TaskOutcome]:

@@ -150,7 +150,7 @@ def run_experiment(
         workers=workers,
         address=address,
     )
-    if getattr(backend, "started_s", 0.0):
+    if backend.started_s:
         say(f"ray: started in {backend.started_s:.1f} s")
     sink.start(len(tasks), done)
     try:

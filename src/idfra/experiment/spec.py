@@ -77,18 +77,18 @@ class TargetEntry(_Section):
 
 
 class IdfraSettings(_Section):
-    iterations: int = Field(DEFAULT_ITERATIONS, ge=1, le=100)
+    iterations: int = Field(default=DEFAULT_ITERATIONS, ge=1, le=100)
     gif: bool = True  # record a GIF per robot build
 
 
 class BloxnetSettings(_Section):
-    candidates: int = Field(PAPER_CANDIDATES, ge=1, le=MAX_CANDIDATES)
-    corrections: int = Field(2, ge=0, le=MAX_CORRECTIONS)
+    candidates: int = Field(default=PAPER_CANDIDATES, ge=1, le=MAX_CANDIDATES)
+    corrections: int = Field(default=2, ge=0, le=MAX_CORRECTIONS)
 
 
 class RecognitionSettings(_Section):
     n: list[int] = Field(default_factory=lambda: list(PAPER_N), min_length=1)
-    trials: int = Field(PAPER_RECOGNITION_TRIALS, ge=1, le=100)
+    trials: int = Field(default=PAPER_RECOGNITION_TRIALS, ge=1, le=100)
     model: str | None = None  # the evaluator; the designer's model when not given
     base_url: str | None = None  # the evaluator's server; the designer's when not given
 
@@ -107,7 +107,7 @@ class RecognitionSettings(_Section):
 
 class FeasibilitySettings(_Section):
     targets: list[str] | None = None  # None: the paper's six that the experiment has
-    trials: int = Field(PAPER_FEASIBILITY_TRIALS, ge=1, le=1000)
+    trials: int = Field(default=PAPER_FEASIBILITY_TRIALS, ge=1, le=1000)
 
 
 class IterationsSettings(_Section):
@@ -133,19 +133,20 @@ class ExperimentSpec(_Section):
     """What an experiment runs: targets × methods × runs, the agents, and the evaluation."""
 
     name: str = "experiment"
-    targets: Literal["paper"] | list[str | TargetEntry] = PAPER
+    targets: Literal["paper"] | list[str | TargetEntry] = "paper"
     methods: list[Method] = Field(default_factory=lambda: list(METHODS), min_length=1)
-    runs: int = Field(PAPER_RUNS, ge=1, le=100)
+    runs: int = Field(default=PAPER_RUNS, ge=1, le=100)
     seed: int = 0
     agent: Literal["llm", "offline"] = "llm"
     model: str = DEFAULT_MODEL
     base_url: str | None = None
-    max_concurrent_requests: int = Field(DEFAULT_MAX_CONCURRENT_REQUESTS, ge=1, le=256)
-    idfra: IdfraSettings = Field(default_factory=IdfraSettings)
-    bloxnet: BloxnetSettings = Field(default_factory=BloxnetSettings)
-    recognition: RecognitionSettings = Field(default_factory=RecognitionSettings)
-    feasibility: FeasibilitySettings = Field(default_factory=FeasibilitySettings)
-    iterations: IterationsSettings = Field(default_factory=IterationsSettings)
+    max_concurrent_requests: int = Field(default=DEFAULT_MAX_CONCURRENT_REQUESTS, ge=1, le=256)
+    # frozen sections: one default instance is safe to share
+    idfra: IdfraSettings = IdfraSettings()
+    bloxnet: BloxnetSettings = BloxnetSettings()
+    recognition: RecognitionSettings = RecognitionSettings()
+    feasibility: FeasibilitySettings = FeasibilitySettings()
+    iterations: IterationsSettings = IterationsSettings()
 
     @field_validator("methods")
     @classmethod

@@ -172,7 +172,14 @@ def run_cost_usd(folder: Path) -> float:
         entries = read_transcript(folder)
     except Exception:  # an unreadable transcript costs nothing we can tell
         return 0.0
-    return round(sum(e.usage.cost_usd for e in entries if not e.cached), 6)
+    return round(
+        sum(
+            float((e.get("usage") or {}).get("cost_usd") or 0.0)
+            for e in entries
+            if not e.get("cached")
+        ),
+        6,
+    )
 
 
 def _client(settings: TaskSettings, folder: Path, limiter: RequestLimiter | None) -> Any:

@@ -117,7 +117,7 @@ class VlmJudge:
         if later.render is None or earlier.render is None:
             return "equal"
         ctx = Context(target=target, blockset=load_blockset(self.blocks_of[target]))
-        picks = []
+        picks: list[int | None] = []
         for first, second in ((later, earlier), (earlier, later)):
             messages = self.selector.messages(ctx, first.render, second.render)  # type: ignore[arg-type]
             try:

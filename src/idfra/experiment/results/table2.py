@@ -45,7 +45,7 @@ def feasibility(
 
     wanted = [target_key(t) for t in targets]
     methods = list(dict.fromkeys(d.method for d in designs))
-    rows = []
+    rows: list[dict[str, Any]] = []
     for method in methods:
         for key in wanted:
             mine = [d for d in designs if d.method == method and target_key(d.target) == key]
@@ -76,17 +76,17 @@ def feasibility(
             )
     means = []
     for method in methods:
-        mine = [r for r in rows if r["method"] == method]
-        if mine:
+        own = [r for r in rows if r["method"] == method]
+        if own:
             means.append(
                 {
                     "method": method,
                     "target": MEAN,
                     "blocks_correct_pct": round(
-                        sum(r["blocks_correct_pct"] for r in mine) / len(mine), 2
+                        sum(r["blocks_correct_pct"] for r in own) / len(own), 2
                     ),
-                    "success_pct": round(sum(r["success_pct"] for r in mine) / len(mine), 2),
-                    "trials": sum(r["trials"] for r in mine),
+                    "success_pct": round(sum(r["success_pct"] for r in own) / len(own), 2),
+                    "trials": sum(r["trials"] for r in own),
                 }
             )
     return Table2(rows=rows, means=means)
