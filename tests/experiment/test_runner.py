@@ -24,6 +24,7 @@ class ScriptedBackend:
         self.attempts: list[tuple[str, int]] = []
         self.closed = False
         self.limiter = None
+        self.started_s = 0.0
 
     def submit(self, submission: Submission) -> None:
         self.queue.append(submission)
