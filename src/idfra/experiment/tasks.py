@@ -198,8 +198,7 @@ def _run_idfra(
 ) -> None:
     from idfra.agents.factory import build_agents
     from idfra.agents.offline import offline_agents
-    from idfra.pipeline import Loop, RunConfig, RunStore, resume_records
-    from idfra.robot_builder import RobotBuilder
+    from idfra.pipeline import Loop, RobotBuilder, RunConfig, RunStore, resume_records
 
     store = RunStore(folder)
     if (folder / "config.json").is_file():
