@@ -139,7 +139,7 @@ def test_offline_experiment_on_two_ray_workers(tmp_path: Path):
     assert "not assessed" in (results / "table1.md").read_text()
     assert len((results / "fig5.csv").read_text().splitlines()) == 1 + 2 * 2
     assert len(json.loads((results / "survey" / "pairs.json").read_text())["pairs"]) == 4
-    assert done.stderr.count("done: ") == 8 and "ray: started in" in done.stderr
+    assert "done: " not in done.stderr and "tasks" not in done.stderr  # --json: quiet
 
 
 def test_evaluate_prints_exactly_the_summary_and_refuses_a_non_experiment(tmp_path: Path):
@@ -205,6 +205,7 @@ def test_a_killed_experiment_resumes_without_redoing_complete_work(tmp_path: Pat
     )  # fmt: skip
     assert done.returncode == 0, done.stderr[-3000:]
     assert "1 of 4 tasks already complete: skipped" in done.stderr
+    assert done.stderr.count("done: ") == 3 and "4/4" in done.stderr  # a line each, the bar
     assert {p: p.stat().st_mtime_ns for p in stamps} == stamps  # nothing complete was redone
     record = json.loads((out / "experiment.json").read_text())
     assert [t["status"] for t in record["tasks"]] == ["completed"] * 4
