@@ -3,8 +3,10 @@
 per worker.
 
 8 tasks = 2 targets (giraffe, house) × 2 methods × 2 runs, IDfRA with 2 iterations, Blox-Net
-with 3 candidates, offline agents (no model). Results are not evaluated (tasks only).
-Run: .venv/bin/python benchmarks/bench_experiment.py [--iterations 2] [--candidates 3]
+with 3 candidates, offline agents (no model); the tasks only (no evaluation). Each mode runs
+in a fresh Python process, timed from its start to its exit (imports, Ray start-up and
+shut-down included), as a user would wait for it; the task phase alone is printed too.
+Run: .venv/bin/python benchmarks/bench_experiment.py [--iterations 2] [--candidates 3] [--repeat 1]
 """
 
 from __future__ import annotations
@@ -12,23 +14,20 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-from idfra.experiment import parse_spec, run_experiment  # noqa: E402
 
 
-def say(message: str) -> None:
-    if message.startswith("ray: started"):
-        print(f"  {message}", flush=True)
+def one_mode(workers: int, iterations: int, candidates: int, out: Path) -> dict[str, object]:
+    """Runs in the child process: the experiment's tasks, with figures of the task phase."""
+    sys.path.insert(0, str(ROOT))
+    from idfra.experiment import parse_spec, run_experiment
 
-
-def run(workers: int, iterations: int, candidates: int) -> dict[str, float]:
     spec = parse_spec(
         {
             "name": "bench",
@@ -39,61 +38,73 @@ def run(workers: int, iterations: int, candidates: int) -> dict[str, float]:
             "bloxnet": {"candidates": candidates},
         }
     )
-    with tempfile.TemporaryDirectory() as scratch:
-        started = time.perf_counter()
-        record = run_experiment(spec, Path(scratch), workers=workers, say=say)
-        wall = time.perf_counter() - started
-    assert all(t.status == "completed" for t in record.tasks), [t.error for t in record.tasks]
-    workers_seen = {t.worker.pid: t.worker.max_rss_mb for t in record.tasks if t.worker}
-    task_seconds = sum(t.seconds or 0.0 for t in record.tasks)
+    lines: list[str] = []
+    started = time.perf_counter()
+    record = run_experiment(spec, out, workers=workers, say=lines.append)
+    phase = time.perf_counter() - started
+    failed = [t.error for t in record.tasks if t.status != "completed"]
+    if failed:
+        raise SystemExit(f"tasks failed: {failed}")
+    rss = {t.worker.pid: t.worker.max_rss_mb for t in record.tasks if t.worker}
+    ray_line = next((x for x in lines if x.startswith("ray: started")), None)
     return {
-        "wall_s": round(wall, 2),
+        "workers": workers,
         "tasks": len(record.tasks),
-        "tasks_per_min": round(60.0 * len(record.tasks) / wall, 2),
-        "task_seconds_sum": round(task_seconds, 2),
-        "worker_processes": len(workers_seen),
-        "max_rss_mb_per_worker": sorted(v for v in workers_seen.values() if v is not None),
+        "phase_s": round(phase, 2),
+        "ray_startup_s": float(ray_line.split()[3]) if ray_line else 0.0,
+        "task_seconds_sum": round(sum(t.seconds or 0.0 for t in record.tasks), 2),
+        "worker_processes": len(rss),
+        "max_rss_mb_per_worker": sorted(v for v in rss.values() if v is not None),
     }
 
 
-def ray_startup_s() -> float:
-    import logging
-
-    import ray
-
-    started = time.perf_counter()
-    ray.init(
-        num_cpus=2,
-        include_dashboard=False,
-        logging_level=logging.ERROR,
-        log_to_driver=False,
-        _node_ip_address="127.0.0.1",
-    )
-    up = time.perf_counter() - started
-    ray.shutdown()
-    return round(up, 2)
+def timed_child(workers: int, iterations: int, candidates: int) -> dict[str, object]:
+    env = {k: v for k, v in os.environ.items() if k not in ("OPENAI_API_KEY", "OPENAI_BASE_URL")}
+    with tempfile.TemporaryDirectory() as scratch:
+        started = time.perf_counter()
+        done = subprocess.run(
+            [sys.executable, __file__, "--child", str(workers), "--out", scratch,
+             "--iterations", str(iterations), "--candidates", str(candidates)],
+            capture_output=True, text=True, timeout=1800, env=env,
+        )  # fmt: skip
+        wall = time.perf_counter() - started
+    if done.returncode != 0:
+        raise SystemExit(f"--workers {workers} failed:\n{done.stderr[-3000:]}")
+    figures = json.loads(done.stdout.strip().splitlines()[-1])
+    figures["wall_s"] = round(wall, 2)
+    figures["tasks_per_min"] = round(60.0 * float(figures["tasks"]) / wall, 2)
+    return figures
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     parser.add_argument("--iterations", type=int, default=2)
     parser.add_argument("--candidates", type=int, default=3)
+    parser.add_argument("--repeat", type=int, default=1, help="alternate the modes this often")
+    parser.add_argument("--child", type=int, help=argparse.SUPPRESS)
+    parser.add_argument("--out", type=Path, help=argparse.SUPPRESS)
     args = parser.parse_args()
-    for key in ("OPENAI_API_KEY", "OPENAI_BASE_URL"):
-        os.environ.pop(key, None)
-    print(f"cpus: {os.cpu_count()}  load average: {os.getloadavg()}", flush=True)
-    print("ray start-up alone (2 CPUs):", ray_startup_s(), "s", flush=True)
-    print("--workers 1 (in process) ...", flush=True)
-    one = run(1, args.iterations, args.candidates)
-    print(json.dumps(one), flush=True)
-    print("--workers 2 (local Ray, start-up included) ...", flush=True)
-    two = run(2, args.iterations, args.candidates)
-    print(json.dumps(two), flush=True)
-    print(
-        f"throughput --workers 2 / --workers 1: {one['wall_s'] / two['wall_s']:.2f}x "
-        f"(wall {one['wall_s']} s -> {two['wall_s']} s, 8 tasks, Ray start-up included)"
-    )
-    print(f"load average after: {os.getloadavg()}")
+    if args.child is not None:
+        print(json.dumps(one_mode(args.child, args.iterations, args.candidates, args.out)))
+        return
+    print(f"cpus: {os.cpu_count()}  load average before: {os.getloadavg()}", flush=True)
+    ratios = []
+    for _ in range(args.repeat):
+        one = timed_child(1, args.iterations, args.candidates)
+        print("--workers 1:", json.dumps(one), flush=True)
+        two = timed_child(2, args.iterations, args.candidates)
+        print("--workers 2:", json.dumps(two), flush=True)
+        ratio = float(one["wall_s"]) / float(two["wall_s"])
+        phase = float(one["phase_s"]) / float(two["phase_s"])
+        ratios.append(ratio)
+        print(
+            f"throughput --workers 2 / --workers 1: {ratio:.2f}x by wall time "
+            f"({one['wall_s']} s -> {two['wall_s']} s), {phase:.2f}x over the task phase; "
+            f"Ray start-up {two['ray_startup_s']} s; peak memory per worker "
+            f"{two['max_rss_mb_per_worker']} MB (in process: {one['max_rss_mb_per_worker']} MB)",
+            flush=True,
+        )
+    print(f"load average after: {os.getloadavg()}  ratios: {[round(r, 2) for r in ratios]}")
 
 
 if __name__ == "__main__":

@@ -14,7 +14,8 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from idfra.baseline.bloxnet import MAX_CANDIDATES, MAX_CORRECTIONS
+from idfra.config import BLOXNET_MAX_CANDIDATES as MAX_CANDIDATES
+from idfra.config import BLOXNET_MAX_CORRECTIONS as MAX_CORRECTIONS
 from idfra.config import DEFAULT_ITERATIONS, DEFAULT_MODEL
 from idfra.errors import ConfigError, InputError
 
