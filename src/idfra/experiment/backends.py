@@ -18,6 +18,9 @@ from idfra.experiment.limiter import ActorSlots, FileSlots, RequestLimiter, Slot
 from idfra.experiment.tasks import Task, TaskOutcome, TaskSettings, execute_task
 
 RAY_BIND_ADDRESS = "127.0.0.1"  # a local Ray listens on loopback only
+# Ray's single-machine switch: with it off, Ray takes the loopback address as the node's and
+# binds every server to it (else it swaps 127.0.0.1 for the host's address and listens on all)
+RAY_SINGLE_MACHINE_ENV = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"
 SLOTS_DIR = ".request-slots"
 
 
@@ -81,6 +84,8 @@ class RayBackend:
         workers: int,
         address: str | None,
     ) -> None:
+        if address is None:
+            _single_machine_ray()
         try:
             import ray
         except ImportError:
@@ -147,6 +152,16 @@ class RayBackend:
             ray.cancel(ref, force=True)
         self._running.clear()
         ray.shutdown()
+
+
+def _single_machine_ray() -> None:
+    """Keep a local Ray on loopback (set before Ray reads its constants, and after)."""
+    import sys
+
+    os.environ[RAY_SINGLE_MACHINE_ENV] = "0"
+    constants = sys.modules.get("ray._private.ray_constants")
+    if constants is not None:
+        constants.ENABLE_RAY_CLUSTER = False  # type: ignore[attr-defined]
 
 
 def _ray_task(
