@@ -5,7 +5,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from tests.evaluation.helpers import idfra, one_error_line, ranking_with, write_png
+from tests.cli_runner import idfra_in_process as idfra
+from tests.evaluation.helpers import one_error_line, ranking_with, write_png
 from tests.experiment.helpers import bloxnet_run
 
 

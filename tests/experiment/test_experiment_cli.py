@@ -7,14 +7,15 @@ import json
 import os
 import signal
 import subprocess
-import sys
 import time
 import tomllib
 from pathlib import Path
 
 import pytest
 
-from tests.evaluation.helpers import MODEL_ENV, idfra, one_error_line
+from tests.cli_runner import clean_env, idfra_command
+from tests.cli_runner import idfra_in_process as idfra
+from tests.evaluation.helpers import one_error_line
 
 SMALL_SET = {
     "small-25x25x25-cuboid": {
@@ -97,11 +98,7 @@ def test_dry_run_lists_the_tasks_and_the_estimate_and_starts_nothing(tmp_path):
 
 
 def experiment_process(*args: str) -> list[str]:
-    return [sys.executable, "-m", "idfra", "experiment", *args]
-
-
-def clean_env() -> dict[str, str]:
-    return {k: v for k, v in os.environ.items() if k not in MODEL_ENV}
+    return idfra_command("experiment", *args)
 
 
 @pytest.mark.slow

@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 
 from idfra.experiment import evaluate_experiment, parse_spec, run_experiment
-from tests.baseline.test_bloxnet_cli import design_dialogue, positions
+from tests.cli.test_baseline import design_dialogue, positions
 from tests.fake_openai_server import (
     FakeOpenAIServer,
     alphabetical_ranker,
