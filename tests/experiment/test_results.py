@@ -21,6 +21,7 @@ def spec(base_url: str | None, runs: int = 2) -> dict:
         "runs": runs,
         "agent": "offline",
         "model": "designer-model",
+        "max_concurrent_requests": 1,  # rankings in order: the scripted invalid one is known
         "idfra": {"iterations": 2},
         "recognition": {"n": [5, 10], "trials": 2, "model": "judge-model"},
         "feasibility": {"targets": []},
@@ -100,3 +101,29 @@ def test_without_a_model_table1_is_not_assessed_and_the_rest_is_written(tmp_path
     again = evaluate_experiment(root, env={})
     assert again == summary
     assert json.loads((results / "survey" / "pairs.json").read_text())["pairs"] == pairs
+
+
+def test_parallel_rankings_give_the_same_lines_in_the_same_order(tmp_path: Path):
+    from idfra.experiment.results.designs import Design
+    from idfra.experiment.results.table1 import rank_designs
+    from idfra.llm import LLMClient
+    from tests.evaluation.helpers import write_png
+    from tests.fake_openai_server import Text
+
+    designs = [
+        Design(method, target, "giraffe", 0, tmp_path, tmp_path / "p.json",
+               write_png(tmp_path / f"{method}-{target}.png"), 0.8)
+        for method in ("idfra", "bloxnet") for target in ("giraffe", "house")
+    ]  # fmt: skip
+    ranker = alphabetical_ranker()
+    results = []
+    for parallel in (1, 3):
+        with FakeOpenAIServer(default=lambda r: Text(ranker(r), delay_s=0.02)) as server:
+            client = LLMClient(base_url=server.url, model="m")
+            lines = rank_designs(
+                designs, client, ns=[5, 10], trials=2, seed=3, root=tmp_path, parallel=parallel
+            )
+            results.append((lines, server.max_in_flight))
+    (one, one_flight), (three, three_flight) = results
+    assert len(one) == 4 * 2 * 2 and one == three
+    assert one_flight == 1 and three_flight == 3

@@ -123,3 +123,25 @@ def test_request_slots_hold_requests_in_flight_to_the_limit_across_clients(tmp_p
         for thread in threads:
             thread.join(timeout=30)
         assert server.max_in_flight == 3  # without slots nothing holds them back
+
+
+def test_the_cluster_slot_counter_hands_out_at_most_its_count():
+    from idfra.experiment.limiter import SlotCounter
+
+    counter = SlotCounter(2)
+    assert [counter.acquire() for _ in range(3)] == [True, True, False]
+    counter.release()
+    assert counter.acquire() and not counter.acquire()
+    assert counter.peak() == 2
+
+
+def test_address_forms_are_checked_before_anything_starts():
+    import pytest
+
+    from idfra.errors import InputError
+    from idfra.experiment.runner import check_address
+
+    for good in (None, "auto", "ray://10.0.0.5:10001", "head-node:6379"):
+        check_address(good)
+    with pytest.raises(InputError, match=r"--address must be auto, ray://HOST:PORT"):
+        check_address("ray:/head")

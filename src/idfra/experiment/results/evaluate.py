@@ -157,6 +157,7 @@ def _table1(
         trials=spec.recognition.trials,
         seed=spec.seed,
         root=root,
+        parallel=spec.max_concurrent_requests,
         say=say,
     )
     overall, per_target = aggregate(

@@ -131,41 +131,67 @@ def rank_designs(
     trials: int,
     seed: int,
     root: Path,
+    parallel: int = 1,
     say: Callable[[str], None] = lambda message: None,
 ) -> list[TrialLine]:
-    """Every trial of every design at every N, in order: design, N, trial."""
+    """Every trial of every design at every N, in order: design, N, trial.
+
+    ``parallel`` (design, N) rankings run at once on threads sharing the client (the
+    experiment's request limit bounds the calls in flight); the order of the lines does not
+    depend on it.
+    """
+    from concurrent.futures import ThreadPoolExecutor
+
+    jobs = [(design, n) for design in designs for n in ns]
+
+    def rank(job: tuple[Design, int]) -> list[TrialLine]:
+        return _rank_one(job[0], job[1], client, trials=trials, seed=seed, root=root, say=say)
+
+    if parallel <= 1:
+        return [line for job in jobs for line in rank(job)]
+    with ThreadPoolExecutor(max_workers=parallel) as pool:
+        return [line for lines in pool.map(rank, jobs) for line in lines]
+
+
+def _rank_one(
+    design: Design,
+    n: int,
+    client: Any,
+    *,
+    trials: int,
+    seed: int,
+    root: Path,
+    say: Callable[[str], None],
+) -> list[TrialLine]:
     from idfra.evaluation.recognition import recognise
 
-    lines = []
-    for design in designs:
-        for n in ns:
-            result = recognise(
-                client,
-                design.render,
-                design.target,
-                distractors=n - 1,
-                trials=trials,
-                seed=list_seed(seed, design.run, n),
-            )
-            for trial in result.trials:
-                lines.append(
-                    TrialLine(
-                        method=design.method,
-                        target=design.target,
-                        run=design.run,
-                        n=n,
-                        trial=trial.trial,
-                        image=str(design.render.relative_to(root)),
-                        candidates=trial.candidates,
-                        ranking=trial.ranking,
-                        target_rank=trial.target_rank if trial.target_rank is not None else n,
-                        error=trial.error,
-                    )
-                )
-            say(
-                f"table I: {design.method} {design.target!r} run {design.run}, N = {n}: "
-                f"ranks {[ln.target_rank for ln in lines[-trials:]]}"
-            )
+    result = recognise(
+        client,
+        design.render,
+        design.target,
+        distractors=n - 1,
+        trials=trials,
+        seed=list_seed(seed, design.run, n),
+    )
+    lines = [
+        TrialLine(
+            method=design.method,
+            target=design.target,
+            run=design.run,
+            n=n,
+            trial=trial.trial,
+            image=str(design.render.relative_to(root)),
+            candidates=trial.candidates,
+            ranking=trial.ranking,
+            target_rank=trial.target_rank if trial.target_rank is not None else n,
+            error=trial.error,
+        )
+        for trial in result.trials
+    ]
+    say(
+        f"table I: {design.method} {design.target!r} run {design.run}, N = {n}: "
+        f"ranks {[line.target_rank for line in lines]}"
+    )
     return lines
 
 
