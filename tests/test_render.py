@@ -2,13 +2,22 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 from PIL import Image
 
 from idfra.errors import InputError
 from idfra.plan import parse_plan
-from idfra.render import BACKGROUND_RGB, render_plan, save_png
+from idfra.render import (
+    BACKGROUND_RGB,
+    render_plan,
+    render_plan_fitted,
+    save_png,
+    structure_fill,
+)
+from tests.experiment.helpers import CUBE, GIRAFFE_PLAN
 from tests.plans import cuboid
 
 
@@ -63,3 +72,21 @@ def test_save_png_writes_a_readable_image(tmp_path) -> None:  # type: ignore[no-
     path = tmp_path / "deep" / "render.png"
     save_png(image, path)
     assert np.array_equal(np.asarray(Image.open(path).convert("RGB")), image)
+
+
+@pytest.mark.parametrize("blocks", ["giraffe", "one cube"])
+def test_fitted_render_fills_at_least_sixty_percent_of_the_shorter_side(blocks: str) -> None:
+    if blocks == "giraffe":
+        plan = parse_plan(json.loads(GIRAFFE_PLAN.read_text()), source="giraffe")
+    else:
+        plan = parse_plan([CUBE], source="cube")
+    fitted = render_plan_fitted(plan, size=256)
+    assert fitted.image.shape == (256, 256, 3)
+    assert 0.6 <= fitted.fill <= 0.95
+
+
+def test_structure_fill_is_the_longer_side_of_the_masked_box() -> None:
+    mask = np.zeros((100, 200), dtype=bool)
+    mask[10:40, 50:130] = True  # 30 rows, 80 columns
+    assert structure_fill(mask) == 0.8
+    assert structure_fill(np.zeros((4, 4), dtype=bool)) == 0.0

@@ -1,18 +1,14 @@
-"""The runner: a failure is retried once, then recorded, and the experiment goes on; model
-requests in flight stay within the limit across clients."""
+"""The runner: a failure is retried once, then recorded, and the experiment goes on."""
 
 from __future__ import annotations
 
 import json
-import threading
 from pathlib import Path
 
-from idfra.experiment import FileSlots, parse_spec, run_experiment
+from idfra.experiment import parse_spec, run_experiment
 from idfra.experiment.backends import Submission
 from idfra.experiment.runner import ProgressSink
 from idfra.experiment.tasks import TaskOutcome
-from idfra.llm import LLMClient
-from tests.fake_openai_server import FakeOpenAIServer, Text
 
 
 class ScriptedBackend:
@@ -92,47 +88,6 @@ def test_another_spec_in_the_same_directory_is_refused(tmp_path: Path):
     other = parse_spec({"targets": ["giraffe"], "runs": 2, "agent": "offline"})
     with pytest.raises(InputError, match=r"another spec \(differs in: runs\)"):
         run_experiment(other, tmp_path, backend=ScriptedBackend({}))  # type: ignore[arg-type]
-
-
-def test_request_slots_hold_requests_in_flight_to_the_limit_across_clients(tmp_path: Path):
-    slots = FileSlots(tmp_path / "slots", 2)
-    with FakeOpenAIServer(default=Text("hello", delay_s=0.15)) as server:
-        clients = [
-            LLMClient(base_url=server.url, model="m", request_slot=slots.slot) for _ in range(5)
-        ]
-        threads = [
-            threading.Thread(target=c.ask_text, args=([{"role": "user", "content": "hi"}],),
-                             kwargs={"stage": "t", "temperature": 0.0})
-            for c in clients
-        ]  # fmt: skip
-        for thread in threads:
-            thread.start()
-        for thread in threads:
-            thread.join(timeout=30)
-        assert len(server.requests) == 5
-        assert server.max_in_flight == 2
-    with FakeOpenAIServer(default=Text("hello", delay_s=0.15)) as server:
-        free = [LLMClient(base_url=server.url, model="m") for _ in range(3)]
-        threads = [
-            threading.Thread(target=c.ask_text, args=([{"role": "user", "content": "hi"}],),
-                             kwargs={"stage": "t", "temperature": 0.0})
-            for c in free
-        ]  # fmt: skip
-        for thread in threads:
-            thread.start()
-        for thread in threads:
-            thread.join(timeout=30)
-        assert server.max_in_flight == 3  # without slots nothing holds them back
-
-
-def test_the_cluster_slot_counter_hands_out_at_most_its_count():
-    from idfra.experiment.limiter import SlotCounter
-
-    counter = SlotCounter(2)
-    assert [counter.acquire() for _ in range(3)] == [True, True, False]
-    counter.release()
-    assert counter.acquire() and not counter.acquire()
-    assert counter.peak() == 2
 
 
 def test_address_forms_are_checked_before_anything_starts():

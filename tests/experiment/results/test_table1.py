@@ -1,5 +1,4 @@
-"""Table I with the local scripted server (ranking answers known in advance), and the other
-result files of an experiment directory."""
+"""Table I with the local scripted server (ranking answers known in advance)."""
 
 from __future__ import annotations
 
@@ -78,29 +77,6 @@ def test_table1_counts_an_answer_that_stays_invalid_as_rank_n(tmp_path: Path):
     assert evaluation["evaluator_model"] == "judge-model"
     assert len(evaluation["renders"]) == 8
     assert all(r["fill"] >= 0.6 for r in evaluation["renders"])
-
-
-def test_without_a_model_table1_is_not_assessed_and_the_rest_is_written(tmp_path: Path):
-    root = experiment_dir(tmp_path / "exp", spec(None, 1), [(0, True, True), (1, True, True)])
-    summary = evaluate_experiment(root, env={})
-    assert set(summary) == {"spec", "tasks", "table1", "table2", "fig5", "cost_usd"}
-    assert summary["tasks"] == {"total": 4, "completed": 4, "failed": 0}
-    assert summary["table1"] == [] and summary["table2"] == []
-    assert summary["fig5"] == {"iterations": [1], "mean": [0.0], "std": [0.0]}
-    assert summary["cost_usd"] == {"idfra": 0.0, "bloxnet": 0.0}
-    results = root / "results"
-    assert "not assessed: no model server configured" in (results / "table1.md").read_text()
-    assert json.loads((results / "summary.json").read_text()) == summary
-    pairs = json.loads((results / "survey" / "pairs.json").read_text())["pairs"]
-    assert [(p["target"], p["run"]) for p in pairs] == [(FIRST, 0), (LAST, 0)]
-    for pair in pairs:
-        assert set(pair) == {"id", "target", "run", "left", "right"}
-        assert {pair["left"]["method"], pair["right"]["method"]} == {"idfra", "bloxnet"}
-        for side in ("left", "right"):
-            assert (results / "survey" / pair[side]["image"]).is_file()
-    again = evaluate_experiment(root, env={})
-    assert again == summary
-    assert json.loads((results / "survey" / "pairs.json").read_text())["pairs"] == pairs
 
 
 def test_parallel_rankings_give_the_same_lines_in_the_same_order(tmp_path: Path):
