@@ -76,6 +76,25 @@ def timed_child(workers: int, iterations: int, candidates: int) -> dict[str, obj
     return figures
 
 
+SPIN = "import time; t = time.perf_counter(); sum(i * i for i in range(12_000_000))"
+
+
+def machine_parallelism() -> float:
+    """What two plain CPU-bound processes gain from running at once on this machine now
+    (2.0 on two idle cores): the ceiling for any two-worker speed-up."""
+
+    def spin(count: int) -> float:
+        started = time.perf_counter()
+        procs = [subprocess.Popen([sys.executable, "-c", SPIN]) for _ in range(count)]
+        for proc in procs:
+            proc.wait(timeout=600)
+        return time.perf_counter() - started
+
+    one = spin(1)
+    two = spin(2)
+    return round(2 * one / two, 2)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     parser.add_argument("--iterations", type=int, default=2)
@@ -88,6 +107,7 @@ def main() -> None:
         print(json.dumps(one_mode(args.child, args.iterations, args.candidates, args.out)))
         return
     print(f"cpus: {os.cpu_count()}  load average before: {os.getloadavg()}", flush=True)
+    print(f"two plain processes at once: {machine_parallelism()}x (2.0 = two idle cores)")
     ratios = []
     for _ in range(args.repeat):
         one = timed_child(1, args.iterations, args.candidates)
@@ -105,6 +125,7 @@ def main() -> None:
             flush=True,
         )
     print(f"load average after: {os.getloadavg()}  ratios: {[round(r, 2) for r in ratios]}")
+    print(f"two plain processes at once, after: {machine_parallelism()}x")
 
 
 if __name__ == "__main__":
