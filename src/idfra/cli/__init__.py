@@ -51,6 +51,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "evaluate",
     "report",
     "survey",
+    "experiment",
 )
 
 __all__ = ["COMMAND_MODULES", "main", "register_commands"]
