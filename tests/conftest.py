@@ -9,6 +9,15 @@ import pytest
 from tests.fake_openai_server import FakeOpenAIServer
 
 
+@pytest.fixture(autouse=True)
+def _lessons_in_tmp(
+    tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """No test reads or writes the user's lessons database."""
+    folder = tmp_path_factory.mktemp("lessons")
+    monkeypatch.setenv("IDFRA_LESSONS", str(folder / "lessons.sqlite"))
+
+
 @pytest.fixture
 def fake_openai() -> Iterator[FakeOpenAIServer]:
     """A running scripted Chat Completions server on 127.0.0.1 (see tests/fake_openai_server.py).
