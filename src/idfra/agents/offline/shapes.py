@@ -1,0 +1,36 @@
+"""What a good design of each archetype has (``shapes.toml``), for a target name."""
+
+from __future__ import annotations
+
+import tomllib
+from functools import cache
+from importlib import resources
+from typing import Any
+
+from idfra.agents.offline.keywords import archetype_for, normalise
+from idfra.shape import ShapeSpec, normalise_name, parse_spec
+
+SHAPES_FILE = "shapes.toml"
+
+
+@cache
+def _shape_data() -> dict[str, Any]:
+    text = resources.files("idfra.agents.offline").joinpath(SHAPES_FILE).read_text("utf-8")
+    return tomllib.loads(text)
+
+
+def shape_archetypes() -> list[str]:
+    return sorted(_shape_data())
+
+
+def shape_spec(archetype: str, target: str = "") -> ShapeSpec | None:
+    """The archetype's spec, with the proportions of a target word it names."""
+    raw = _shape_data().get(archetype)
+    if raw is None:
+        return None
+    return parse_spec(archetype, raw, normalise_name(normalise(target)))
+
+
+def shape_spec_for(target: str) -> ShapeSpec | None:
+    """The spec of the archetype the target name asks for."""
+    return shape_spec(archetype_for(target), target)
