@@ -177,8 +177,8 @@ def score_shape(spec: ShapeSpec, blocks: Sequence[BuiltBlock]) -> ShapeScore:
     proportion_scores = []
     for q in spec.proportions:
         values = []
-        for part, what in (q.of, q.per):
-            values.append(measure(every if part == ALL else standing[part], what))
+        for part_name, what in (q.of, q.per):
+            values.append(measure(every if part_name == ALL else standing[part_name], what))
         num, den = values
         value = num / den if num is not None and den else None
         proportion_scores.append(
@@ -252,7 +252,7 @@ def suggestions(
     out: list[str] = []
     for part in result.parts:
         want = spec.part(part.name)
-        if want is None or part.optional and part.in_place == 0 and part.found == 0:
+        if want is None or (part.optional and part.in_place == 0 and part.found == 0):
             continue
         if part.found == 0:
             out.append(f"add the {part.name}: no block of the plan is named for it")
