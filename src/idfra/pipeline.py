@@ -21,6 +21,7 @@ from idfra.check import CheckReport, check_plan
 from idfra.config import DEFAULT_ITERATIONS, JUDGE_MAX_KEYFRAMES
 from idfra.errors import IdfraError, InputError, LLMAnswerError
 from idfra.geometry import resolve_heights
+from idfra.lessons import LessonStore, observe
 from idfra.plan import AssemblyPlan, load_plan, parse_plan
 from idfra.render import render_plan, save_png
 from idfra.robot_builder import load_build
@@ -45,6 +46,29 @@ class RunConfig(BaseModel):
     image_detail: Literal["auto", "low", "high"] = "auto"
     max_keyframes: int = JUDGE_MAX_KEYFRAMES
     initial_plan: str | None = None
+    patience: int | None = None  # None: the agent's default (PATIENCE_DEFAULTS); 0: off
+    lessons: str | None = None  # the lessons database; None: no lessons
+
+
+# --patience by agent: the paper runs a fixed 10 iterations with the LLM agents
+PATIENCE_DEFAULTS = {"llm": 0, "offline": 3}
+
+
+def effective_patience(config: RunConfig) -> int:
+    """How many unchanged iterations in a row end the run (0: never)."""
+    if config.patience is not None:
+        return config.patience
+    return PATIENCE_DEFAULTS.get(config.agent, 0)
+
+
+def unchanged_streak(records: list[IterationRecord]) -> int:
+    """How many of the latest iterations built the same plan as the one before them."""
+    streak = 0
+    for later, earlier in zip(reversed(records), list(reversed(records))[1:], strict=False):
+        if later.plan.to_json()["blocks"] != earlier.plan.to_json()["blocks"]:
+            break
+        streak += 1
+    return streak
 
 
 class Builder(Protocol):
@@ -143,6 +167,7 @@ class RunStore:
         records: list[IterationRecord],
         selection: Selection | None,
         usage: dict[str, Any],
+        stop: dict[str, Any] | None = None,
     ) -> dict[str, Any]:
         """run.json, exactly the DESIGN §6 shape, paths relative to the run directory."""
         iterations = []
@@ -191,6 +216,8 @@ class RunStore:
             "final_plan": final_plan,
             "usage": usage,
         }
+        if stop is not None:
+            summary["stop"] = stop
         write_json_atomic(self.root / "run.json", summary)
         return summary
 
@@ -239,8 +266,10 @@ class Loop:
         store: RunStore,
         progress: Progress | None = None,
         fallback_designer: Any = None,
+        lessons: LessonStore | None = None,
     ) -> None:
         self.config = config
+        self.lessons = lessons
         self.agents = agents
         self.builder = builder
         self.store = store
@@ -254,7 +283,20 @@ class Loop:
         """Run (or continue) the loop; returns run.json's content."""
         history = list(records or [])
         self.store.save_config(self.config)
+        patience = effective_patience(self.config)
+        stop = {
+            "reason": f"completed the {self.config.iterations} iterations asked for",
+            "iterations_run": self.config.iterations,
+        }
         for index in range(len(history), self.config.iterations):
+            if patience and unchanged_streak(history) >= patience:
+                stop = {
+                    "reason": f"converged: {patience} iterations in a row changed nothing "
+                    f"(--patience {patience})",
+                    "iterations_run": len(history),
+                }
+                self.progress.say(f"stopping early: {stop['reason']}")
+                break
             usage_before = usage_snapshot(self.agents)
             timings_before = dict(self.timings)
             started = time.perf_counter()
@@ -269,10 +311,47 @@ class Loop:
             }
             history.append(record)
             self.store.save_iteration(record)
+            self._learn(record)
+            self._say_design(record)
             self.store.write_summary(self.config, history, None, usage_of(self.agents))
         self.progress.say("selecting the final design")
         selection = self._timed("agents", lambda: self.agents.selector.select(self.ctx, history))
-        return self.store.write_summary(self.config, history, selection, usage_of(self.agents))
+        return self.store.write_summary(
+            self.config, history, selection, usage_of(self.agents), stop
+        )
+
+    def _learn(self, record: IterationRecord) -> None:
+        """Add the iteration's failure patterns to the lessons database."""
+        if self.lessons is None:
+            return
+        build = record.build
+        self.lessons.record(
+            observe(
+                record.plan,
+                self.blockset,
+                run=self.store.root.name,
+                iteration=record.index,
+                drifts_mm=[b.displacement_mm for b in record.check.blocks],
+                outcomes=build.blocks if build is not None else (),
+                events=build.events if build is not None else (),
+            )
+        )
+
+    def _say_design(self, record: IterationRecord) -> None:
+        """One line per iteration: the shape score and the move that led to this plan."""
+        extra = record.feedback.model_extra if record.feedback is not None else None
+        score = (extra or {}).get("shape_score")
+        move = record.extras.get("move")
+        if record.index == 0:
+            how = "initial design"
+        elif isinstance(move, dict):
+            how = f"move: {move.get('label')}"
+        else:
+            how = "move: none (kept the plan)" if "move" in record.extras else ""
+        shape = f"shape score {score:.3f}" if isinstance(score, int | float) else ""
+        line = "; ".join(part for part in (shape, how) if part)
+        if line:
+            self.progress.say(f"iteration {record.index + 1}: {line}")
 
     def _timed(self, bucket: str, fn: Callable[[], Any]) -> Any:
         start = time.perf_counter()

@@ -423,3 +423,48 @@ def test_every_template_renders():
         assert render_prompt(name)
     assert "giraffe" in render_prompt("select_user", target="giraffe")
     assert isinstance(LLMReplanner, type)
+
+
+def test_replanner_request_carries_the_relevant_lessons_under_budget(
+    fake_openai, client, ctx, tmp_path
+):
+    from idfra.lessons import LESSONS_TOKEN_BUDGET, LessonStore, observe
+    from idfra.lessons.prompt import LESSONS_HEADING, estimate_tokens
+    from tests.agents.builds import outcome
+
+    plan = parse_plan(giraffe(True), source="t")
+    store = LessonStore(tmp_path / "lessons.sqlite")
+    fell = outcome(5, "neck_column", (32.5, 0, 95), (60, 0, 12.5), turned_rad=1.5)
+    for iteration in range(2):
+        store.record(observe(plan, ctx.blockset, run="r", iteration=iteration, outcomes=[fell]))
+    for k in range(60):  # many more lessons than fit the budget
+        store.record(
+            observe(
+                parse_plan([block(f"b{k}", (25, 25, 25), 0, 0, None)], source="t"),
+                ctx.blockset,
+                run="r",
+                iteration=k,
+                drifts_mm=[20.0 + k],
+                outcomes=[outcome(0, f"b{k}", (0, 0, 12.5), (30 + k, 0, 12.5))],
+            )
+        )
+    fake_openai.push("new plan", "order")
+    fake_openai.push("```json\n" + json.dumps({"blocks": giraffe(True)}) + "\n```")
+    history = [record(0, plan, feedback=Feedback(suggestions=["longer neck"]))]
+    llm_agents(client, lessons=store).replanner.replan(ctx, history)
+    first = texts(fake_openai.requests[0])
+    assert LESSONS_HEADING in first
+    section = first[first.index(LESSONS_HEADING) :].split("\n\n")[0]
+    assert "- (2x) a 25x25x50 column standing on a 70x90x20 slab toppled" in section
+    assert estimate_tokens(section) <= LESSONS_TOKEN_BUDGET
+    assert section.count("\n- ") < 60  # the budget cut the list
+
+
+def test_replanner_without_lessons_sends_no_lessons_section(fake_openai, client, ctx):
+    from idfra.lessons.prompt import LESSONS_HEADING
+
+    fake_openai.push("new plan", "order")
+    fake_openai.push("```json\n" + json.dumps({"blocks": giraffe(True)}) + "\n```")
+    history = [record(0, parse_plan(giraffe(True), source="t"))]
+    llm_agents(client).replanner.replan(ctx, history)
+    assert LESSONS_HEADING not in texts(fake_openai.requests[0])

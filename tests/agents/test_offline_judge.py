@@ -30,9 +30,14 @@ def test_seventh_cube_is_reported_missing_by_name():
     assert any(s.startswith("substitute step 7") for s in feedback.suggestions)
 
 
-def test_resemblance_is_plainly_not_assessed():
+def test_resemblance_says_plainly_it_is_a_rule_based_proxy():
     feedback = OfflineJudge().judge(Context("giraffe", GIRAFFE), record_of(seven_cubes()[:2]))
-    assert "not assessed" in feedback.resemblance.lower()
+    text = feedback.resemblance.lower()
+    assert "not a judgement of looks" in text and "rule-based proxy" in text
+    # two cubes named for no part of a giraffe: nothing of the shape is there
+    assert feedback.model_extra["shape_score"] == 0.0
+    assert feedback.model_extra["shape_breakdown"]["unmatched_blocks"] == ["cube 1", "cube 2"]
+    assert "add the legs: no block of the plan is named for it" in feedback.suggestions
 
 
 def test_blocks_that_moved_in_the_build_are_reported():

@@ -19,6 +19,7 @@ from idfra.agents.llm.judge import DEFAULT_MAX_KEYFRAMES, LLMJudge
 from idfra.agents.llm.replanner import LLMReplanner
 from idfra.agents.llm.selector import LLMSelector
 from idfra.agents.llm.snap import SNAP_TOL_MM, SnapReport, snap_heights
+from idfra.lessons import LessonStore
 from idfra.llm import LLMClient
 from idfra.llm.messages import ImageDetail
 
@@ -42,6 +43,7 @@ def llm_agents(
     snap: bool = True,
     image_detail: ImageDetail = "auto",
     max_keyframes: int = DEFAULT_MAX_KEYFRAMES,
+    lessons: LessonStore | None = None,
 ) -> Agents:
     """The four roles over one client.
 
@@ -53,13 +55,14 @@ def llm_agents(
             the model's z, as the paper).
         image_detail: the vision detail of every image sent.
         max_keyframes: the most placement keyframes the Judge sees (final views come on top).
+        lessons: the lessons database the Designer and Replanner are shown (None: none).
     """
     return Agents(
-        designer=LLMDesigner(client),
+        designer=LLMDesigner(client, lessons=lessons),
         judge=LLMJudge(
             client, build_facts=build_facts, image_detail=image_detail, max_keyframes=max_keyframes
         ),
-        replanner=LLMReplanner(client, snap=snap),
+        replanner=LLMReplanner(client, snap=snap, lessons=lessons),
         selector=LLMSelector(client, image_detail=image_detail),
         kind="llm",
         usage=lambda: client.usage,

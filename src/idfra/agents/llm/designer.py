@@ -14,6 +14,7 @@ from idfra.agents.llm.prompts import available_blocks_json, render_prompt
 from idfra.agents.llm.schemas import PlanAnswer
 from idfra.config import TEMPERATURES
 from idfra.geometry import resolve_heights
+from idfra.lessons import LessonStore, lessons_text
 from idfra.llm import LLMClient, assistant_message, system_message, user_message
 from idfra.llm.messages import Message
 from idfra.plan import AssemblyPlan, PlacedBlock, Position
@@ -24,16 +25,29 @@ ITERATION = 0
 class LLMDesigner:
     """Designer over an LLM: four calls at the paper's initial-design temperature."""
 
-    def __init__(self, client: LLMClient, *, temperature: float = TEMPERATURES.design) -> None:
+    def __init__(
+        self,
+        client: LLMClient,
+        *,
+        temperature: float = TEMPERATURES.design,
+        lessons: LessonStore | None = None,
+    ) -> None:
+        """Args:
+        lessons: the lessons database; its most relevant lessons go into the plan prompt.
+        """
         self.client = client
         self.temperature = temperature
+        self.lessons = lessons
 
     def design(self, ctx: Context) -> AssemblyPlan:
         key = f"design-{ITERATION}"
         conversation: list[Message] = [system_message(render_prompt("design_system"))]
         available = available_blocks_json(ctx.blockset)
+        lessons = lessons_text(self.lessons.lessons(), ctx.blockset) if self.lessons else ""
         for stage in ("description", "plan", "order"):
-            prompt = render_prompt(f"design_{stage}", target=ctx.target, available_blocks=available)
+            prompt = render_prompt(
+                f"design_{stage}", target=ctx.target, available_blocks=available, lessons=lessons
+            )
             conversation.append(user_message(prompt))
             text, _ = self.client.ask_text(
                 conversation, stage=f"design.{stage}", temperature=self.temperature, sample_key=key

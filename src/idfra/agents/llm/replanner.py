@@ -19,6 +19,7 @@ from idfra.agents.llm.prompts import available_blocks_json, render_prompt
 from idfra.agents.llm.schemas import PlanAnswer
 from idfra.agents.llm.snap import SNAP_TOL_MM, snap_heights
 from idfra.config import TEMPERATURES, Temperatures
+from idfra.lessons import LessonStore, lessons_text
 from idfra.llm import LLMClient, assistant_message, system_message, user_message
 from idfra.llm.messages import Message
 from idfra.plan import AssemblyPlan
@@ -34,7 +35,12 @@ class LLMReplanner:
         snap: bool = True,
         snap_tolerance_mm: float = SNAP_TOL_MM,
         temperatures: Temperatures = TEMPERATURES,
+        lessons: LessonStore | None = None,
     ) -> None:
+        """Args:
+        lessons: the lessons database; its most relevant lessons go into the replan prompt.
+        """
+        self.lessons = lessons
         self.client = client
         self.snap = snap
         self.snap_tolerance_mm = snap_tolerance_mm
@@ -61,6 +67,9 @@ class LLMReplanner:
                     history=format_history(history, ctx.blockset),
                     latest_index=latest.index,
                     latest_feedback=_latest_feedback(latest),
+                    lessons=lessons_text(self.lessons.lessons(), ctx.blockset)
+                    if self.lessons
+                    else "",
                 )
             ),
         ]

@@ -12,21 +12,38 @@ Public API:
 
 from __future__ import annotations
 
-from idfra.agents.base import Agents
+from idfra.agents.base import Agents, Context
+from idfra.agents.offline.archetypes import ARCHETYPES
 from idfra.agents.offline.designer import OfflineDesigner
 from idfra.agents.offline.judge import OfflineJudge
 from idfra.agents.offline.keywords import archetype_for
 from idfra.agents.offline.replanner import OfflineReplanner
 from idfra.agents.offline.score import PhysicalScore, score_check, score_record
 from idfra.agents.offline.selector import OfflineSelector
+from idfra.lessons import LessonStore
+from idfra.plan import AssemblyPlan
 
 
-def offline_agents(seed: int = 0) -> Agents:
-    """The rule-based Designer, Judge, Replanner and Selector."""
+def designer_variants(ctx: Context) -> list[tuple[str, AssemblyPlan]]:
+    """The Designer's plan starting from each variant of the target's archetype."""
+    archetype = archetype_for(ctx.target)
+    _, count = ARCHETYPES[archetype]
+    return [
+        (f"{archetype}/{v}", OfflineDesigner(seed=v).design_for(ctx.target, ctx.blockset))
+        for v in range(count)
+    ]
+
+
+def offline_agents(seed: int = 0, lessons: LessonStore | None = None) -> Agents:
+    """The rule-based Designer, Judge, Replanner and Selector.
+
+    Args:
+        lessons: the lessons database the Replanner's search consults (None: none).
+    """
     return Agents(
         designer=OfflineDesigner(seed=seed),
         judge=OfflineJudge(),
-        replanner=OfflineReplanner(),
+        replanner=OfflineReplanner(lessons=lessons, variants=designer_variants),
         selector=OfflineSelector(),
         kind="offline",
     )
@@ -39,6 +56,7 @@ __all__ = [
     "OfflineSelector",
     "PhysicalScore",
     "archetype_for",
+    "designer_variants",
     "offline_agents",
     "score_check",
     "score_record",

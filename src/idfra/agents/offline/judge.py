@@ -26,12 +26,21 @@ from idfra.agents.offline.diagnosis import (
     diagnose,
     stood_everywhere,
 )
+from idfra.agents.offline.moves import free_types
 from idfra.agents.offline.parts import GAP_MM
+from idfra.agents.offline.shapes import record_shape, shape_spec_for
 from idfra.geometry import COM_OUTSIDE_SUPPORT, OVERHANG
+from idfra.shape import suggestions as shape_suggestions
 
 RESEMBLANCE_NOT_ASSESSED = (
     "Not assessed: the offline judge has no vision or language model, so it cannot tell "
     "whether the build looks like a {target}. This feedback covers physical facts only."
+)
+RESEMBLANCE_PROXY = (
+    "Not a judgement of looks: no vision or language model saw the build. The shape score "
+    "{score:.2f} (0-1) is a rule-based proxy: how many of the parts a {archetype} design has "
+    "({parts}) stand in place {where}, rest on what they should, and keep a {target}'s "
+    "proportions."
 )
 
 _ADVICE = {
@@ -87,13 +96,31 @@ class OfflineJudge:
                 for i in notes
             )
             suggestions.extend(suggestion(i) for i in unused)
+        shape = record_shape(ctx.target, record)
+        spec = shape_spec_for(ctx.target)
+        extra: dict[str, object] = {}
+        if shape is None or spec is None:
+            resemblance = RESEMBLANCE_NOT_ASSESSED.format(target=ctx.target)
+        else:
+            where = "after the robot's build" if record.build is not None else "as planned"
+            resemblance = RESEMBLANCE_PROXY.format(
+                score=shape.score,
+                archetype=spec.archetype,
+                parts=", ".join(p.name for p in spec.parts),
+                where=where,
+                target=ctx.target,
+            )
+            free = free_types(record.plan, ctx.blockset)
+            suggestions.extend(shape_suggestions(shape, spec, ctx.target, free))
+            extra = {"shape_score": shape.score, "shape_breakdown": shape.breakdown()}
         return Feedback(
             unavailable_blocks=self._unavailable(ctx, missing),
             missing_block_impact=self._impact(record, missing),
-            resemblance=RESEMBLANCE_NOT_ASSESSED.format(target=ctx.target),
+            resemblance=resemblance,
             suggestions=suggestions,
             issues=[i.to_json() for i in issues],
             unused_block_types=[f"{i.name}: {i.detail}" for i in unused],
+            **extra,
         )
 
     @staticmethod

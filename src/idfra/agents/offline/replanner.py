@@ -1,12 +1,20 @@
-"""The offline Replanner: repairs driven by the latest iteration's facts and feedback.
+"""The offline Replanner: repairs when the build failed, a design search when it stood.
 
-Paper §III-C re-plans from the Judge's feedback; without a model, the repairs are
-geometric: substitute unavailable blocks (or drop them), re-seat floating blocks on
-their supports, move overhanging or toppled blocks back over their supports, separate
-blocks that touch or interpenetrate, lower what is too tall, drop what cannot be built.
-Every candidate is checked with ``check_plan`` and ranked by the physical score; the
-result never scores worse than the plan it started from (which is returned unchanged
-when no repair improves it).
+Paper §III-C re-plans from the Judge's feedback. Without a model:
+
+- when the latest iteration has a physical problem, the repairs are geometric:
+  substitute unavailable blocks (or drop them), re-seat floating blocks on their
+  supports, move overhanging or toppled blocks back over their supports, separate blocks
+  that touch or interpenetrate, lower what is too tall, drop what cannot be built. Every
+  candidate is checked with ``check_plan`` and ranked by the physical score.
+- when it stood everywhere, the Replanner searches the design moves (``moves``): add a
+  part from unused blocks, swap, resize, move along a support, change variant. The
+  candidates that raise the shape score are checked (geometry, then physics in build
+  order) best first, and the first buildable one is taken. A move whose changed blocks
+  repeat a placement the lessons saw fail twice or more is not tried.
+
+The result never scores worse than the plan it started from (which is returned unchanged
+when nothing improves it). What was taken is kept per iteration in ``extras_for``.
 """
 
 from __future__ import annotations
@@ -45,17 +53,33 @@ from idfra.agents.offline.repairs import (
     snap,
     substitute_missing,
 )
+from idfra.agents.offline.moves import (
+    Move,
+    add_part,
+    change_variant,
+    move_part,
+    resize_part,
+    swap_block,
+)
 from idfra.agents.offline.score import PhysicalScore, score_check, score_record
+from idfra.agents.offline.shapes import shape_spec_for
 from idfra.blocks import BlockSet
 from idfra.check import CheckReport, check_plan
 from idfra.geometry import resolve_heights
+from idfra.lessons import LessonStore, placements
 from idfra.plan import AssemblyPlan
+from idfra.shape import ShapeScore, ShapeSpec, poses_from_plan, score_shape
 
 # rounds of repair within one replan call (each round repairs the best plan of the last)
 MAX_ROUNDS = 3
 # at most this many candidates are checked per round
 MAX_CANDIDATES_PER_ROUND = 24
 ROBOT_KINDS = {MOVED, FELL, EVENT}
+# the design search checks at most this many candidates (best shape score first) with physics
+MAX_SEARCH_CHECKS = 4
+# a candidate must raise the shape score by more than this to be worth a build
+MIN_SHAPE_GAIN = 0.005
+Designs = Callable[[], list[tuple[str, AssemblyPlan]]]
 
 
 @dataclass(frozen=True)
@@ -103,15 +127,163 @@ def _times_flagged(history: list[IterationRecord], name: str) -> int:
     return count
 
 
-class OfflineReplanner:
-    """Rule-based repairs (the ``Replanner`` protocol)."""
+def plan_shape(spec: ShapeSpec, plan: AssemblyPlan) -> ShapeScore:
+    """The shape a plan has when it is built as planned."""
+    return score_shape(spec, poses_from_plan(plan))
 
-    def __init__(self) -> None:
+
+def _key(plan: AssemblyPlan) -> str:
+    return repr([b.to_json() for b in resolve_heights(plan).blocks])
+
+
+class OfflineReplanner:
+    """Rule-based repairs and design search (the ``Replanner`` protocol).
+
+    Args:
+        lessons: the lessons database, whose repeated failures rule moves out.
+        variants: the Designer's compositions for a target and block set (the "change
+            variant" move); None leaves that move out.
+    """
+
+    def __init__(
+        self,
+        lessons: LessonStore | None = None,
+        variants: Callable[[Context], list[tuple[str, AssemblyPlan]]] | None = None,
+    ) -> None:
         self.log: list[str] = []  # what the last replan tried and chose, for notes and tests
+        self.lessons = lessons
+        self.variants = variants
+        self._extras: dict[int, dict[str, object]] = {}
+        self._rejected: set[str] = set()  # candidate plans that failed their check this run
+        self._variant_cache: dict[tuple[str, str], list[tuple[str, AssemblyPlan]]] = {}
+
+    def extras_for(self, index: int) -> dict[str, object]:
+        """What iteration ``index``'s record keeps: the move taken and the shape scores."""
+        return dict(self._extras.get(index, {}))
 
     def replan(self, ctx: Context, history: list[IterationRecord]) -> AssemblyPlan:
         if not history:
             raise ValueError("the replanner needs at least one previous iteration")
+        last = history[-1]
+        index = last.index + 1
+        spec = shape_spec_for(ctx.target)
+        before = plan_shape(spec, last.plan).score if spec is not None else None
+        if spec is not None and stood_everywhere(last) and last.check.stable is True:
+            plan, move, tried, skipped = self._search(ctx, history, spec)
+            after = plan_shape(spec, plan).score
+            self._extras[index] = {
+                "move": move.to_json() if move else None,
+                "shape_score_before": before,
+                "shape_score_after": after,
+                "candidates_checked": tried,
+                "skipped_by_lessons": skipped,
+            }
+            return plan
+        plan = self._repair(ctx, history)
+        changed = _key(plan) != _key(last.plan)
+        self._extras[index] = {
+            "move": {"kind": "repair", "label": self.log[-1], "changed_steps": []}
+            if changed
+            else None,
+            "shape_score_before": before,
+            "shape_score_after": plan_shape(spec, plan).score if spec is not None else None,
+        }
+        return plan
+
+    # --- design search -------------------------------------------------------------------
+    def _designs(self, ctx: Context) -> Designs:
+        def designs() -> list[tuple[str, AssemblyPlan]]:
+            if self.variants is None:
+                return []
+            key = (ctx.target, ctx.blockset.name)
+            if key not in self._variant_cache:
+                self._variant_cache[key] = self.variants(ctx)
+            return self._variant_cache[key]
+
+        return designs
+
+    def _moves(
+        self, plan: AssemblyPlan, blockset: BlockSet, spec: ShapeSpec, shape: ShapeScore
+    ) -> list[Move]:
+        """Every move worth scoring: details to add, parts whose count or proportion is off,
+        parts resting on the wrong thing; swaps of the blocks of those parts."""
+        out: list[Move] = []
+        weak: list[str] = []
+        for q in shape.proportions:
+            if q.score < 1.0:
+                weak += [q.of.split(".")[0], q.per.split(".")[0]]
+        for part in shape.parts:
+            want = spec.part(part.name)
+            if want is None:
+                continue
+            if want.optional and part.in_place == 0:
+                out += add_part(plan, blockset, spec, want)
+            if part.in_place < want.count[0] or part.name in weak:
+                out += resize_part(plan, blockset, spec, want)
+            if part.rests_ok is False:
+                out += move_part(plan, spec, want)
+        steps = [
+            i
+            for i, b in enumerate(plan.blocks)
+            if (p := spec.part_of(b.name)) is not None and p.name in weak
+        ]
+        for i in steps:
+            out += swap_block(plan, blockset, i)
+        return out
+
+    def _allowed(self, move: Move, avoided: set[str]) -> bool:
+        if not avoided or not move.changed:
+            return True
+        keys = placements(move.plan)
+        return not any(0 <= i < len(keys) and keys[i].key in avoided for i in move.changed)
+
+    def _search(
+        self, ctx: Context, history: list[IterationRecord], spec: ShapeSpec
+    ) -> tuple[AssemblyPlan, Move | None, int, int]:
+        last = history[-1]
+        blockset = ctx.blockset
+        current = resolve_heights(last.plan)
+        shape = plan_shape(spec, current)
+        self.log = [f"start: shape score {shape.score:.3f}"]
+        avoided = self.lessons.avoided_placements() if self.lessons is not None else set()
+        seen = {_key(r.plan) for r in history} | self._rejected
+        tried = skipped = 0
+        for stage in ("moves", "variants"):
+            if stage == "moves":
+                moves = self._moves(current, blockset, spec, shape)
+            else:
+                moves = change_variant(current, self._designs(ctx))
+            scored: list[tuple[float, int, Move]] = []
+            for order, move in enumerate(moves):
+                if not move.plan.blocks or _key(move.plan) in seen:
+                    continue
+                gain = plan_shape(spec, move.plan).score - shape.score
+                if gain <= MIN_SHAPE_GAIN:
+                    continue
+                if not self._allowed(move, avoided):
+                    skipped += 1
+                    self.log.append(f"skipped (a lesson): {move.label}")
+                    continue
+                geometry = check_plan(move.plan, blockset, physics=False).report
+                if geometry.missing_blocks or any(b.errors for b in geometry.blocks):
+                    continue
+                scored.append((gain, -order, move))
+                seen.add(_key(move.plan))
+            scored.sort(key=lambda item: (item[0], item[1]), reverse=True)
+            for gain, _, move in scored[:MAX_SEARCH_CHECKS]:
+                tried += 1
+                report = check_plan(move.plan, blockset).report
+                if report.ok and report.stable_in_order:
+                    self.log.append(f"{move.label}: shape score +{gain:.3f}")
+                    plan = move.plan.model_copy(update={"target": last.plan.target or ctx.target})
+                    return plan, move, tried, skipped
+                self._rejected.add(_key(move.plan))
+                self.log.append(f"rejected by the check: {move.label}")
+        self.log.append("no move improves the shape and stays buildable: kept unchanged")
+        return last.plan, None, tried, skipped
+
+    # --- repairs -------------------------------------------------------------------------
+    def _repair(self, ctx: Context, history: list[IterationRecord]) -> AssemblyPlan:
         last = history[-1]
         blockset = ctx.blockset
         start_score = score_record(last, predict=True)

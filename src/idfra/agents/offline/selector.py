@@ -1,8 +1,9 @@
-"""The offline Selector: the best physical score over all iterations (paper §III-E).
+"""The offline Selector: physical order first, then the shape score (paper §III-E).
 
 Plans with missing blocks lose to any plan without; then a stable plan beats an unstable
-one, a plan the robot built beats one it did not, more blocks beat fewer, and among
-equals the later iteration wins. The ranking is recorded as the ``bracket``.
+one, a plan the robot built beats one it did not; among those equal so far the higher
+shape score (from the build as it stands) wins, then more blocks, then the later
+iteration. The ranking is recorded as the ``bracket``.
 """
 
 from __future__ import annotations
@@ -10,7 +11,13 @@ from __future__ import annotations
 from dataclasses import asdict
 
 from idfra.agents.base import Context, IterationRecord, Selection
-from idfra.agents.offline.score import score_record
+from idfra.agents.offline.score import PhysicalScore, score_record
+from idfra.agents.offline.shapes import record_shape
+
+
+def _rank_key(item: tuple[PhysicalScore, float, int]) -> tuple[bool, bool, bool, float, int, int]:
+    score, shape, index = item
+    return (score.no_missing, score.stable, score.robot_success, shape, score.blocks_used, index)
 
 
 class OfflineSelector:
@@ -19,15 +26,23 @@ class OfflineSelector:
     def select(self, ctx: Context, history: list[IterationRecord]) -> Selection:
         if not history:
             raise ValueError("nothing to select from: the run has no iterations")
-        scored = [(score_record(r), r.index) for r in history]
-        ranking = sorted(scored, key=lambda item: (item[0], item[1]), reverse=True)
-        best_score, best_index = ranking[0]
+        scored = []
+        for record in history:
+            shape = record_shape(ctx.target, record)
+            scored.append((score_record(record), shape.score if shape else 0.0, record.index))
+        ranking = sorted(scored, key=_rank_key, reverse=True)
+        best_score, best_shape, best_index = ranking[0]
         bracket = [
-            {"rank": rank + 1, "iteration": index, **asdict(score)}
-            for rank, (score, index) in enumerate(ranking)
+            {"rank": rank + 1, "iteration": index, **asdict(score), "shape_score": shape}
+            for rank, (score, shape, index) in enumerate(ranking)
         ]
-        ties = [i for s, i in ranking if s == best_score]
+        physical_ties = [i for s, _, i in ranking if s == best_score]
+        ties = [i for s, sh, i in ranking if s == best_score and sh == best_shape]
         reason = f"iteration {best_index} has the best physical score ({best_score.describe()})"
+        if len(physical_ties) > 1:
+            reason += (
+                f" and, among {len(physical_ties)} such, the best shape score {best_shape:.3f}"
+            )
         if len(ties) > 1:
             reason += (
                 f"; tied with iteration(s) {', '.join(str(i) for i in ties[1:])}, the later wins"

@@ -7,8 +7,17 @@ from functools import cache
 from importlib import resources
 from typing import Any
 
+from idfra.agents.base import IterationRecord
 from idfra.agents.offline.keywords import archetype_for, normalise
-from idfra.shape import ShapeSpec, normalise_name, parse_spec
+from idfra.shape import (
+    ShapeScore,
+    ShapeSpec,
+    normalise_name,
+    parse_spec,
+    poses_from_build,
+    poses_from_plan,
+    score_shape,
+)
 
 SHAPES_FILE = "shapes.toml"
 
@@ -34,3 +43,14 @@ def shape_spec(archetype: str, target: str = "") -> ShapeSpec | None:
 def shape_spec_for(target: str) -> ShapeSpec | None:
     """The spec of the archetype the target name asks for."""
     return shape_spec(archetype_for(target), target)
+
+
+def record_shape(target: str, record: IterationRecord) -> ShapeScore | None:
+    """An iteration's shape score: from the poses the robot's build left when there was
+    one (a toppled neck lowers it), else from the plan's poses."""
+    spec = shape_spec_for(target)
+    if spec is None:
+        return None
+    if record.build is not None:
+        return score_shape(spec, poses_from_build(record.plan, record.build.blocks))
+    return score_shape(spec, poses_from_plan(record.plan))
