@@ -40,6 +40,14 @@ from idfra.agents.offline.diagnosis import (
     parse_suggestion,
     stood_everywhere,
 )
+from idfra.agents.offline.moves import (
+    Move,
+    add_part,
+    change_variant,
+    move_part,
+    resize_part,
+    swap_block,
+)
 from idfra.agents.offline.repairs import (
     bottom_up,
     dependents,
@@ -52,14 +60,6 @@ from idfra.agents.offline.repairs import (
     separate,
     snap,
     substitute_missing,
-)
-from idfra.agents.offline.moves import (
-    Move,
-    add_part,
-    change_variant,
-    move_part,
-    resize_part,
-    swap_block,
 )
 from idfra.agents.offline.score import PhysicalScore, score_check, score_record
 from idfra.agents.offline.shapes import shape_spec_for
