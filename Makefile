@@ -15,10 +15,14 @@ setup: $(STAMP)
 
 DEMO_TARGET ?= giraffe
 DEMO_BLOCKS ?= giraffe
+# the demo learns in its own lessons file, beside its runs, not in ~/.idfra
+DEMO_LESSONS ?= runs/demo-lessons.sqlite
 
-# The whole IDfRA loop with the offline agents: no API key, no network.
+# The whole IDfRA loop with the offline agents: no API key, no network. Each iteration
+# prints its shape score and the design move taken; the run stops when 3 in a row change
+# nothing, and ends with the final design, its score and the GIF.
 demo: $(STAMP)
-	env -u OPENAI_API_KEY -u OPENAI_BASE_URL $(BIN)/idfra run "$(DEMO_TARGET)" --blocks $(DEMO_BLOCKS) --agent offline
+	env -u OPENAI_API_KEY -u OPENAI_BASE_URL $(BIN)/idfra run "$(DEMO_TARGET)" --blocks $(DEMO_BLOCKS) --agent offline --lessons $(DEMO_LESSONS)
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks

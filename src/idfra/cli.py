@@ -211,4 +211,4 @@ def main() -> None:
 
 
 # command modules register themselves here
-from idfra import cli_baseline, cli_evaluate, cli_robot, cli_run  # noqa: E402,F401
+from idfra import cli_baseline, cli_evaluate, cli_lessons, cli_robot, cli_run  # noqa: E402,F401

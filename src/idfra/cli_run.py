@@ -10,8 +10,10 @@ from typing import Annotated
 import typer
 
 from idfra.cli import BaseUrlOption, JsonOption, ModelOption, app, print_json, stderr
+from idfra.cli_lessons import LessonsOption, open_lessons
 from idfra.config import DEFAULT_ITERATIONS, DEFAULT_MODEL, JUDGE_MAX_KEYFRAMES
 from idfra.errors import ConfigError, InputError, LLMError
+from idfra.lessons import default_lessons_path
 
 
 class AgentKind(StrEnum):
@@ -93,6 +95,20 @@ def run_command(
         int,
         typer.Option("--max-keyframes", min=1, max=64, help="Placement keyframes the Judge sees"),
     ] = JUDGE_MAX_KEYFRAMES,
+    patience: Annotated[
+        int | None,
+        typer.Option(
+            "--patience",
+            min=0,
+            envvar="IDFRA_PATIENCE",
+            help="Stop after K iterations in a row change nothing (0: never; "
+            "default 3 offline, off for llm)",
+        ),
+    ] = None,
+    lessons: LessonsOption = None,
+    no_lessons: Annotated[
+        bool, typer.Option("--no-lessons", help="Neither read nor write lessons")
+    ] = False,
     json_out: JsonOption = False,
 ) -> None:
     """Run the IDfRA loop: design, build with the robot, judge, replan; then select."""
@@ -117,6 +133,12 @@ def run_command(
             )
         if iterations is not None:
             config = config.model_copy(update={"iterations": iterations})
+        if patience is not None:
+            config = config.model_copy(update={"patience": patience})
+        if no_lessons or lessons is not None:
+            config = config.model_copy(
+                update={"lessons": None if no_lessons else str(lessons_path(lessons))}
+            )
         records = resume_records(store)
     else:
         if target is None or blocks is None:
@@ -142,13 +164,16 @@ def run_command(
             image_detail=image_detail.value,
             max_keyframes=max_keyframes,
             initial_plan=str(initial_plan) if initial_plan else None,
+            patience=patience,
+            lessons=None if no_lessons else str(lessons_path(lessons)),
         )
         store = RunStore(out or default_run_dir(config.target))
         if (store.root / "config.json").exists():
             raise InputError(f"{store.root}: already holds a run; use --resume {store.root}")
         records = []
 
-    agents = build_agents(config, store.root)
+    lesson_store = open_lessons(Path(config.lessons)) if config.lessons else None
+    agents = build_agents(config, store.root, lesson_store)
     from idfra.agents.offline import offline_agents
     from idfra.robot_builder import RobotBuilder
 
@@ -165,6 +190,7 @@ def run_command(
         fallback_designer=offline_agents(seed=config.seed).designer
         if config.agent == "llm"
         else None,
+        lessons=lesson_store,
     )
     try:
         summary = loop.run(records)
@@ -174,28 +200,62 @@ def run_command(
     except LLMError as exc:
         stderr.print(f"error: {exc}; resume with  idfra run --resume {store.root}")
         raise typer.Exit(1) from None
+    finally:
+        if lesson_store is not None:
+            lesson_store.close()
     if json_out:
         print_json(summary)
     else:
         selected = summary["selected_iteration"]
         stderr.print(f"run directory: {store.root}", highlight=False)
+        if summary.get("stop"):
+            stderr.print(f"stopped: {summary['stop']['reason']}", highlight=False)
         stderr.print(
             f"final plan: {store.root / 'final_plan.json'} (iteration {selected})", highlight=False
         )
+        shape = selected_shape_score(store.iteration_dir(selected))
+        if shape is not None:
+            stderr.print(f"shape score: {shape:.3f} (a rule-based proxy)", highlight=False)
         gif_path = store.iteration_dir(selected) / "execution.gif"
         if gif_path.is_file():
             stderr.print(f"build GIF: {gif_path}", highlight=False)
+        if has_command("report"):
+            stderr.print(f"report: idfra report {store.root}", highlight=False)
     chosen = next(i for i in summary["iterations"] if i["index"] == summary["selected_iteration"])
     good = not chosen["missing_blocks"] and bool(chosen["stable"])
     raise typer.Exit(0 if good else 1)
 
 
-def build_agents(config, run_dir: Path):
+def lessons_path(option: Path | None) -> Path:
+    return option.expanduser() if option is not None else default_lessons_path()
+
+
+def selected_shape_score(folder: Path) -> float | None:
+    """The shape score the Judge wrote for an iteration, when it wrote one."""
+    import json
+
+    try:
+        value = json.loads((folder / "feedback.json").read_text(encoding="utf-8"))["shape_score"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    return float(value) if isinstance(value, int | float) else None
+
+
+def has_command(name: str) -> bool:
+    """Is ``idfra <name>`` a command (or a command group) of this install?"""
+    commands = {
+        c.name or (c.callback.__name__ if c.callback else "") for c in app.registered_commands
+    }
+    groups = {g.name for g in app.registered_groups}
+    return name in commands | groups
+
+
+def build_agents(config, run_dir: Path, lessons=None):
     """The agents a run config asks for (LLM agents share one client per run)."""
     if config.agent == "offline":
         from idfra.agents.offline import offline_agents
 
-        return offline_agents(seed=config.seed)
+        return offline_agents(seed=config.seed, lessons=lessons)
     from idfra.agents.llm import llm_agents
     from idfra.llm import LLMClient
 
@@ -210,4 +270,5 @@ def build_agents(config, run_dir: Path):
         snap=config.snap,
         image_detail=config.image_detail,
         max_keyframes=config.max_keyframes,
+        lessons=lessons,
     )

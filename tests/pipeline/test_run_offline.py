@@ -51,6 +51,7 @@ def test_offline_run_writes_the_run_directory(tmp_path: Path):
         "selected_iteration",
         "final_plan",
         "usage",
+        "stop",
     }
     chosen = summary["iterations"][summary["selected_iteration"]]
     assert chosen["missing_blocks"] == [] and chosen["stable"] is True
@@ -60,7 +61,8 @@ def test_offline_run_writes_the_run_directory(tmp_path: Path):
             assert (folder / name).is_file(), name
         assert (out / it["plan"]).is_file()
         feedback = json.loads((out / it["feedback"]).read_text())
-        assert "not assessed" in feedback["resemblance"].lower()
+        assert "rule-based proxy" in feedback["resemblance"].lower()
+        assert 0.0 <= feedback["shape_score"] <= 1.0 and "parts" in feedback["shape_breakdown"]
     final = json.loads((out / "final_plan.json").read_text())
     assert len(final["blocks"]) >= 5
     assert summary["usage"]["calls"] == 0
