@@ -351,7 +351,8 @@ class Loop:
         shape = f"shape score {score:.3f}" if isinstance(score, int | float) else ""
         line = "; ".join(part for part in (shape, how) if part)
         if line:
-            self.progress.say(f"iteration {record.index + 1}: {line}")
+            total = self.config.iterations
+            self.progress.say(f"iteration {record.index + 1}/{total}: {line}")
 
     def _timed(self, bucket: str, fn: Callable[[], Any]) -> Any:
         start = time.perf_counter()

@@ -115,3 +115,11 @@ def test_change_variant_offers_only_designs_that_differ() -> None:
     other = minimal().model_copy(update={"blocks": minimal().blocks[:5]})
     moves = change_variant(minimal(), lambda: [("quadruped/0", minimal()), ("quadruped/1", other)])
     assert [m.label for m in moves] == ["change to variant quadruped/1"]
+
+
+def test_ears_do_not_grow_by_stacking_one_on_the_other() -> None:
+    s = spec()
+    ears = s.part("ears")
+    assert ears is not None
+    with_ear = next(m.plan for m in add_part(minimal(), GIRAFFE, s, ears) if "1 x" in m.label)
+    assert not [m for m in resize_part(with_ear, GIRAFFE, s, ears) if m.label.startswith("extend")]

@@ -36,6 +36,8 @@ MOVE_KINDS = (ADD, SWAP, RESIZE, MOVE, VARIANT)
 MOVE_STEP_MM = 8.0
 # a detail's centre stays this far inside the edge of what it rests on
 EDGE_INSET_MM = 4.0
+# parts that grow by stacking: the main ones (no "add") and those added on top
+STACKABLE = (None, "top")
 
 
 @dataclass(frozen=True)
@@ -159,7 +161,8 @@ def resize_part(
     plan: AssemblyPlan, blockset: BlockSet, spec: ShapeSpec, part: PartSpec
 ) -> list[Move]:
     """The part one block taller (a free block stacked on its top, what stood on it
-    lifted), and one block shorter (its top block dropped) when it has more than one."""
+    lifted), and one block shorter (its top block dropped) when it has more than one.
+    Parts that sit side by side (ears, seats, a corner chimney) do not grow by stacking."""
     steps = part_steps(plan, spec, part.name)
     if not steps:
         return []
@@ -167,7 +170,8 @@ def resize_part(
     top = _top_block(resolved, steps)
     block = resolved.blocks[top]
     moves = []
-    for t, _ in free_types(resolved, blockset):
+    stackable = part.add in STACKABLE
+    for t, _ in free_types(resolved, blockset) if stackable else []:
         shape = _upright(t)
         if shape.dx > block.extents_mm[0] + 1e-6 or shape.dy > block.extents_mm[1] + 1e-6:
             continue  # no wider than the block it stands on
