@@ -42,6 +42,7 @@ def run_target(target: str, blockset: str, lessons: Path, out: Path, iterations:
     summary = json.loads(done.stdout)
     failing = 0
     skipped = 0
+    rejected = 0
     for it in summary["iterations"]:
         execution = it["execution"] or {}
         if it["missing_blocks"] or it["stable"] is not True or not execution.get("success"):
@@ -50,6 +51,7 @@ def run_target(target: str, blockset: str, lessons: Path, out: Path, iterations:
             (out / "iterations" / f"{it['index']:02d}" / "iteration.json").read_text()
         )
         skipped += int(meta.get("extras", {}).get("skipped_by_lessons") or 0)
+        rejected += int(meta.get("extras", {}).get("candidates_rejected") or 0)
     chosen = summary["selected_iteration"]
     feedback = json.loads((out / "iterations" / f"{chosen:02d}" / "feedback.json").read_text())
     return {
@@ -57,6 +59,7 @@ def run_target(target: str, blockset: str, lessons: Path, out: Path, iterations:
         "iterations": len(summary["iterations"]),
         "failing": failing,
         "skipped_by_lessons": skipped,
+        "rejected_by_check": rejected,
         "shape_score": feedback.get("shape_score"),
         "stop": summary.get("stop", {}).get("reason", ""),
         "seconds": round(time.perf_counter() - started, 1),
@@ -102,19 +105,29 @@ def main() -> None:
             print(f"  lessons after it: {len(learned)} patterns, "
                   f"{sum(x.count for x in learned)} sightings", file=sys.stderr)  # fmt: skip
     print(f"offline loop, {args.iterations} iterations max (patience 3), robot builds")
-    header = f"{'pass':28} {'target':14} {'iters':>5} {'failing':>7} {'skipped':>7} {'shape':>6}"
-    print(header)
+    print(
+        f"{'pass':26} {'target':13} {'iters':>5} {'failing':>7} {'rejected':>8} "
+        f"{'skipped':>7} {'shape':>6} {'s':>6}"
+    )
     for name, results in passes.items():
         for r in results:
             print(
-                f"{name:28} {r['target']:14} {r['iterations']:5d} {r['failing']:7d} "
-                f"{r['skipped_by_lessons']:7d} {r['shape_score'] or 0:6.3f}"
+                f"{name:26} {r['target']:13} {r['iterations']:5d} {r['failing']:7d} "
+                f"{r['rejected_by_check']:8d} {r['skipped_by_lessons']:7d} "
+                f"{r['shape_score'] or 0:6.3f} {r['seconds']:6.0f}"
             )
+    print("failing: iterations with missing blocks, unstable in the check or a failed robot build")
+    print("rejected: design candidates the check found unbuildable; skipped: ruled out by lessons")
     print()
     for name, results in passes.items():
         failing = sum(r["failing"] for r in results)
         total = sum(r["iterations"] for r in results)
-        print(f"{name}: {failing} failing iterations of {total}")
+        rejected = sum(r["rejected_by_check"] for r in results)
+        skipped = sum(r["skipped_by_lessons"] for r in results)
+        print(
+            f"{name}: {failing} failing iterations of {total}; {rejected} candidates rejected "
+            f"by the check, {skipped} skipped by lessons"
+        )
 
 
 if __name__ == "__main__":

@@ -66,7 +66,7 @@ from idfra.agents.offline.shapes import shape_spec_for
 from idfra.blocks import BlockSet
 from idfra.check import CheckReport, check_plan
 from idfra.geometry import resolve_heights
-from idfra.lessons import LessonStore, placements
+from idfra.lessons import LessonStore, observe, placements
 from idfra.plan import AssemblyPlan
 from idfra.shape import ShapeScore, ShapeSpec, poses_from_plan, score_shape
 
@@ -169,13 +169,14 @@ class OfflineReplanner:
         spec = shape_spec_for(ctx.target)
         before = plan_shape(spec, last.plan).score if spec is not None else None
         if spec is not None and stood_everywhere(last) and last.check.stable is True:
-            plan, move, tried, skipped = self._search(ctx, history, spec)
+            plan, move, tried, skipped, rejected = self._search(ctx, history, spec)
             after = plan_shape(spec, plan).score
             self._extras[index] = {
                 "move": move.to_json() if move else None,
                 "shape_score_before": before,
                 "shape_score_after": after,
                 "candidates_checked": tried,
+                "candidates_rejected": rejected,
                 "skipped_by_lessons": skipped,
             }
             return plan
@@ -239,7 +240,7 @@ class OfflineReplanner:
 
     def _search(
         self, ctx: Context, history: list[IterationRecord], spec: ShapeSpec
-    ) -> tuple[AssemblyPlan, Move | None, int, int]:
+    ) -> tuple[AssemblyPlan, Move | None, int, int, int]:
         last = history[-1]
         blockset = ctx.blockset
         current = resolve_heights(last.plan)
@@ -247,7 +248,7 @@ class OfflineReplanner:
         self.log = [f"start: shape score {shape.score:.3f}"]
         avoided = self.lessons.avoided_placements() if self.lessons is not None else set()
         seen = {_key(r.plan) for r in history} | self._rejected
-        tried = skipped = 0
+        tried = skipped = rejected = 0
         for stage in ("moves", "variants"):
             if stage == "moves":
                 moves = self._moves(current, blockset, spec, shape)
@@ -276,11 +277,27 @@ class OfflineReplanner:
                 if report.ok and report.stable_in_order:
                     self.log.append(f"{move.label}: shape score +{gain:.3f}")
                     plan = move.plan.model_copy(update={"target": last.plan.target or ctx.target})
-                    return plan, move, tried, skipped
+                    return plan, move, tried, skipped, rejected
                 self._rejected.add(_key(move.plan))
+                rejected += 1
                 self.log.append(f"rejected by the check: {move.label}")
+                self._learn(ctx, last.index + 1, move, report)
         self.log.append("no move improves the shape and stays buildable: kept unchanged")
-        return last.plan, None, tried, skipped
+        return last.plan, None, tried, skipped, rejected
+
+    def _learn(self, ctx: Context, index: int, move: Move, report: CheckReport) -> None:
+        """A candidate the check found unstable: its moved blocks' drifts are lessons."""
+        if self.lessons is None:
+            return
+        run = ctx.work_dir.name if ctx.work_dir is not None else ""
+        seen = observe(
+            move.plan,
+            ctx.blockset,
+            run=run,
+            iteration=index,
+            drifts_mm=[b.displacement_mm for b in report.blocks],
+        )
+        self.lessons.record(o for o in seen if o.evidence.block in move.changed)
 
     # --- repairs -------------------------------------------------------------------------
     def _repair(self, ctx: Context, history: list[IterationRecord]) -> AssemblyPlan:
