@@ -115,7 +115,9 @@ def test_a_move_repeating_a_twice_seen_failure_is_not_tried(tmp_path: Path) -> N
 
     giraffe = load_blockset("giraffe")
     spec = shape_spec_for("giraffe")
-    assert spec is not None and (ears := spec.part("ears")) is not None
+    assert spec is not None
+    ears = spec.part("ears")
+    assert ears is not None
     plan = minimal()
     ear_moves = add_part(plan, giraffe, spec, ears)
     keys = {placements(m.plan)[i].key for m in ear_moves for i in m.changed}
