@@ -5,7 +5,43 @@ Units: plans are millimetres and degrees; the simulator works in metres and radi
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, fields
+from enum import StrEnum
+from typing import ClassVar, Literal, get_args
+
+from idfra.errors import ParameterError
+
+
+class _Validated:
+    """Checks every numeric field at construction: a real, finite number of the declared kind.
+
+    Fields are positive unless named in ``NON_NEGATIVE`` (zero allowed) or ``SIGNED`` (any sign).
+    """
+
+    NON_NEGATIVE: ClassVar[frozenset[str]] = frozenset()
+    SIGNED: ClassVar[frozenset[str]] = frozenset()
+
+    def __post_init__(self) -> None:
+        name = type(self).__name__
+        for field in fields(self):  # type: ignore[arg-type]
+            value = getattr(self, field.name)
+            expects_int = field.type in ("int", int)
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                kind = "an integer" if expects_int else "a number"
+                raise ParameterError(f"{name}.{field.name}: expected {kind}, got {value!r}")
+            if expects_int and not isinstance(value, int):
+                raise ParameterError(f"{name}.{field.name}: expected an integer, got {value!r}")
+            if not math.isfinite(value):
+                raise ParameterError(f"{name}.{field.name}: expected a finite number, got {value}")
+            if field.name in self.SIGNED:
+                continue
+            if field.name in self.NON_NEGATIVE:
+                if value < 0:
+                    raise ParameterError(f"{name}.{field.name}: expected >= 0, got {value}")
+            elif value <= 0:
+                raise ParameterError(f"{name}.{field.name}: expected > 0, got {value}")
+
 
 # --- inventory ---------------------------------------------------------------
 DIM_MATCH_TOL_MM = 0.5  # a requested extent matches a block type's within this
@@ -36,8 +72,10 @@ PLACE_TOL_RAD = 0.1
 
 
 @dataclass(frozen=True)
-class PhysicsParams:
+class PhysicsParams(_Validated):
     """Paper defaults for the PyBullet world (DESIGN §4)."""
+
+    SIGNED: ClassVar[frozenset[str]] = frozenset({"gravity"})
 
     dt: float = 1.0 / 480.0
     gravity: float = -9.81
@@ -53,8 +91,12 @@ class PhysicsParams:
 
 
 @dataclass(frozen=True)
-class Temperatures:
+class Temperatures(_Validated):
     """Sampling temperatures per agent stage (paper §III-D)."""
+
+    NON_NEGATIVE: ClassVar[frozenset[str]] = frozenset(
+        {"judge", "replan", "order", "position", "selector", "design"}
+    )
 
     judge: float = 0.4
     replan: float = 0.5
@@ -70,6 +112,19 @@ JUDGE_MAX_KEYFRAMES = 8  # placement keyframes shown to the Judge (the final vie
 DEFAULT_ITERATIONS = 10
 DEFAULT_MODEL = "gpt-4o"
 
+
+class AgentKind(StrEnum):
+    """The agents of a run: a model behind an OpenAI-compatible server, or the rule-based ones."""
+
+    llm = "llm"
+    offline = "offline"
+
+
+# where the model server's settings come from when the command line does not give them
+OPENAI_API_KEY_ENV = "OPENAI_API_KEY"
+OPENAI_BASE_URL_ENV = "OPENAI_BASE_URL"
+MODEL_ENV = "IDFRA_MODEL"
+
 # --- llm ---------------------------------------------------------------------
 LLM_TIMEOUT_S = 120.0  # one HTTP request to the model server
 LLM_MAX_RETRIES = 5  # retries of one request after 429, 5xx, a timeout or a connection error
@@ -77,7 +132,10 @@ LLM_BACKOFF_BASE_S = 1.0  # the first backoff; doubles per retry, times a jitter
 LLM_BACKOFF_MAX_S = 30.0
 LLM_RETRY_AFTER_MAX_S = 60.0  # a server's Retry-After is honoured up to this wait
 LLM_ANSWER_ATTEMPTS = 3  # one answer plus two re-asks carrying the validation error
-LLM_IMAGE_DETAIL = "auto"  # "auto" | "low" | "high"
+# how finely the model server looks at an image (the Chat Completions `detail` of an image part)
+ImageDetail = Literal["auto", "low", "high"]
+IMAGE_DETAILS: tuple[ImageDetail, ...] = get_args(ImageDetail)
+LLM_IMAGE_DETAIL: ImageDetail = "auto"
 LLM_LOCAL_API_KEY = "not-needed"  # sent to servers that need no key (vLLM, Ollama, LM Studio)
 LLM_PRICE_TABLE_ENV = "IDFRA_PRICE_TABLE"  # path to a JSON file overriding LLM_PRICES
 # USD per 1M tokens (input, output), list prices of the Chat Completions API.
@@ -113,7 +171,7 @@ IK_ORIENTATION_TOL_RAD = 0.017453292519943295  # ...and this well turned (1°)
 
 
 @dataclass(frozen=True)
-class MotionParams:
+class MotionParams(_Validated):
     """How the arm moves: Cartesian speeds, control gains and step budgets."""
 
     transit_speed_m_s: float = 0.6
@@ -150,7 +208,25 @@ class MotionParams:
 
 
 @dataclass(frozen=True)
-class SpawnParams:
+class StagingGrid(_Validated):
+    """Where a block may be set down to be turned: grid points over the table (world x, y, m).
+
+    Only points within the staging reach of ``MotionParams`` are used.
+    """
+
+    SIGNED: ClassVar[frozenset[str]] = frozenset({"x_min_m", "x_max_m", "y_min_m", "y_max_m"})
+
+    x_min_m: float = -0.26
+    x_max_m: float = 0.26
+    y_min_m: float = -0.76
+    y_max_m: float = -0.24
+    step_m: float = 0.02
+    # spots tried per turn (IK and clearance first: a rejection is cheap)
+    max_candidates: int = 120
+
+
+@dataclass(frozen=True)
+class SpawnParams(_Validated):
     """Where unused-yet blocks wait (DESIGN §4): paper sampling area minus the build area."""
 
     sample_half_m: float = 0.2  # centres in the table centre ± this (x and y)
@@ -162,7 +238,9 @@ class SpawnParams:
 
 
 @dataclass(frozen=True)
-class RecordingParams:
+class RecordingParams(_Validated):
+    """How builds are recorded: GIF frame rate and keyframe sizes."""
+
     gif_frame_period_s: float = 0.125  # paper: one diagonal frame per 60 steps at 1/480 s (8 fps)
     gif_fps: int = 8
     keyframe_size_px: int = 240
@@ -171,7 +249,25 @@ class RecordingParams:
 
 SIM_BLOCK_RGBA = (89 / 255, 169 / 255, 79 / 255, 1.0)  # paper: every simulated block is green
 MOTION = MotionParams()
+STAGING_GRID = StagingGrid()
 SPAWN = SpawnParams()
 RECORDING = RecordingParams()
 SUCTION_MAX_FORCE_N = 1000.0  # holds jungle's 400 g slab through the arm's accelerations
 SUCTION_TOUCH_DISTANCE_M = 0.0005  # a contact point this close (or penetrating) is a touch
+
+# --- Blox-Net baseline -----------------------------------------------------------
+BLOXNET_CANDIDATES = 3  # independent designs
+BLOXNET_CORRECTIONS = 2  # correction rounds per design
+BLOXNET_MAX_CANDIDATES = 20
+BLOXNET_MAX_CORRECTIONS = 5
+
+# --- evaluation (paper §IV) --------------------------------------------------------
+RECOGNITION_DISTRACTORS = 9  # the paper's best list length, N = 10
+RECOGNITION_TRIALS = 5
+RECOGNITION_TEMPERATURE = 0.0
+RECOGNITION_IMAGE_DETAIL: ImageDetail = "high"  # as the authors' script asked
+FEASIBILITY_BUILDS = 10  # builds per plan, the paper's Table II
+
+# --- lessons -------------------------------------------------------------------
+LESSONS_ENV = "IDFRA_LESSONS"  # the lessons database, when set
+DEFAULT_LESSONS_PATH = "~/.idfra/lessons.sqlite"

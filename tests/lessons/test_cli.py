@@ -19,8 +19,10 @@ def in_process(*args: str) -> str:
     """stdout of an ``idfra`` command run in this process (exit code 0 expected)."""
     from typer.testing import CliRunner
 
-    from idfra.cli import app
+    from idfra.cli import register_commands
+    from idfra.cli.app import app
 
+    register_commands()
     result = CliRunner().invoke(app, list(args))
     assert result.exit_code == 0, result.output
     return result.stdout

@@ -20,11 +20,10 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+from idfra.config import DEFAULT_LESSONS_PATH, LESSONS_ENV
 from idfra.errors import InputError
 from idfra.lessons.patterns import PLACEMENT_KINDS, Observation
 
-LESSONS_ENV = "IDFRA_LESSONS"
-DEFAULT_LESSONS_PATH = Path("~/.idfra/lessons.sqlite")
 SCHEMA_VERSION = 1
 BUSY_TIMEOUT_S = 30.0
 # a placement pattern seen in at least this many iterations is a move the offline agents skip
@@ -62,7 +61,7 @@ CREATE INDEX IF NOT EXISTS evidence_lesson ON evidence(lesson_id);
 def default_lessons_path() -> Path:
     """``$IDFRA_LESSONS`` when set, else ``~/.idfra/lessons.sqlite``."""
     configured = os.environ.get(LESSONS_ENV)
-    return Path(configured).expanduser() if configured else DEFAULT_LESSONS_PATH.expanduser()
+    return Path(configured or DEFAULT_LESSONS_PATH).expanduser()
 
 
 def _stderr(message: str) -> None:

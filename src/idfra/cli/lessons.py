@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.table import Table
 
-from idfra.cli import JsonOption, app, print_json, stderr, stdout
-from idfra.errors import InputError
-from idfra.lessons import LESSONS_ENV, Lesson, LessonStore, default_lessons_path
+from idfra.cli.app import JsonOption, LessonsOption, app, print_json, stderr, stdout
+
+if TYPE_CHECKING:
+    from idfra.lessons import Lesson, LessonStore
 
 lessons_app = typer.Typer(
     help="The lessons database: failure patterns that persist across runs.",
@@ -19,18 +19,11 @@ lessons_app = typer.Typer(
 )
 app.add_typer(lessons_app, name="lessons")
 
-LessonsOption = Annotated[
-    Path | None,
-    typer.Option(
-        "--lessons",
-        envvar=LESSONS_ENV,
-        help="Lessons database (SQLite; default ~/.idfra/lessons.sqlite)",
-    ),
-]
-
 
 def open_lessons(path: Path | None) -> LessonStore:
     """The database at ``path`` (or the default), warnings on stderr."""
+    from idfra.lessons import LessonStore, default_lessons_path
+
     return LessonStore(
         path or default_lessons_path(),
         warn=lambda m: stderr.print(f"warning: {m}", highlight=False),
@@ -44,6 +37,8 @@ def _when(seconds: float) -> str:
 @lessons_app.command("list")
 def list_command(lessons: LessonsOption = None, json_out: JsonOption = False) -> None:
     """Every lesson, most often seen first."""
+    from rich.table import Table
+
     with open_lessons(lessons) as store:
         found = store.lessons()
         path = store.path
@@ -69,6 +64,8 @@ def list_command(lessons: LessonsOption = None, json_out: JsonOption = False) ->
 
 
 def _get(store: LessonStore, lesson_id: int) -> Lesson:
+    from idfra.errors import InputError
+
     lesson = store.get(lesson_id)
     if lesson is None:
         raise InputError(f"{store.path}: no lesson with id {lesson_id} (see idfra lessons list)")
@@ -109,6 +106,8 @@ def forget_command(
     json_out: JsonOption = False,
 ) -> None:
     """Remove one lesson (or all of them) and its evidence."""
+    from idfra.errors import InputError
+
     if (lesson_id is None) == (not everything):
         raise InputError("idfra lessons forget needs a lesson ID or --all (not both)")
     with open_lessons(lessons) as store:
