@@ -10,11 +10,11 @@ Public API:
 
 from __future__ import annotations
 
+from idfra.config import LESSONS_ENV
 from idfra.lessons.patterns import Evidence, Observation, Placement, observe, placements
 from idfra.lessons.prompt import LESSONS_TOKEN_BUDGET, lessons_text, relevant_lessons
 from idfra.lessons.store import (
     AVOID_MIN_COUNT,
-    LESSONS_ENV,
     Lesson,
     LessonStore,
     default_lessons_path,

@@ -14,11 +14,8 @@ from idfra.agents.offline.diagnosis import (
     ACTIONS,
     EVENT,
     FELL,
-    FLOATING,
     MISSING,
     MOVED,
-    OUT_OF_WORKSPACE,
-    OVERLAP,
     UNSTABLE,
     UNUSED,
     WARNINGS,
@@ -29,7 +26,7 @@ from idfra.agents.offline.diagnosis import (
 from idfra.agents.offline.moves import free_types
 from idfra.agents.offline.parts import GAP_MM
 from idfra.agents.offline.shapes import record_shape, shape_spec_for
-from idfra.geometry import COM_OUTSIDE_SUPPORT, OVERHANG
+from idfra.geometry import COM_OUTSIDE_SUPPORT, FLOATING, OUT_OF_WORKSPACE, OVERHANG, OVERLAP
 from idfra.shape import suggestions as shape_suggestions
 
 RESEMBLANCE_NOT_ASSESSED = (
@@ -113,14 +110,16 @@ class OfflineJudge:
             free = free_types(record.plan, ctx.blockset)
             suggestions.extend(shape_suggestions(shape, spec, ctx.target, free))
             extra = {"shape_score": shape.score, "shape_breakdown": shape.breakdown()}
-        return Feedback(
-            unavailable_blocks=self._unavailable(ctx, missing),
-            missing_block_impact=self._impact(record, missing),
-            resemblance=resemblance,
-            suggestions=suggestions,
-            issues=[i.to_json() for i in issues],
-            unused_block_types=[f"{i.name}: {i.detail}" for i in unused],
-            **extra,
+        return Feedback.model_validate(
+            {
+                "unavailable_blocks": self._unavailable(ctx, missing),
+                "missing_block_impact": self._impact(record, missing),
+                "resemblance": resemblance,
+                "suggestions": suggestions,
+                "issues": [i.to_json() for i in issues],
+                "unused_block_types": [f"{i.name}: {i.detail}" for i in unused],
+                **extra,
+            }
         )
 
     @staticmethod

@@ -22,16 +22,14 @@ from __future__ import annotations
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 
 from idfra.agents.base import Context, IterationRecord
 from idfra.agents.offline.diagnosis import (
     EVENT,
     FELL,
-    FLOATING,
     MISSING,
     MOVED,
-    OUT_OF_WORKSPACE,
-    OVERLAP,
     UNSTABLE,
     UNUSED,
     WARNINGS,
@@ -65,7 +63,7 @@ from idfra.agents.offline.score import PhysicalScore, score_check, score_record
 from idfra.agents.offline.shapes import shape_spec_for
 from idfra.blocks import BlockSet
 from idfra.check import CheckReport, check_plan
-from idfra.geometry import resolve_heights
+from idfra.geometry import FLOATING, OUT_OF_WORKSPACE, OVERLAP, resolve_heights
 from idfra.lessons import LessonStore, observe, placements
 from idfra.plan import AssemblyPlan
 from idfra.shape import ShapeScore, ShapeSpec, poses_from_plan, score_shape
@@ -355,7 +353,7 @@ class OfflineReplanner:
         plan: AssemblyPlan,
         issues: list[Issue],
         blockset: BlockSet,
-        escalate: set[int | None],
+        escalate: set[int],
     ) -> list[tuple[str, Callable[[], AssemblyPlan]]]:
         kinds = {i.kind for i in issues}
         steps = sorted(
@@ -395,22 +393,18 @@ class OfflineReplanner:
         for i in steps + [c for c in culprits if c < len(plan.blocks)]:
             holds_others = bool(dependents(plan, i))
             if i in escalate:
-                out.append((f"drop step {i + 1}", lambda i=i: drop(plan, [i])))
-                out.append(
-                    (f"drop step {i + 1} and above", lambda i=i: drop_with_dependents(plan, i))
-                )
+                out.append((f"drop step {i + 1}", partial(drop, plan, [i])))
+                out.append((f"drop step {i + 1} and above", partial(drop_with_dependents, plan, i)))
                 continue
-            out.append((f"support step {i + 1}", lambda i=i: recentre_on_support(plan, i)))
-            out.append((f"separate step {i + 1}", lambda i=i: separate(plan, i)))
+            out.append((f"support step {i + 1}", partial(recentre_on_support, plan, i)))
+            out.append((f"separate step {i + 1}", partial(separate, plan, i)))
             # a block the robot merely knocked (the plan itself is sound) is not dropped
             # while it holds others up: the next build starts from a new spawn layout
             if i in robot_only and holds_others:
                 continue
-            out.append((f"drop step {i + 1}", lambda i=i: drop(plan, [i])))
+            out.append((f"drop step {i + 1}", partial(drop, plan, [i])))
             if not (i in robot_only or i in culprits):
-                out.append(
-                    (f"drop step {i + 1} and above", lambda i=i: drop_with_dependents(plan, i))
-                )
+                out.append((f"drop step {i + 1} and above", partial(drop_with_dependents, plan, i)))
         if any(i.kind not in ROBOT_KINDS for i in issues) or escalate:
             out.append(("lower the top", lambda: lower_top(plan)))
         return out
