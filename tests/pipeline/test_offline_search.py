@@ -111,7 +111,7 @@ def test_a_move_repeating_a_twice_seen_failure_is_not_tried(tmp_path: Path) -> N
     from idfra.check import check_plan
     from idfra.lessons import Evidence, Observation, placements
     from idfra.lessons.patterns import TOPPLED
-    from tests.agents.test_offline_moves import minimal
+    from tests.agents.offline.test_moves import minimal
 
     giraffe = load_blockset("giraffe")
     spec = shape_spec_for("giraffe")

@@ -158,7 +158,7 @@ def run_command(
         )
     agents = build_agents(config, store.root, lessons=lesson_store)
     from idfra.agents.offline import offline_agents
-    from idfra.robot_builder import RobotBuilder
+    from idfra.pipeline import RobotBuilder
 
     loop = Loop(
         config,

@@ -1,10 +1,24 @@
 """Offline (rule-based) agents: the whole IDfRA loop with no model at all.
 
 They fill the same four roles as the VLM agents (``idfra.agents.base``) from geometry and
-physics instead of a model, and say plainly what they cannot judge (resemblance).
+physics instead of a model; resemblance is a rule-based shape score, and they say so.
+
+Where things are:
+    designer      the Designer: tries archetype variants, then simpler fallbacks
+    keywords      target name -> archetype and traits (tables in ``keywords.toml``)
+    archetypes/   the archetype registry; animals, buildings, furniture, vehicles, misc,
+                  each builder beside its ``<Name>Proportions``
+    compose       shared compositions: deck on legs, column, ring on top, ground fill
+    roles         which block type plays which role (shape tests and pickers)
+    scene         exact placement with buildability refusals, and the block pool
+    orientations  a block type in an orientation (``Part``)
+    colors        role colours and themes (tables in ``colors.toml``)
+    judge, diagnosis, replanner, repairs, selector, score   the other three roles
+    shapes        what a good design of each archetype has (``archetypes/shapes.toml``)
+    moves         the design moves the Replanner searches
 
 Public API:
-    offline_agents(seed=0) -> Agents            the four roles, kind "offline"
+    offline_agents(seed=0, lessons=None) -> Agents   the four roles, kind "offline"
     OfflineDesigner, OfflineJudge, OfflineReplanner, OfflineSelector
     archetype_for(target) -> str                the archetype a target name asks for
     PhysicalScore, score_check, score_record    the ranking the Replanner and Selector use
@@ -27,10 +41,9 @@ from idfra.plan import AssemblyPlan
 def designer_variants(ctx: Context) -> list[tuple[str, AssemblyPlan]]:
     """The Designer's plan starting from each variant of the target's archetype."""
     archetype = archetype_for(ctx.target)
-    _, count = ARCHETYPES[archetype]
     return [
         (f"{archetype}/{v}", OfflineDesigner(seed=v).design_for(ctx.target, ctx.blockset))
-        for v in range(count)
+        for v in range(ARCHETYPES[archetype].variants)
     ]
 
 

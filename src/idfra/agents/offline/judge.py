@@ -2,9 +2,11 @@
 
 It reports what can be measured — missing blocks and what rests on them, geometry
 errors and warnings, drift under gravity, blocks the robot left off their pose, the
-executor's events, unused block types — and says plainly that resemblance was not
-assessed. Each suggestion starts with a repair verb and names the plan step
-("support step 5 (head): ..."), so the offline Replanner can act on it.
+executor's events, unused block types — and the shape score (``shapes``): how much of
+what a good design of the target's archetype has the build has as it stands, saying
+plainly that this is a rule-based proxy, not a judgement of looks. Each physical
+suggestion starts with a repair verb and names the plan step ("support step 5 (head):
+..."), so the offline Replanner can act on it.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from idfra.agents.offline.diagnosis import (
     stood_everywhere,
 )
 from idfra.agents.offline.moves import free_types
-from idfra.agents.offline.parts import GAP_MM
+from idfra.agents.offline.scene import GAP_MM
 from idfra.agents.offline.shapes import record_shape, shape_spec_for
 from idfra.geometry import COM_OUTSIDE_SUPPORT, FLOATING, OUT_OF_WORKSPACE, OVERHANG, OVERLAP
 from idfra.shape import suggestions as shape_suggestions

@@ -17,8 +17,9 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from idfra.agents.offline.diagnosis import free_counts
-from idfra.agents.offline.parts import GAP_MM, Part, make_block
+from idfra.agents.offline.orientations import Part
 from idfra.agents.offline.repairs import dependents, drop, orientations, shift_group, snap
+from idfra.agents.offline.scene import GAP_MM, make_block
 from idfra.blocks import BlockSet, BlockType
 from idfra.geometry import resolve_heights
 from idfra.plan import AssemblyPlan, PlacedBlock

@@ -1,4 +1,8 @@
-"""What a good design of each archetype has (``shapes.toml``), for a target name."""
+"""What a good design of each archetype has, for a target name.
+
+The data lives beside the archetypes (``archetypes/shapes.toml``): one table per
+archetype, with per-target proportion overrides.
+"""
 
 from __future__ import annotations
 
@@ -24,7 +28,8 @@ SHAPES_FILE = "shapes.toml"
 
 @cache
 def _shape_data() -> dict[str, Any]:
-    text = resources.files("idfra.agents.offline").joinpath(SHAPES_FILE).read_text("utf-8")
+    source = resources.files("idfra.agents.offline.archetypes").joinpath(SHAPES_FILE)
+    text = source.read_text("utf-8")
     return tomllib.loads(text)
 
 

@@ -1,4 +1,4 @@
-"""The offline Judge: feedback from facts, and resemblance plainly not assessed."""
+"""The offline Judge: feedback from facts, and resemblance as a plainly labelled shape score."""
 
 from __future__ import annotations
 
