@@ -57,7 +57,7 @@ class Issue:
     name: str
     detail: str
 
-    def to_json(self) -> dict:
+    def to_json(self) -> dict[str, object]:
         return asdict(self)
 
     @property

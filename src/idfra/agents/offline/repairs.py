@@ -84,12 +84,12 @@ def drop_with_dependents(plan: AssemblyPlan, index: int) -> AssemblyPlan:
 def recentre_on_support(plan: AssemblyPlan, index: int) -> AssemblyPlan:
     """Move a block (and what rests on it) so its footprint lies over its supports."""
     resolved = resolve_heights(plan)
-    supports = [s for s in supports_of(resolved)[index] if s != GROUND]
+    supports: list[int | str] = [s for s in supports_of(resolved)[index] if s != GROUND]
     if not supports:
         below = _blocks_below(resolved, index)
         if not below:
             return resolved
-        supports = below
+        supports = list(below)
     region = unary_union([footprint(resolved.blocks[int(s)]) for s in supports]).convex_hull
     mine = footprint(resolved.blocks[index])
     hx0, hy0, hx1, hy1 = region.bounds
