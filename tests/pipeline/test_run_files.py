@@ -130,7 +130,9 @@ def test_run_json_has_the_documented_shape_and_reads_back(tmp_path: Path):
         "selected_iteration",
         "final_plan",
         "usage",
+        "stop",
     ]
+    assert on_disk["stop"] is None  # the loop says why it stopped; this summary is by hand
     assert on_disk["iterations"] == [
         {
             "index": 0,

@@ -256,9 +256,7 @@ class RunStore:
             usage=usage,
             stop=stop,
         )
-        content = summary.model_dump(mode="json", exclude_none=False)
-        if stop is None:
-            content.pop("stop")
+        content = summary.model_dump(mode="json")
         write_json_atomic(self.root / SUMMARY_FILE, content)
         return content
 
