@@ -1,7 +1,8 @@
 """Do lessons help? The offline loop twice on the same paper targets, with the robot.
 
 Pass 1 starts from an empty lessons database and writes to it; pass 2 runs the same
-targets with what pass 1 learned. For each pass: the failing iterations (missing blocks,
+targets with what pass 1 learned (``--passes 3`` adds a third with what both learned: a
+pattern is ruled out once it was seen twice). For each pass: the failing iterations (missing blocks,
 unstable in the check, or a failed robot build), the iterations run, moves the lessons
 ruled out, and the selected design's shape score. Runs of one pass go in parallel and
 share the database (WAL), as workers of an experiment would.
@@ -87,6 +88,7 @@ def main() -> None:
     parser.add_argument("--iterations", type=int, default=6)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--targets", nargs="*", default=DEFAULT_TARGETS)
+    parser.add_argument("--passes", type=int, default=2)
     args = parser.parse_args()
     sets = dict(PAPER_TARGETS)
     unknown = [t for t in args.targets if t not in sets]
@@ -97,7 +99,9 @@ def main() -> None:
         root = Path(tmp)
         lessons = root / "lessons.sqlite"
         passes = {}
-        for name in ("pass 1 (empty database)", "pass 2 (learned database)"):
+        names = ["pass 1 (empty database)"]
+        names += [f"pass {k} (learned database)" for k in range(2, max(2, args.passes) + 1)]
+        for name in names:
             print(f"{name} ...", file=sys.stderr, flush=True)
             passes[name] = run_pass(name, targets, lessons, root, args.iterations, args.workers)
             with LessonStore(lessons) as store:

@@ -139,3 +139,22 @@ def test_seed_picks_another_variant_of_the_archetype():
     assert designs[1] != designs[0]
     for plan in designs[:2]:
         assert_buildable(plan, giraffe)
+
+
+def test_designer_sheds_a_placement_the_lessons_saw_fail_twice(tmp_path):
+    from idfra.blocks import load_blockset
+    from idfra.lessons import Evidence, LessonStore, Observation, placements
+    from idfra.lessons.patterns import TOPPLED
+
+    giraffe = load_blockset("giraffe")
+    plain = OfflineDesigner().design_for("giraffe", giraffe)
+    cube_on_body = "25x25x25|yaw 0|on 70x90x20"
+    assert cube_on_body in {p.key for p in placements(plain)}
+    store = LessonStore(tmp_path / "lessons.sqlite")
+    for iteration in range(2):
+        evidence = Evidence("giraffe", "earlier", iteration, 8, "tail", "toppled")
+        store.record([Observation(f"toppled|{cube_on_body}", TOPPLED, "a cube toppled",
+                                  cube_on_body, (), evidence)])  # fmt: skip
+    learned = OfflineDesigner(lessons=store).design_for("giraffe", giraffe)
+    assert cube_on_body not in {p.key for p in placements(learned)}
+    assert len(learned.blocks) >= 5

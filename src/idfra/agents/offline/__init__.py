@@ -51,10 +51,11 @@ def offline_agents(seed: int = 0, lessons: LessonStore | None = None) -> Agents:
     """The rule-based Designer, Judge, Replanner and Selector.
 
     Args:
-        lessons: the lessons database the Replanner's search consults (None: none).
+        lessons: the lessons database the Designer and the Replanner's search consult
+            (None: none).
     """
     return Agents(
-        designer=OfflineDesigner(seed=seed),
+        designer=OfflineDesigner(seed=seed, lessons=lessons),
         judge=OfflineJudge(),
         replanner=OfflineReplanner(lessons=lessons, variants=designer_variants),
         selector=OfflineSelector(),

@@ -20,6 +20,7 @@ from idfra.agents.offline.keywords import FALLBACK, match
 from idfra.agents.offline.scene import Scene, Unbuildable
 from idfra.blocks import BlockSet
 from idfra.check import PlanCheck, check_plan
+from idfra.lessons import LessonStore, placements
 from idfra.plan import AssemblyPlan
 
 # A design uses at least this many blocks when the set has them (issue 5's bar).
@@ -50,10 +51,18 @@ def _compose(builder: Builder, variant: int, target: str, blockset: BlockSet) ->
 
 
 class OfflineDesigner:
-    """Rule-based initial design (the ``Designer`` protocol)."""
+    """Rule-based initial design (the ``Designer`` protocol).
 
-    def __init__(self, seed: int = 0) -> None:
+    Args:
+        seed: picks the variant to start from.
+        lessons: a composition that repeats a placement the lessons saw fail at least
+            twice is treated as invalid (its ornaments are shed, or the next is tried).
+    """
+
+    def __init__(self, seed: int = 0, lessons: LessonStore | None = None) -> None:
         self.seed = seed
+        self.lessons = lessons
+        self._avoided: set[str] = set()
         self.attempts: list[Attempt] = []  # the last design's tries, for notes and tests
 
     def candidates(self, target: str) -> list[tuple[str, Builder, int]]:
@@ -79,6 +88,7 @@ class OfflineDesigner:
     def design_for(self, target: str, blockset: BlockSet) -> AssemblyPlan:
         want = min(MIN_BLOCKS, blockset.total_blocks)
         self.attempts = []
+        self._avoided = self.lessons.avoided_placements() if self.lessons is not None else set()
         best: AssemblyPlan | None = None
         for label, builder, variant in self.candidates(target):
             scene = _compose(builder, variant, target, blockset)
@@ -104,8 +114,15 @@ class OfflineDesigner:
             candidate = plan.model_copy(update={"blocks": plan.blocks[: len(plan.blocks) - trim]})
             if not candidate.blocks:
                 break
-            valid = buildable(check_plan(candidate, scene.blockset))
+            valid = not self._repeats_a_lesson(candidate) and buildable(
+                check_plan(candidate, scene.blockset)
+            )
             self.attempts.append(Attempt(f"{label}-{trim}" if trim else label, candidate, valid))
             if valid:
                 return candidate
         return None
+
+    def _repeats_a_lesson(self, plan: AssemblyPlan) -> bool:
+        if not self._avoided:
+            return False
+        return any(p.key in self._avoided for p in placements(plan))
