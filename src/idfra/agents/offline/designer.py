@@ -23,7 +23,7 @@ from idfra.check import PlanCheck, check_plan
 from idfra.lessons import LessonStore, placements
 from idfra.plan import AssemblyPlan
 
-# A design uses at least this many blocks when the set has them (issue 5's bar).
+# A design uses at least this many blocks when the set has them (a recognisable minimum).
 MIN_BLOCKS = 5
 # How many trailing ornaments a failing composition may shed before the next one is tried.
 MAX_TRIMS = 4
