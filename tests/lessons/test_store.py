@@ -145,3 +145,13 @@ def test_prompt_text_keeps_most_relevant_lessons_under_budget(tmp_path: Path) ->
 def test_default_path_follows_the_environment(tmp_path: Path) -> None:
     assert default_lessons_path() == Path(os.environ["IDFRA_LESSONS"])
     assert not str(default_lessons_path()).startswith(str(Path.home() / ".idfra"))
+
+
+def test_a_cube_centred_on_a_cube_is_not_the_pattern_of_one_at_its_edge() -> None:
+    plan = AssemblyPlan.model_validate(
+        {"blocks": [_block("base", (25, 25, 25), 0, 0), _block("centred", (25, 25, 25), 0, 0),
+                    _block("base 2", (25, 25, 25), 60, 0), _block("edge", (25, 25, 25), 69, 0)]}
+    )  # fmt: skip
+    where = placements(plan)
+    assert where[1].key.endswith("margin 10") and where[3].key.endswith("margin 0")
+    assert where[1].key != where[3].key and "near its edge" in where[3].text

@@ -2,7 +2,8 @@
 
 A pattern names the block by its size as placed (horizontal sides, smaller first, then
 its height), its yaw (cuboids only, modulo 90°, to the nearest ``YAW_BUCKET_DEG``) and
-what it stood on (the table or the sizes of its supports). So "a 25x25x50 post standing
+what it stood on (the table, or the sizes of its supports and how far inside their edge
+its centre lies). So "a 25x25x50 post standing
 on a 90x70x20 slab toppled" is one key however often, in whichever run, it happens.
 """
 
@@ -12,14 +13,20 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from shapely.geometry import Point
+from shapely.ops import unary_union
+
 from idfra.blocks import BlockSet, Shape, format_mm
 from idfra.config import PLACE_TOL_MM, PLACE_TOL_RAD
-from idfra.geometry import GROUND, analyse, resolve_heights
+from idfra.geometry import GROUND, analyse, footprint, resolve_heights
 from idfra.inventory import allocate
 from idfra.plan import AssemblyPlan, PlacedBlock
 
 # yaws are compared in steps of this many degrees
 YAW_BUCKET_DEG = 15.0
+# how far a block's centre lies inside its support's edge, in steps of this (mm), up to the max
+MARGIN_BUCKET_MM = 5.0
+MAX_MARGIN_MM = 20.0
 
 MISSING = "missing"  # the block type does not exist in the set
 OVERUSED = "overused"  # the type exists, but the plan asks for more than there are
@@ -98,6 +105,17 @@ def describe_block(block: PlacedBlock) -> str:
     return text + (f" at a yaw of {yaw}°" if yaw else "")
 
 
+def support_margin(block: PlacedBlock, below: Sequence[PlacedBlock]) -> int:
+    """How far (mm, in steps of ``MARGIN_BUCKET_MM``, at most ``MAX_MARGIN_MM``) the block's
+    centre lies inside the edge of what holds it up: a cube centred on a cube and one
+    pushed to its edge are different patterns."""
+    hull = unary_union([footprint(b) for b in below]).convex_hull
+    centre = Point(block.position.x, block.position.y)
+    inside = hull.exterior.distance(centre) if hull.contains(centre) else 0.0
+    bucket = int(inside // MARGIN_BUCKET_MM) * int(MARGIN_BUCKET_MM)
+    return min(bucket, int(MAX_MARGIN_MM))
+
+
 @dataclass(frozen=True)
 class Placement:
     """A plan block's pattern: its size as placed, its yaw and what it stands on."""
@@ -115,8 +133,12 @@ def placements(plan: AssemblyPlan) -> list[Placement]:
     for block, geo in zip(resolved.blocks, geometry, strict=True):
         below = [resolved.blocks[s] for s in geo.supports if isinstance(s, int)]
         if below:
+            margin = support_margin(block, below)
             support_key = "+".join(sorted(size_as_placed(b) for b in below))
+            support_key += f"|margin {margin}"
             support_text = " and ".join(sorted({describe_block(b) for b in below}))
+            if margin < MARGIN_BUCKET_MM:
+                support_text += " near its edge"
         elif GROUND in geo.supports:
             support_key, support_text = "table", "the table"
         else:

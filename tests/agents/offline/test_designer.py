@@ -148,8 +148,8 @@ def test_designer_sheds_a_placement_the_lessons_saw_fail_twice(tmp_path):
 
     giraffe = load_blockset("giraffe")
     plain = OfflineDesigner().design_for("giraffe", giraffe)
-    cube_on_body = "25x25x25|yaw 0|on 70x90x20"
-    assert cube_on_body in {p.key for p in placements(plain)}
+    tail = next(i for i, b in enumerate(plain.blocks) if b.name == "tail")
+    cube_on_body = placements(plain)[tail].key
     store = LessonStore(tmp_path / "lessons.sqlite")
     for iteration in range(2):
         evidence = Evidence("giraffe", "earlier", iteration, 8, "tail", "toppled")
