@@ -49,6 +49,8 @@ COMMAND_MODULES: tuple[str, ...] = (
     "robot",
     "schema",
     "evaluate",
+    "report",
+    "survey",
     "lessons",
 )
 
