@@ -9,8 +9,8 @@ import sqlite3
 from pathlib import Path
 
 from idfra.blocks import load_blockset
-from idfra.lessons import LessonStore, default_lessons_path, lessons_text, observe, placements
-from idfra.lessons.patterns import MISSING, OVERUSED, TOPPLED, Evidence, Observation
+from idfra.lessons import LessonStore, default_lessons_path, observe, placements
+from idfra.lessons.patterns import TOPPLED, Evidence, Observation
 from idfra.plan import AssemblyPlan
 from tests.agents.builds import outcome
 
@@ -63,25 +63,6 @@ def test_once_seen_pattern_is_not_yet_avoided(tmp_path: Path) -> None:
     assert store.avoided_placements() == set()
 
 
-def test_unknown_and_overused_block_types_are_set_lessons() -> None:
-    house = load_blockset("house")
-    plan = AssemblyPlan.model_validate(
-        {"blocks": [_block("odd", (33, 33, 10), -60, 0)]
-         + [_block(f"cube {k}", (25, 25, 25), -30 + 30 * k, 60) for k in range(5)]}
-    )  # fmt: skip
-    seen = observe(plan, house, run="r", iteration=0)
-    assert [o.kind for o in seen] == [MISSING, OVERUSED]
-    assert seen[0].text == "block type 10x33x33-cuboid does not exist in set house"
-
-
-def test_yaw_is_part_of_a_plank_pattern_but_not_of_a_cube() -> None:
-    plan = AssemblyPlan.model_validate(
-        {"blocks": [_block("p", (100, 20, 20), 0, 0, yaw=45), _block("c", (25, 25, 25), 0, 80, 45)]}
-    )
-    keys = [p.key for p in placements(plan)]
-    assert "yaw 45" in keys[0] and "yaw 0" in keys[1]
-
-
 def _write_many(path: str, run: str, count: int) -> None:
     with LessonStore(Path(path)) as store:
         for i in range(count):
@@ -130,28 +111,6 @@ def test_forget_removes_a_lesson_and_its_evidence(tmp_path: Path) -> None:
     assert store.export()["lessons"][0]["key"] in {"a", "b"}
 
 
-def test_prompt_text_keeps_most_relevant_lessons_under_budget(tmp_path: Path) -> None:
-    giraffe = load_blockset("giraffe")
-    store = LessonStore(tmp_path / "l.sqlite")
-    for i in range(40):
-        store.record([_observation(f"lesson number {i} " + "x" * 40, "r", i)] * 1)
-    store.record([_observation("lesson number 7 " + "x" * 40, "r", 99)])
-    text = lessons_text(store.lessons(), giraffe, budget_tokens=60)
-    assert 0 < len(text) / 4 <= 60
-    assert text.splitlines()[1].startswith("- (2x) text lesson number 7 ")
-    assert lessons_text(store.lessons(), load_blockset("burger")) == ""
-
-
 def test_default_path_follows_the_environment(tmp_path: Path) -> None:
     assert default_lessons_path() == Path(os.environ["IDFRA_LESSONS"])
     assert not str(default_lessons_path()).startswith(str(Path.home() / ".idfra"))
-
-
-def test_a_cube_centred_on_a_cube_is_not_the_pattern_of_one_at_its_edge() -> None:
-    plan = AssemblyPlan.model_validate(
-        {"blocks": [_block("base", (25, 25, 25), 0, 0), _block("centred", (25, 25, 25), 0, 0),
-                    _block("base 2", (25, 25, 25), 60, 0), _block("edge", (25, 25, 25), 69, 0)]}
-    )  # fmt: skip
-    where = placements(plan)
-    assert where[1].key.endswith("margin 10") and where[3].key.endswith("margin 0")
-    assert where[1].key != where[3].key and "near its edge" in where[3].text

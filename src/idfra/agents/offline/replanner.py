@@ -38,14 +38,6 @@ from idfra.agents.offline.diagnosis import (
     parse_suggestion,
     stood_everywhere,
 )
-from idfra.agents.offline.moves import (
-    Move,
-    add_part,
-    change_variant,
-    move_part,
-    resize_part,
-    swap_block,
-)
 from idfra.agents.offline.repairs import (
     bottom_up,
     dependents,
@@ -60,24 +52,19 @@ from idfra.agents.offline.repairs import (
     substitute_missing,
 )
 from idfra.agents.offline.score import PhysicalScore, score_check, score_record
+from idfra.agents.offline.search import DesignSearch, plan_key, plan_shape
 from idfra.agents.offline.shapes import shape_spec_for
 from idfra.blocks import BlockSet
 from idfra.check import CheckReport, check_plan
 from idfra.geometry import FLOATING, OUT_OF_WORKSPACE, OVERLAP, resolve_heights
-from idfra.lessons import LessonStore, observe, placements
+from idfra.lessons import LessonStore
 from idfra.plan import AssemblyPlan
-from idfra.shape import ShapeScore, ShapeSpec, poses_from_plan, score_shape
 
 # rounds of repair within one replan call (each round repairs the best plan of the last)
 MAX_ROUNDS = 3
 # at most this many candidates are checked per round
 MAX_CANDIDATES_PER_ROUND = 24
 ROBOT_KINDS = {MOVED, FELL, EVENT}
-# the design search checks at most this many candidates (best shape score first) with physics
-MAX_SEARCH_CHECKS = 4
-# a candidate must raise the shape score by more than this to be worth a build
-MIN_SHAPE_GAIN = 0.005
-Designs = Callable[[], list[tuple[str, AssemblyPlan]]]
 
 
 @dataclass(frozen=True)
@@ -125,15 +112,6 @@ def _times_flagged(history: list[IterationRecord], name: str) -> int:
     return count
 
 
-def plan_shape(spec: ShapeSpec, plan: AssemblyPlan) -> ShapeScore:
-    """The shape a plan has when it is built as planned."""
-    return score_shape(spec, poses_from_plan(plan))
-
-
-def _key(plan: AssemblyPlan) -> str:
-    return repr([b.to_json() for b in resolve_heights(plan).blocks])
-
-
 class OfflineReplanner:
     """Rule-based repairs and design search (the ``Replanner`` protocol).
 
@@ -150,10 +128,8 @@ class OfflineReplanner:
     ) -> None:
         self.log: list[str] = []  # what the last replan tried and chose, for notes and tests
         self.lessons = lessons
-        self.variants = variants
+        self.search = DesignSearch(lessons, variants)
         self._extras: dict[int, dict[str, object]] = {}
-        self._rejected: set[str] = set()  # candidate plans that failed their check this run
-        self._variant_cache: dict[tuple[str, str], list[tuple[str, AssemblyPlan]]] = {}
 
     def extras_for(self, index: int) -> dict[str, object]:
         """What iteration ``index``'s record keeps: the move taken and the shape scores."""
@@ -167,19 +143,19 @@ class OfflineReplanner:
         spec = shape_spec_for(ctx.target)
         before = plan_shape(spec, last.plan).score if spec is not None else None
         if spec is not None and stood_everywhere(last) and last.check.stable is True:
-            plan, move, tried, skipped, rejected = self._search(ctx, history, spec)
-            after = plan_shape(spec, plan).score
+            found = self.search.run(ctx, history, spec)
+            self.log = self.search.log
             self._extras[index] = {
-                "move": move.to_json() if move else None,
+                "move": found.move.to_json() if found.move else None,
                 "shape_score_before": before,
-                "shape_score_after": after,
-                "candidates_checked": tried,
-                "candidates_rejected": rejected,
-                "skipped_by_lessons": skipped,
+                "shape_score_after": plan_shape(spec, found.plan).score,
+                "candidates_checked": found.checked,
+                "candidates_rejected": found.rejected,
+                "skipped_by_lessons": found.skipped,
             }
-            return plan
+            return found.plan
         plan = self._repair(ctx, history)
-        changed = _key(plan) != _key(last.plan)
+        changed = plan_key(plan) != plan_key(last.plan)
         self._extras[index] = {
             "move": {"kind": "repair", "label": self.log[-1], "changed_steps": []}
             if changed
@@ -188,114 +164,6 @@ class OfflineReplanner:
             "shape_score_after": plan_shape(spec, plan).score if spec is not None else None,
         }
         return plan
-
-    # --- design search -------------------------------------------------------------------
-    def _designs(self, ctx: Context) -> Designs:
-        def designs() -> list[tuple[str, AssemblyPlan]]:
-            if self.variants is None:
-                return []
-            key = (ctx.target, ctx.blockset.name)
-            if key not in self._variant_cache:
-                self._variant_cache[key] = self.variants(ctx)
-            return self._variant_cache[key]
-
-        return designs
-
-    def _moves(
-        self, plan: AssemblyPlan, blockset: BlockSet, spec: ShapeSpec, shape: ShapeScore
-    ) -> list[Move]:
-        """Every move worth scoring: details to add, parts whose count or proportion is off,
-        parts resting on the wrong thing; swaps of the blocks of those parts."""
-        out: list[Move] = []
-        weak: list[str] = []
-        for q in shape.proportions:
-            if q.score < 1.0:
-                weak += [q.of.split(".")[0], q.per.split(".")[0]]
-        for part in shape.parts:
-            want = spec.part(part.name)
-            if want is None:
-                continue
-            if want.optional and part.in_place == 0:
-                out += add_part(plan, blockset, spec, want)
-            if part.in_place < want.count[0] or part.name in weak:
-                out += resize_part(plan, blockset, spec, want)
-            if part.rests_ok is False:
-                out += move_part(plan, spec, want)
-        steps = [
-            i
-            for i, b in enumerate(plan.blocks)
-            if (p := spec.part_of(b.name)) is not None and p.name in weak
-        ]
-        for i in steps:
-            out += swap_block(plan, blockset, i)
-        return out
-
-    def _allowed(self, move: Move, avoided: set[str]) -> bool:
-        if not avoided or not move.changed:
-            return True
-        keys = placements(move.plan)
-        return not any(0 <= i < len(keys) and keys[i].key in avoided for i in move.changed)
-
-    def _search(
-        self, ctx: Context, history: list[IterationRecord], spec: ShapeSpec
-    ) -> tuple[AssemblyPlan, Move | None, int, int, int]:
-        last = history[-1]
-        blockset = ctx.blockset
-        current = resolve_heights(last.plan)
-        shape = plan_shape(spec, current)
-        self.log = [f"start: shape score {shape.score:.3f}"]
-        avoided = self.lessons.avoided_placements() if self.lessons is not None else set()
-        seen = {_key(r.plan) for r in history} | self._rejected
-        tried = skipped = rejected = 0
-        for stage in ("moves", "variants"):
-            if stage == "moves":
-                moves = self._moves(current, blockset, spec, shape)
-            else:
-                moves = change_variant(current, self._designs(ctx))
-            scored: list[tuple[float, int, Move]] = []
-            for order, move in enumerate(moves):
-                if not move.plan.blocks or _key(move.plan) in seen:
-                    continue
-                gain = plan_shape(spec, move.plan).score - shape.score
-                if gain <= MIN_SHAPE_GAIN:
-                    continue
-                if not self._allowed(move, avoided):
-                    skipped += 1
-                    self.log.append(f"skipped (a lesson): {move.label}")
-                    continue
-                geometry = check_plan(move.plan, blockset, physics=False).report
-                if geometry.missing_blocks or any(b.errors for b in geometry.blocks):
-                    continue
-                scored.append((gain, -order, move))
-                seen.add(_key(move.plan))
-            scored.sort(key=lambda item: (item[0], item[1]), reverse=True)
-            for gain, _, move in scored[:MAX_SEARCH_CHECKS]:
-                tried += 1
-                report = check_plan(move.plan, blockset).report
-                if report.ok and report.stable_in_order:
-                    self.log.append(f"{move.label}: shape score +{gain:.3f}")
-                    plan = move.plan.model_copy(update={"target": last.plan.target or ctx.target})
-                    return plan, move, tried, skipped, rejected
-                self._rejected.add(_key(move.plan))
-                rejected += 1
-                self.log.append(f"rejected by the check: {move.label}")
-                self._learn(ctx, last.index + 1, move, report)
-        self.log.append("no move improves the shape and stays buildable: kept unchanged")
-        return last.plan, None, tried, skipped, rejected
-
-    def _learn(self, ctx: Context, index: int, move: Move, report: CheckReport) -> None:
-        """A candidate the check found unstable: its moved blocks' drifts are lessons."""
-        if self.lessons is None:
-            return
-        run = ctx.work_dir.name if ctx.work_dir is not None else ""
-        seen = observe(
-            move.plan,
-            ctx.blockset,
-            run=run,
-            iteration=index,
-            drifts_mm=[b.displacement_mm for b in report.blocks],
-        )
-        self.lessons.record(o for o in seen if o.evidence.block in move.changed)
 
     # --- repairs -------------------------------------------------------------------------
     def _repair(self, ctx: Context, history: list[IterationRecord]) -> AssemblyPlan:

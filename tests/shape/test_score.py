@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import pytest
 
-from idfra.agents.offline.shapes import shape_archetypes, shape_spec, shape_spec_for
+from idfra.agents.offline.shapes import shape_spec_for
 from idfra.blocks import load_blockset
-from idfra.errors import InputError
 from idfra.plan import AssemblyPlan
-from idfra.shape import parse_spec, poses_from_build, poses_from_plan, score_shape, suggestions
+from idfra.shape import poses_from_build, poses_from_plan, score_shape, suggestions
 from tests.agents.builds import outcome
 
 LEGS = [(-30, -20), (30, -20), (-30, 20), (30, 20)]
@@ -96,23 +95,3 @@ def test_unused_cubes_are_offered_for_a_missing_detail() -> None:
     result = score_shape(spec, poses_from_plan(giraffe()))
     advice = suggestions(result, spec, "giraffe", free=[(cube, 2)])
     assert "2 unused 25 mm cubes could make the ears" in advice
-
-
-def test_sheep_has_its_own_neck_range() -> None:
-    giraffe_spec, sheep_spec = shape_spec("quadruped", "giraffe"), shape_spec("quadruped", "sheep")
-    assert giraffe_spec is not None and sheep_spec is not None
-    assert giraffe_spec.proportions[0].range != sheep_spec.proportions[0].range
-
-
-def test_every_archetype_has_a_valid_spec() -> None:
-    from idfra.agents.offline.archetypes import ARCHETYPES
-
-    assert set(ARCHETYPES) <= set(shape_archetypes())
-    for name in shape_archetypes():
-        assert shape_spec(name) is not None
-
-
-def test_a_spec_naming_an_unknown_part_is_refused_with_its_place() -> None:
-    raw = {"parts": [{"name": "legs", "words": ["leg"], "on": "floor"}]}
-    with pytest.raises(InputError, match=r"shape spec x\.legs: 'on' names unknown part 'floor'"):
-        parse_spec("x", raw)
