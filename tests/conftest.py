@@ -12,6 +12,15 @@ from tests.fake_openai_server import FakeOpenAIServer
 pytest_plugins = ("tests.browser", "tests.report.runs")
 
 
+@pytest.fixture(autouse=True)
+def _lessons_in_tmp(
+    tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """No test reads or writes the user's lessons database."""
+    folder = tmp_path_factory.mktemp("lessons")
+    monkeypatch.setenv("IDFRA_LESSONS", str(folder / "lessons.sqlite"))
+
+
 @pytest.fixture
 def fake_openai() -> Iterator[FakeOpenAIServer]:
     """A running scripted Chat Completions server on 127.0.0.1 (see tests/fake_openai_server.py).

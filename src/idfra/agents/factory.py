@@ -26,6 +26,7 @@ from idfra.errors import ConfigError
 
 if TYPE_CHECKING:
     from idfra.agents.base import Agents
+    from idfra.lessons import LessonStore
     from idfra.llm import LLMClient
     from idfra.pipeline import RunConfig
 
@@ -167,17 +168,21 @@ def llm_client(
 def build_agents(
     config: RunConfig,
     run_dir: Path,
+    lessons: LessonStore | None = None,
     request_slot: Callable[[], AbstractContextManager[object]] | None = None,
 ) -> Agents:
     """The agents a run config asks for (LLM agents share one client per run).
 
     The config's model and base URL win; the key comes from the environment, never from disk.
-    ``request_slot``: see `llm_client`.
+
+    Args:
+        lessons: the lessons database the agents read (None: no lessons).
+        request_slot: see `llm_client`.
     """
     if config.agent == AgentKind.offline:
         from idfra.agents.offline import offline_agents
 
-        return offline_agents(seed=config.seed)
+        return offline_agents(seed=config.seed, lessons=lessons)
     from idfra.agents.llm import llm_agents
 
     settings = ModelSettings.layered(
@@ -189,4 +194,5 @@ def build_agents(
         snap=config.snap,
         image_detail=config.image_detail,
         max_keyframes=config.max_keyframes,
+        lessons=lessons,
     )

@@ -18,7 +18,7 @@ import typer
 from rich.console import Console
 from rich.text import Text
 
-from idfra.config import AgentKind
+from idfra.config import LESSONS_ENV, AgentKind
 from idfra.errors import IdfraError, InputError
 
 if TYPE_CHECKING:
@@ -29,6 +29,7 @@ __all__ = [
     "BaseUrlOption",
     "BlocksOption",
     "JsonOption",
+    "LessonsOption",
     "ModelOption",
     "PlanArgument",
     "app",
@@ -66,6 +67,14 @@ BaseUrlOption = Annotated[
     typer.Option("--base-url", envvar="OPENAI_BASE_URL", help="OpenAI-compatible server"),
 ]
 PlanArgument = Annotated[Path, typer.Argument(metavar="PLAN", help="Plan file (JSON)")]
+LessonsOption = Annotated[
+    Path | None,
+    typer.Option(
+        "--lessons",
+        envvar=LESSONS_ENV,
+        help="Lessons database (SQLite; default ~/.idfra/lessons.sqlite)",
+    ),
+]
 
 
 def load_option_defaults(path: Path, group: Any) -> dict[str, dict[str, Any]]:

@@ -52,8 +52,15 @@ class UsageTotals(BaseModel):
     cost_usd: float = 0.0
 
 
+class StopReason(BaseModel):
+    """Why the loop stopped: all iterations done, or converged under ``--patience``."""
+
+    reason: str
+    iterations_run: int
+
+
 class RunSummary(BaseModel):
-    """``run.json``, exactly the DESIGN §6 shape."""
+    """``run.json``, the DESIGN §6 shape, and why the run stopped."""
 
     target: str
     blockset: str
@@ -64,6 +71,7 @@ class RunSummary(BaseModel):
     selected_iteration: int | None
     final_plan: str | None
     usage: UsageTotals
+    stop: StopReason | None = None
 
 
 def relative_path(path: str | Path, folder: Path) -> str:
@@ -198,6 +206,7 @@ class RunStore:
         records: list[IterationRecord],
         selection: Selection | None,
         usage: UsageTotals,
+        stop: StopReason | None = None,
     ) -> dict[str, Any]:
         """Write run.json (paths relative to the run directory); return its content."""
         iterations = []
@@ -245,6 +254,7 @@ class RunStore:
             selected_iteration=selection.iteration if selection else None,
             final_plan=final_plan,
             usage=usage,
+            stop=stop,
         )
         content = summary.model_dump(mode="json")
         write_json_atomic(self.root / SUMMARY_FILE, content)

@@ -1,12 +1,20 @@
-"""The offline Replanner: repairs driven by the latest iteration's facts and feedback.
+"""The offline Replanner: repairs when the build failed, a design search when it stood.
 
-Paper §III-C re-plans from the Judge's feedback; without a model, the repairs are
-geometric: substitute unavailable blocks (or drop them), re-seat floating blocks on
-their supports, move overhanging or toppled blocks back over their supports, separate
-blocks that touch or interpenetrate, lower what is too tall, drop what cannot be built.
-Every candidate is checked with ``check_plan`` and ranked by the physical score; the
-result never scores worse than the plan it started from (which is returned unchanged
-when no repair improves it).
+Paper §III-C re-plans from the Judge's feedback. Without a model:
+
+- when the latest iteration has a physical problem, the repairs are geometric:
+  substitute unavailable blocks (or drop them), re-seat floating blocks on their
+  supports, move overhanging or toppled blocks back over their supports, separate blocks
+  that touch or interpenetrate, lower what is too tall, drop what cannot be built. Every
+  candidate is checked with ``check_plan`` and ranked by the physical score.
+- when it stood everywhere, the Replanner searches the design moves (``moves``): add a
+  part from unused blocks, swap, resize, move along a support, change variant. The
+  candidates that raise the shape score are checked (geometry, then physics in build
+  order) best first, and the first buildable one is taken. A move whose changed blocks
+  repeat a placement the lessons saw fail twice or more is not tried.
+
+The result never scores worse than the plan it started from (which is returned unchanged
+when nothing improves it). What was taken is kept per iteration in ``extras_for``.
 """
 
 from __future__ import annotations
@@ -14,16 +22,14 @@ from __future__ import annotations
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 
 from idfra.agents.base import Context, IterationRecord
 from idfra.agents.offline.diagnosis import (
     EVENT,
     FELL,
-    FLOATING,
     MISSING,
     MOVED,
-    OUT_OF_WORKSPACE,
-    OVERLAP,
     UNSTABLE,
     UNUSED,
     WARNINGS,
@@ -46,9 +52,12 @@ from idfra.agents.offline.repairs import (
     substitute_missing,
 )
 from idfra.agents.offline.score import PhysicalScore, score_check, score_record
+from idfra.agents.offline.search import DesignSearch, plan_key, plan_shape
+from idfra.agents.offline.shapes import shape_spec_for
 from idfra.blocks import BlockSet
 from idfra.check import CheckReport, check_plan
-from idfra.geometry import resolve_heights
+from idfra.geometry import FLOATING, OUT_OF_WORKSPACE, OVERLAP, resolve_heights
+from idfra.lessons import LessonStore
 from idfra.plan import AssemblyPlan
 
 # rounds of repair within one replan call (each round repairs the best plan of the last)
@@ -104,14 +113,60 @@ def _times_flagged(history: list[IterationRecord], name: str) -> int:
 
 
 class OfflineReplanner:
-    """Rule-based repairs (the ``Replanner`` protocol)."""
+    """Rule-based repairs and design search (the ``Replanner`` protocol).
 
-    def __init__(self) -> None:
+    Args:
+        lessons: the lessons database, whose repeated failures rule moves out.
+        variants: the Designer's compositions for a target and block set (the "change
+            variant" move); None leaves that move out.
+    """
+
+    def __init__(
+        self,
+        lessons: LessonStore | None = None,
+        variants: Callable[[Context], list[tuple[str, AssemblyPlan]]] | None = None,
+    ) -> None:
         self.log: list[str] = []  # what the last replan tried and chose, for notes and tests
+        self.lessons = lessons
+        self.search = DesignSearch(lessons, variants)
+        self._extras: dict[int, dict[str, object]] = {}
+
+    def extras_for(self, index: int) -> dict[str, object]:
+        """What iteration ``index``'s record keeps: the move taken and the shape scores."""
+        return dict(self._extras.get(index, {}))
 
     def replan(self, ctx: Context, history: list[IterationRecord]) -> AssemblyPlan:
         if not history:
             raise ValueError("the replanner needs at least one previous iteration")
+        last = history[-1]
+        index = last.index + 1
+        spec = shape_spec_for(ctx.target)
+        before = plan_shape(spec, last.plan).score if spec is not None else None
+        if spec is not None and stood_everywhere(last) and last.check.stable is True:
+            found = self.search.run(ctx, history, spec)
+            self.log = self.search.log
+            self._extras[index] = {
+                "move": found.move.to_json() if found.move else None,
+                "shape_score_before": before,
+                "shape_score_after": plan_shape(spec, found.plan).score,
+                "candidates_checked": found.checked,
+                "candidates_rejected": found.rejected,
+                "skipped_by_lessons": found.skipped,
+            }
+            return found.plan
+        plan = self._repair(ctx, history)
+        changed = plan_key(plan) != plan_key(last.plan)
+        self._extras[index] = {
+            "move": {"kind": "repair", "label": self.log[-1], "changed_steps": []}
+            if changed
+            else None,
+            "shape_score_before": before,
+            "shape_score_after": plan_shape(spec, plan).score if spec is not None else None,
+        }
+        return plan
+
+    # --- repairs -------------------------------------------------------------------------
+    def _repair(self, ctx: Context, history: list[IterationRecord]) -> AssemblyPlan:
         last = history[-1]
         blockset = ctx.blockset
         start_score = score_record(last, predict=True)
@@ -166,7 +221,7 @@ class OfflineReplanner:
         plan: AssemblyPlan,
         issues: list[Issue],
         blockset: BlockSet,
-        escalate: set[int | None],
+        escalate: set[int],
     ) -> list[tuple[str, Callable[[], AssemblyPlan]]]:
         kinds = {i.kind for i in issues}
         steps = sorted(
@@ -206,22 +261,18 @@ class OfflineReplanner:
         for i in steps + [c for c in culprits if c < len(plan.blocks)]:
             holds_others = bool(dependents(plan, i))
             if i in escalate:
-                out.append((f"drop step {i + 1}", lambda i=i: drop(plan, [i])))
-                out.append(
-                    (f"drop step {i + 1} and above", lambda i=i: drop_with_dependents(plan, i))
-                )
+                out.append((f"drop step {i + 1}", partial(drop, plan, [i])))
+                out.append((f"drop step {i + 1} and above", partial(drop_with_dependents, plan, i)))
                 continue
-            out.append((f"support step {i + 1}", lambda i=i: recentre_on_support(plan, i)))
-            out.append((f"separate step {i + 1}", lambda i=i: separate(plan, i)))
+            out.append((f"support step {i + 1}", partial(recentre_on_support, plan, i)))
+            out.append((f"separate step {i + 1}", partial(separate, plan, i)))
             # a block the robot merely knocked (the plan itself is sound) is not dropped
             # while it holds others up: the next build starts from a new spawn layout
             if i in robot_only and holds_others:
                 continue
-            out.append((f"drop step {i + 1}", lambda i=i: drop(plan, [i])))
+            out.append((f"drop step {i + 1}", partial(drop, plan, [i])))
             if not (i in robot_only or i in culprits):
-                out.append(
-                    (f"drop step {i + 1} and above", lambda i=i: drop_with_dependents(plan, i))
-                )
+                out.append((f"drop step {i + 1} and above", partial(drop_with_dependents, plan, i)))
         if any(i.kind not in ROBOT_KINDS for i in issues) or escalate:
             out.append(("lower the top", lambda: lower_top(plan)))
         return out
