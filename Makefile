@@ -2,6 +2,9 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+# The browser tests drive Debian's chromium through Playwright, which must never download one.
+CHROMIUM := /usr/bin/chromium
+export PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD := 1
 
 .PHONY: setup demo test lint typecheck clean
 
@@ -11,14 +14,22 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
-setup: $(STAMP)
+$(CHROMIUM):
+	apt-get update -qq
+	DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends chromium
+
+setup: $(STAMP) $(CHROMIUM)
 
 DEMO_TARGET ?= giraffe
 DEMO_BLOCKS ?= giraffe
+# the demo learns in its own lessons file, beside its runs, not in ~/.idfra
+DEMO_LESSONS ?= runs/demo-lessons.sqlite
 
-# The whole IDfRA loop with the offline agents: no API key, no network.
+# The whole IDfRA loop with the offline agents: no API key, no network. Each iteration
+# prints its shape score and the design move taken; the run stops when 3 in a row change
+# nothing, and ends with the final design, its score and the GIF.
 demo: $(STAMP)
-	env -u OPENAI_API_KEY -u OPENAI_BASE_URL $(BIN)/idfra run "$(DEMO_TARGET)" --blocks $(DEMO_BLOCKS) --agent offline
+	env -u OPENAI_API_KEY -u OPENAI_BASE_URL $(BIN)/idfra run "$(DEMO_TARGET)" --blocks $(DEMO_BLOCKS) --agent offline --lessons $(DEMO_LESSONS)
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks
@@ -27,7 +38,7 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(BIN)/mypy
 
-test: $(STAMP) lint
+test: $(STAMP) $(CHROMIUM) lint typecheck
 	$(BIN)/pytest
 
 clean:

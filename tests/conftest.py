@@ -8,6 +8,18 @@ import pytest
 
 from tests.fake_openai_server import FakeOpenAIServer
 
+# session fixtures shared by several test packages: one Chromium, one set of real runs
+pytest_plugins = ("tests.browser", "tests.report.runs")
+
+
+@pytest.fixture(autouse=True)
+def _lessons_in_tmp(
+    tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """No test reads or writes the user's lessons database."""
+    folder = tmp_path_factory.mktemp("lessons")
+    monkeypatch.setenv("IDFRA_LESSONS", str(folder / "lessons.sqlite"))
+
 
 @pytest.fixture
 def fake_openai() -> Iterator[FakeOpenAIServer]:

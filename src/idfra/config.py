@@ -334,10 +334,11 @@ SUCTION = SuctionParams()
 SUCTION_TOUCH_DISTANCE_M = 0.0005  # a contact point this close (or penetrating) is a touch
 
 # --- Blox-Net baseline -----------------------------------------------------------
-BLOXNET_CANDIDATES = 3  # independent designs
+BLOXNET_CANDIDATES = 10  # independent designs: the release's num_structures, its Fig. 3b
 BLOXNET_CORRECTIONS = 2  # correction rounds per design
 BLOXNET_MAX_CANDIDATES = 20
 BLOXNET_MAX_CORRECTIONS = 5
+BLOXNET_CORRECTION_TEMPERATURE = 0.0  # the release asks everything but the design at 0
 
 # --- evaluation (paper §IV) --------------------------------------------------------
 RECOGNITION_DISTRACTORS = 9  # the paper's best list length, N = 10
@@ -345,3 +346,7 @@ RECOGNITION_TRIALS = 5
 RECOGNITION_TEMPERATURE = 0.0
 RECOGNITION_IMAGE_DETAIL: ImageDetail = "high"  # as the authors' script asked
 FEASIBILITY_BUILDS = 10  # builds per plan, the paper's Table II
+
+# --- lessons -------------------------------------------------------------------
+LESSONS_ENV = "IDFRA_LESSONS"  # the lessons database, when set
+DEFAULT_LESSONS_PATH = "~/.idfra/lessons.sqlite"

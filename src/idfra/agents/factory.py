@@ -8,7 +8,8 @@ needs a model server asks `ModelSettings.require_server`, so the check and its h
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
+from contextlib import AbstractContextManager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -25,6 +26,7 @@ from idfra.errors import ConfigError
 
 if TYPE_CHECKING:
     from idfra.agents.base import Agents
+    from idfra.lessons import LessonStore
     from idfra.llm import LLMClient
     from idfra.pipeline import RunConfig
 
@@ -142,9 +144,15 @@ def choose_agent(
 
 
 def llm_client(
-    settings: ModelSettings, run_dir: Path | None, needs: str = "--agent llm"
+    settings: ModelSettings,
+    run_dir: Path | None,
+    needs: str = "--agent llm",
+    request_slot: Callable[[], AbstractContextManager[object]] | None = None,
 ) -> LLMClient:
-    """One `LLMClient` on the configured server, after the one server check."""
+    """One `LLMClient` on the configured server, after the one server check.
+
+    ``request_slot`` is held around each request (a limit shared with other clients).
+    """
     from idfra.llm import LLMClient
 
     settings.require_server(needs)
@@ -153,27 +161,38 @@ def llm_client(
         base_url=settings.base_url,
         api_key=settings.api_key.get_secret_value() if settings.api_key else None,
         run_dir=run_dir,
+        request_slot=request_slot,
     )
 
 
-def build_agents(config: RunConfig, run_dir: Path) -> Agents:
+def build_agents(
+    config: RunConfig,
+    run_dir: Path,
+    lessons: LessonStore | None = None,
+    request_slot: Callable[[], AbstractContextManager[object]] | None = None,
+) -> Agents:
     """The agents a run config asks for (LLM agents share one client per run).
 
     The config's model and base URL win; the key comes from the environment, never from disk.
+
+    Args:
+        lessons: the lessons database the agents read (None: no lessons).
+        request_slot: see `llm_client`.
     """
     if config.agent == AgentKind.offline:
         from idfra.agents.offline import offline_agents
 
-        return offline_agents(seed=config.seed)
+        return offline_agents(seed=config.seed, lessons=lessons)
     from idfra.agents.llm import llm_agents
 
     settings = ModelSettings.layered(
         command_line={"model": config.model, "base_url": config.base_url}
     )
     return llm_agents(
-        llm_client(settings, run_dir),
+        llm_client(settings, run_dir, request_slot=request_slot),
         build_facts=config.build_facts,
         snap=config.snap,
         image_detail=config.image_detail,
         max_keyframes=config.max_keyframes,
+        lessons=lessons,
     )

@@ -18,7 +18,7 @@ from idfra.agents.llm.schemas import PlanAnswer
 from idfra.agents.offline import OfflineReplanner
 from idfra.baseline.stability import Instability
 from idfra.check import CheckReport
-from idfra.config import TEMPERATURES, ImageDetail
+from idfra.config import BLOXNET_CORRECTION_TEMPERATURE, ImageDetail
 from idfra.geometry import resolve_heights
 from idfra.llm import LLMClient, system_message, user_message
 from idfra.plan import AssemblyPlan
@@ -76,7 +76,7 @@ class LLMCorrector:
         self,
         client: LLMClient,
         *,
-        temperature: float = TEMPERATURES.position,
+        temperature: float = BLOXNET_CORRECTION_TEMPERATURE,
         images: bool = True,
         image_detail: ImageDetail = "auto",
     ) -> None:

@@ -49,6 +49,10 @@ COMMAND_MODULES: tuple[str, ...] = (
     "robot",
     "schema",
     "evaluate",
+    "report",
+    "survey",
+    "experiment",
+    "lessons",
     "export",
 )
 

@@ -11,6 +11,7 @@ from idfra.cli.app import (
     AgentKind,
     BaseUrlOption,
     JsonOption,
+    LessonsOption,
     ModelOption,
     app,
     model_settings,
@@ -67,11 +68,26 @@ def run_command(
         int,
         typer.Option("--max-keyframes", min=1, max=64, help="Placement keyframes the Judge sees"),
     ] = JUDGE_MAX_KEYFRAMES,
+    patience: Annotated[
+        int | None,
+        typer.Option(
+            "--patience",
+            min=0,
+            envvar="IDFRA_PATIENCE",
+            help="Stop after K iterations in a row change nothing (0: never; "
+            "default 3 offline, off for llm)",
+        ),
+    ] = None,
+    lessons: LessonsOption = None,
+    no_lessons: Annotated[
+        bool, typer.Option("--no-lessons", help="Neither read nor write lessons")
+    ] = False,
     json_out: JsonOption = False,
 ) -> None:
     """Run the IDfRA loop: design, build with the robot, judge, replan; then select."""
     from idfra.agents.factory import build_agents, choose_agent
     from idfra.errors import InputError, LLMError
+    from idfra.lessons import LessonStore, default_lessons_path
     from idfra.pipeline import (
         Loop,
         Progress,
@@ -82,6 +98,7 @@ def run_command(
     from idfra.storage import default_run_dir
 
     say = say_unless(json_out)
+    chosen_lessons = None if no_lessons else str((lessons or default_lessons_path()).expanduser())
 
     if resume is not None:
         store = RunStore(resume)
@@ -95,6 +112,10 @@ def run_command(
             )
         if iterations is not None:
             config = config.model_copy(update={"iterations": iterations})
+        if patience is not None:
+            config = config.model_copy(update={"patience": patience})
+        if no_lessons or lessons is not None:
+            config = config.model_copy(update={"lessons": chosen_lessons})
         records = resume_records(store)
     else:
         if target is None or blocks is None:
@@ -121,13 +142,21 @@ def run_command(
             image_detail=image_detail,
             max_keyframes=max_keyframes,
             initial_plan=str(initial_plan) if initial_plan else None,
+            patience=patience,
+            lessons=chosen_lessons,
         )
         store = RunStore(out or default_run_dir(config.target))
         if (store.root / "config.json").exists():
             raise InputError(f"{store.root}: already holds a run; use --resume {store.root}")
         records = []
 
-    agents = build_agents(config, store.root)
+    lesson_store = None
+    if config.lessons:
+        lesson_store = LessonStore(
+            Path(config.lessons),
+            warn=lambda m: stderr.print(f"warning: {m}", highlight=False),
+        )
+    agents = build_agents(config, store.root, lessons=lesson_store)
     from idfra.agents.offline import offline_agents
     from idfra.pipeline import RobotBuilder
 
@@ -140,6 +169,7 @@ def run_command(
         fallback_designer=offline_agents(seed=config.seed).designer
         if config.agent == "llm"
         else None,
+        lessons=lesson_store,
     )
     try:
         summary = loop.run(records)
@@ -149,17 +179,47 @@ def run_command(
     except LLMError as exc:
         stderr.print(f"error: {exc}; resume with  idfra run --resume {store.root}")
         raise typer.Exit(1) from None
+    finally:
+        if lesson_store is not None:
+            lesson_store.close()
     if json_out:
         print_json(summary)
     else:
         selected = summary["selected_iteration"]
         stderr.print(f"run directory: {store.root}", highlight=False)
+        if summary.get("stop"):
+            stderr.print(f"stopped: {summary['stop']['reason']}", highlight=False)
         stderr.print(
             f"final plan: {store.root / 'final_plan.json'} (iteration {selected})", highlight=False
         )
+        shape = _shape_score(store.iteration_dir(selected))
+        if shape is not None:
+            stderr.print(f"shape score: {shape:.3f} (a rule-based proxy)", highlight=False)
         gif_path = store.iteration_dir(selected) / "execution.gif"
         if gif_path.is_file():
             stderr.print(f"build GIF: {gif_path}", highlight=False)
+        if _has_command("report"):
+            stderr.print(f"report: idfra report {store.root}", highlight=False)
     chosen = next(i for i in summary["iterations"] if i["index"] == summary["selected_iteration"])
     good = not chosen["missing_blocks"] and bool(chosen["stable"])
     raise typer.Exit(0 if good else 1)
+
+
+def _shape_score(folder: Path) -> float | None:
+    """The shape score the Judge wrote for an iteration, when it wrote one."""
+    import json
+
+    try:
+        value = json.loads((folder / "feedback.json").read_text(encoding="utf-8"))["shape_score"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    return float(value) if isinstance(value, int | float) else None
+
+
+def _has_command(name: str) -> bool:
+    """Is ``idfra <name>`` a command (or a command group) of this install?"""
+    commands = {
+        c.name or (c.callback.__name__ if c.callback else "") for c in app.registered_commands
+    }
+    groups = {g.name for g in app.registered_groups}
+    return name in commands | groups

@@ -18,8 +18,9 @@ from idfra.blocks import BlockSet, load_blockset
 from idfra.check import check_plan
 from idfra.errors import IdfraError, InputError, LLMAnswerError
 from idfra.geometry import resolve_heights
-from idfra.pipeline.run_config import RunConfig
-from idfra.pipeline.run_files import RunStore, UsageTotals
+from idfra.lessons import LessonStore, observe
+from idfra.pipeline.run_config import RunConfig, unchanged_streak
+from idfra.pipeline.run_files import RunStore, StopReason, UsageTotals
 from idfra.plan import AssemblyPlan, load_plan
 from idfra.render import render_plan, save_png
 
@@ -79,8 +80,13 @@ class Loop:
         store: RunStore,
         progress: Progress | None = None,
         fallback_designer: Any = None,
+        lessons: LessonStore | None = None,
     ) -> None:
+        """Args:
+        lessons: where each iteration's failure patterns are added (None: nowhere).
+        """
         self.config = config
+        self.lessons = lessons
         self.agents = agents
         self.builder = builder
         self.store = store
@@ -94,7 +100,20 @@ class Loop:
         """Run (or continue) the loop; returns run.json's content."""
         history = list(records or [])
         self.store.save_config(self.config)
+        patience = self.config.effective_patience
+        stop = StopReason(
+            reason=f"completed the {self.config.iterations} iterations asked for",
+            iterations_run=self.config.iterations,
+        )
         for index in range(len(history), self.config.iterations):
+            if patience and unchanged_streak(history) >= patience:
+                stop = StopReason(
+                    reason=f"converged: {patience} iterations in a row changed nothing "
+                    f"(--patience {patience})",
+                    iterations_run=len(history),
+                )
+                self.progress.say(f"stopping early: {stop.reason}")
+                break
             usage_before = usage_snapshot(self.agents)
             timings_before = dict(self.timings)
             started = time.perf_counter()
@@ -109,10 +128,48 @@ class Loop:
             }
             history.append(record)
             self.store.save_iteration(record)
+            self._learn(record)
+            self._say_design(record)
             self.store.write_summary(self.config, history, None, usage_of(self.agents))
         self.progress.say("selecting the final design")
         selection = self._timed("agents", lambda: self.agents.selector.select(self.ctx, history))
-        return self.store.write_summary(self.config, history, selection, usage_of(self.agents))
+        return self.store.write_summary(
+            self.config, history, selection, usage_of(self.agents), stop
+        )
+
+    def _learn(self, record: IterationRecord) -> None:
+        """Add the iteration's failure patterns to the lessons database."""
+        if self.lessons is None:
+            return
+        build = record.build
+        self.lessons.record(
+            observe(
+                record.plan,
+                self.blockset,
+                run=self.store.root.name,
+                iteration=record.index,
+                drifts_mm=[b.displacement_mm for b in record.check.blocks],
+                outcomes=build.blocks if build is not None else (),
+                events=[e.model_dump() for e in build.events] if build is not None else (),
+            )
+        )
+
+    def _say_design(self, record: IterationRecord) -> None:
+        """One line per iteration: the shape score and the move that led to this plan."""
+        extra = record.feedback.model_extra if record.feedback is not None else None
+        score = (extra or {}).get("shape_score")
+        move = record.extras.get("move")
+        if record.index == 0:
+            how = "initial design"
+        elif isinstance(move, dict):
+            how = f"move: {move.get('label')}"
+        else:
+            how = "move: none (kept the plan)" if "move" in record.extras else ""
+        shape = f"shape score {score:.3f}" if isinstance(score, int | float) else ""
+        line = "; ".join(part for part in (shape, how) if part)
+        if line:
+            total = self.config.iterations
+            self.progress.say(f"iteration {record.index + 1}/{total}: {line}")
 
     def _timed(self, bucket: str, fn: Callable[[], Any]) -> Any:
         start = time.perf_counter()

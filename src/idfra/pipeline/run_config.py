@@ -2,9 +2,18 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
 from pydantic import BaseModel
 
 from idfra.config import DEFAULT_ITERATIONS, JUDGE_MAX_KEYFRAMES, LLM_IMAGE_DETAIL, ImageDetail
+
+if TYPE_CHECKING:
+    from idfra.agents.base import IterationRecord
+
+# --patience by agent: the paper runs a fixed 10 iterations with the LLM agents
+PATIENCE_DEFAULTS = {"llm": 0, "offline": 3}
 
 
 class RunConfig(BaseModel):
@@ -23,3 +32,22 @@ class RunConfig(BaseModel):
     image_detail: ImageDetail = LLM_IMAGE_DETAIL
     max_keyframes: int = JUDGE_MAX_KEYFRAMES
     initial_plan: str | None = None
+    patience: int | None = None  # None: the agent's default (PATIENCE_DEFAULTS); 0: off
+    lessons: str | None = None  # the lessons database; None: no lessons
+
+    @property
+    def effective_patience(self) -> int:
+        """How many unchanged iterations in a row end the run (0: never)."""
+        if self.patience is not None:
+            return self.patience
+        return PATIENCE_DEFAULTS.get(self.agent, 0)
+
+
+def unchanged_streak(records: Sequence[IterationRecord]) -> int:
+    """How many of the latest iterations built the same plan as the one before them."""
+    streak = 0
+    for later, earlier in zip(reversed(records), list(reversed(records))[1:], strict=False):
+        if later.plan.to_json()["blocks"] != earlier.plan.to_json()["blocks"]:
+            break
+        streak += 1
+    return streak

@@ -13,6 +13,7 @@ from idfra.agents.base import (
 from idfra.agents.llm import llm_agents
 from idfra.plan import parse_plan
 from tests.agents.llm.builders import (
+    block,
     giraffe,
     record,
     texts,
@@ -55,3 +56,48 @@ def test_replanner_without_snap_keeps_the_models_z(fake_openai, client, ctx):
     snap = replanner.extras_for(1)["snap"]
     assert snap["enabled"] is False and snap["changed"] == []
     assert snap["kept"][0]["step"] == 5 and snap["kept"][0]["gap_mm"] == 3.0
+
+
+def test_replanner_request_carries_the_relevant_lessons_under_budget(
+    fake_openai, client, ctx, tmp_path
+):
+    from idfra.lessons import LESSONS_TOKEN_BUDGET, LessonStore, observe
+    from idfra.lessons.prompt import LESSONS_HEADING, estimate_tokens
+    from tests.agents.builds import outcome
+
+    plan = parse_plan(giraffe(True), source="t")
+    store = LessonStore(tmp_path / "lessons.sqlite")
+    fell = outcome(5, "neck_column", (32.5, 0, 95), (60, 0, 12.5), turned_rad=1.5)
+    for iteration in range(2):
+        store.record(observe(plan, ctx.blockset, run="r", iteration=iteration, outcomes=[fell]))
+    for k in range(60):  # many more lessons than fit the budget
+        store.record(
+            observe(
+                parse_plan([block(f"b{k}", (25, 25, 25), 0, 0, None)], source="t"),
+                ctx.blockset,
+                run="r",
+                iteration=k,
+                drifts_mm=[20.0 + k],
+                outcomes=[outcome(0, f"b{k}", (0, 0, 12.5), (30 + k, 0, 12.5))],
+            )
+        )
+    fake_openai.push("new plan", "order")
+    fake_openai.push("```json\n" + json.dumps({"blocks": giraffe(True)}) + "\n```")
+    history = [record(0, plan, feedback=Feedback(suggestions=["longer neck"]))]
+    llm_agents(client, lessons=store).replanner.replan(ctx, history)
+    first = texts(fake_openai.requests[0])
+    assert LESSONS_HEADING in first
+    section = first[first.index(LESSONS_HEADING) :].split("\n\n")[0]
+    assert "- (2x) a 25x25x50 column standing on a 70x90x20 slab toppled" in section
+    assert estimate_tokens(section) <= LESSONS_TOKEN_BUDGET
+    assert section.count("\n- ") < 60  # the budget cut the list
+
+
+def test_replanner_without_lessons_sends_no_lessons_section(fake_openai, client, ctx):
+    from idfra.lessons.prompt import LESSONS_HEADING
+
+    fake_openai.push("new plan", "order")
+    fake_openai.push("```json\n" + json.dumps({"blocks": giraffe(True)}) + "\n```")
+    history = [record(0, parse_plan(giraffe(True), source="t"))]
+    llm_agents(client).replanner.replan(ctx, history)
+    assert LESSONS_HEADING not in texts(fake_openai.requests[0])

@@ -2,9 +2,11 @@
 
 It reports what can be measured — missing blocks and what rests on them, geometry
 errors and warnings, drift under gravity, blocks the robot left off their pose, the
-executor's events, unused block types — and says plainly that resemblance was not
-assessed. Each suggestion starts with a repair verb and names the plan step
-("support step 5 (head): ..."), so the offline Replanner can act on it.
+executor's events, unused block types — and the shape score (``shapes``): how much of
+what a good design of the target's archetype has the build has as it stands, saying
+plainly that this is a rule-based proxy, not a judgement of looks. Each physical
+suggestion starts with a repair verb and names the plan step ("support step 5 (head):
+..."), so the offline Replanner can act on it.
 """
 
 from __future__ import annotations
@@ -14,11 +16,8 @@ from idfra.agents.offline.diagnosis import (
     ACTIONS,
     EVENT,
     FELL,
-    FLOATING,
     MISSING,
     MOVED,
-    OUT_OF_WORKSPACE,
-    OVERLAP,
     UNSTABLE,
     UNUSED,
     WARNINGS,
@@ -26,12 +25,21 @@ from idfra.agents.offline.diagnosis import (
     diagnose,
     stood_everywhere,
 )
+from idfra.agents.offline.moves import free_types
 from idfra.agents.offline.scene import GAP_MM
-from idfra.geometry import COM_OUTSIDE_SUPPORT, OVERHANG
+from idfra.agents.offline.shapes import record_shape, shape_spec_for
+from idfra.geometry import COM_OUTSIDE_SUPPORT, FLOATING, OUT_OF_WORKSPACE, OVERHANG, OVERLAP
+from idfra.shape import suggestions as shape_suggestions
 
 RESEMBLANCE_NOT_ASSESSED = (
     "Not assessed: the offline judge has no vision or language model, so it cannot tell "
     "whether the build looks like a {target}. This feedback covers physical facts only."
+)
+RESEMBLANCE_PROXY = (
+    "Not a judgement of looks: no vision or language model saw the build. The shape score "
+    "{score:.2f} (0-1) is a rule-based proxy: how many of the parts a {archetype} design has "
+    "({parts}) stand in place {where}, rest on what they should, and keep a {target}'s "
+    "proportions."
 )
 
 _ADVICE = {
@@ -87,13 +95,33 @@ class OfflineJudge:
                 for i in notes
             )
             suggestions.extend(suggestion(i) for i in unused)
-        return Feedback(
-            unavailable_blocks=self._unavailable(ctx, missing),
-            missing_block_impact=self._impact(record, missing),
-            resemblance=RESEMBLANCE_NOT_ASSESSED.format(target=ctx.target),
-            suggestions=suggestions,
-            issues=[i.to_json() for i in issues],
-            unused_block_types=[f"{i.name}: {i.detail}" for i in unused],
+        shape = record_shape(ctx.target, record)
+        spec = shape_spec_for(ctx.target)
+        extra: dict[str, object] = {}
+        if shape is None or spec is None:
+            resemblance = RESEMBLANCE_NOT_ASSESSED.format(target=ctx.target)
+        else:
+            where = "after the robot's build" if record.build is not None else "as planned"
+            resemblance = RESEMBLANCE_PROXY.format(
+                score=shape.score,
+                archetype=spec.archetype,
+                parts=", ".join(p.name for p in spec.parts),
+                where=where,
+                target=ctx.target,
+            )
+            free = free_types(record.plan, ctx.blockset)
+            suggestions.extend(shape_suggestions(shape, spec, ctx.target, free))
+            extra = {"shape_score": shape.score, "shape_breakdown": shape.breakdown()}
+        return Feedback.model_validate(
+            {
+                "unavailable_blocks": self._unavailable(ctx, missing),
+                "missing_block_impact": self._impact(record, missing),
+                "resemblance": resemblance,
+                "suggestions": suggestions,
+                "issues": [i.to_json() for i in issues],
+                "unused_block_types": [f"{i.name}: {i.detail}" for i in unused],
+                **extra,
+            }
         )
 
     @staticmethod
