@@ -6,7 +6,8 @@
         assert server.requests[0]["temperature"] == 0.4
 
 A reply is a `str` (the answer's text), a `Text` (text plus usage, finish reason, delay), a
-`Status` (an HTTP error with headers and body), or a callable taking the request body and
+`Status` (an HTTP error with headers and body), a `Raw` (any bytes under any status, optionally
+dripped a few bytes at a time, for misbehaving servers), or a callable taking the request body and
 returning one of those, for content-dependent scripting. Replies are served from the queue in
 order; once it is empty the `default` reply answers (a callable default can script a whole run),
 and without one the server answers 400 "no scripted reply left", which fails fast.
@@ -51,7 +52,23 @@ class Status:
     delay_s: float = 0.0
 
 
-Reply = str | Text | Status | Callable[[dict[str, Any]], "str | Text | Status"]
+@dataclass
+class Raw:
+    """Exactly these bytes as the body, e.g. an HTML page or `[]` under HTTP 200.
+
+    With `drip_s`, the body goes out `drip_bytes` at a time with that pause between chunks
+    (a server that keeps a connection alive without ever finishing its answer).
+    """
+
+    body: bytes
+    status: int = 200
+    content_type: str = "application/json"
+    drip_s: float = 0.0
+    drip_bytes: int = 1
+
+
+Served = Text | Status | Raw
+Reply = str | Served | Callable[[dict[str, Any]], "str | Served"]
 
 
 @dataclass
@@ -133,7 +150,7 @@ class FakeOpenAIServer:
         self.stop()
 
     # -- serving ----------------------------------------------------------------------------
-    def _next_reply(self, body: dict[str, Any]) -> Text | Status:
+    def _next_reply(self, body: dict[str, Any]) -> Served:
         with self._lock:
             reply = self._queue.popleft() if self._queue else self.default
         if reply is None:
@@ -167,6 +184,9 @@ class _Handler(BaseHTTPRequestHandler):
         headers = {name.lower(): value for name, value in self.headers.items()}
         self.fake._record(self.path, headers, body)
         reply = self.fake._next_reply(body)
+        if isinstance(reply, Raw):
+            self._send_raw(reply)
+            return
         if reply.delay_s:
             time.sleep(reply.delay_s)
         if isinstance(reply, Status):
@@ -190,6 +210,22 @@ class _Handler(BaseHTTPRequestHandler):
             self.wfile.write(data)
         except (BrokenPipeError, ConnectionResetError):
             pass  # the client gave up (a timeout test)
+
+    def _send_raw(self, reply: Raw) -> None:
+        try:
+            self.send_response(reply.status)
+            self.send_header("Content-Type", reply.content_type)
+            self.send_header("Content-Length", str(len(reply.body)))
+            self.end_headers()
+            if not reply.drip_s:
+                self.wfile.write(reply.body)
+                return
+            for start in range(0, len(reply.body), reply.drip_bytes):
+                self.wfile.write(reply.body[start : start + reply.drip_bytes])
+                self.wfile.flush()
+                time.sleep(reply.drip_s)
+        except (BrokenPipeError, ConnectionResetError):
+            pass  # the client gave up (a deadline test)
 
 
 def completion(request: dict[str, Any], reply: Text) -> dict[str, Any]:
@@ -229,19 +265,19 @@ def estimate_prompt_tokens(request: dict[str, Any]) -> int:
 # -- helpers for scripting by request content ----------------------------------------------
 def by_temperature(
     routes: Mapping[float, Reply | Sequence[Reply]],
-) -> Callable[[dict[str, Any]], str | Text | Status]:
+) -> Callable[[dict[str, Any]], str | Served]:
     """A reply that picks by the request's temperature (the paper fixes one per stage).
 
     A sequence is served in order and its last reply repeats; a temperature with no route, or
     a request without one, gets 400.
     """
     queues = {
-        t: deque([r] if isinstance(r, str | Text | Status) or callable(r) else r)
+        t: deque([r] if isinstance(r, str | Text | Status | Raw) or callable(r) else r)
         for t, r in routes.items()
     }
     lock = threading.Lock()
 
-    def reply(request: dict[str, Any]) -> str | Text | Status:
+    def reply(request: dict[str, Any]) -> str | Served:
         temperature = request.get("temperature")
         with lock:
             queue = queues.get(temperature) if temperature is not None else None

@@ -7,7 +7,6 @@ A block set file is an object ``{key: {"dimensions": {"x","y","z"} | {"radius","
 
 from __future__ import annotations
 
-import json
 import math
 import re
 import warnings
@@ -17,8 +16,9 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from idfra.config import PHYSICS
-from idfra.errors import BlockSetError
+from idfra.config import MAX_BLOCK_DIMENSION_MM, MAX_BLOCKS_PER_TYPE, PHYSICS
+from idfra.errors import BlockSetError, shown
+from idfra.jsonfile import read_json_file
 
 
 class Shape(StrEnum):
@@ -138,15 +138,17 @@ _KEY_SIZE = re.compile(r"(\d+(?:\.\d+)?)x(\d+(?:\.\d+)?)x(\d+(?:\.\d+)?)")
 
 def _positive_number(value: Any, where: str) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float):
-        raise BlockSetError(f"{where}: expected a number, got {value!r}")
+        raise BlockSetError(f"{where}: expected a number, got {shown(value)}")
     number = float(value)
-    if not math.isfinite(number) or number <= 0:
-        raise BlockSetError(f"{where}: must be a finite positive number of mm, got {value!r}")
+    if not math.isfinite(number) or not 0 < number <= MAX_BLOCK_DIMENSION_MM:
+        raise BlockSetError(
+            f"{where}: must be more than 0 and at most {MAX_BLOCK_DIMENSION_MM:g} mm, got {value!r}"
+        )
     return number
 
 
 def _parse_type(key: str, entry: Any, source: str) -> BlockType:
-    where = f"{source}: block type {key!r}"
+    where = f"{source}: block type {shown(key)}"
     if not isinstance(entry, dict):
         raise BlockSetError(f"{where}: expected an object, got {type(entry).__name__}")
     shape_raw = entry.get("shape")
@@ -154,7 +156,7 @@ def _parse_type(key: str, entry: Any, source: str) -> BlockType:
         shape = Shape(str(shape_raw).lower())
     except ValueError:
         raise BlockSetError(
-            f"{where}: field 'shape' must be 'cuboid' or 'cylinder', got {shape_raw!r}"
+            f"{where}: field 'shape' must be 'cuboid' or 'cylinder', got {shown(shape_raw)}"
         ) from None
     dims = entry.get("dimensions")
     if not isinstance(dims, dict):
@@ -171,9 +173,14 @@ def _parse_type(key: str, entry: Any, source: str) -> BlockType:
     count_raw = entry.get("number_available")
     if isinstance(count_raw, float) and count_raw.is_integer():
         count_raw = int(count_raw)
-    if isinstance(count_raw, bool) or not isinstance(count_raw, int) or count_raw < 0:
+    if (
+        isinstance(count_raw, bool)
+        or not isinstance(count_raw, int)
+        or not 0 <= count_raw <= MAX_BLOCKS_PER_TYPE
+    ):
         raise BlockSetError(
-            f"{where}: field 'number_available' must be a non-negative integer, got {count_raw!r}"
+            f"{where}: field 'number_available' must be an integer from 0 to "
+            f"{MAX_BLOCKS_PER_TYPE}, got {shown(count_raw)}"
         )
     block_type = BlockType(key=key, shape=shape, extents_mm=extents, count=count_raw)
     match = _KEY_SIZE.search(key)
@@ -218,10 +225,5 @@ def load_blockset(name_or_path: str | Path) -> BlockSet:
                 f"(bundled: {', '.join(bundled_names())})"
             )
         path = candidate
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
-        raise BlockSetError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
-    except OSError as exc:
-        raise BlockSetError(f"{path}: cannot read ({exc.strerror})") from None
+    data = read_json_file(path, error=BlockSetError)
     return parse_blockset(data, name=path.stem, source=str(path))

@@ -7,6 +7,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+# --- physical bounds of plans and block sets (larger values are input errors) -----
+MAX_BLOCK_DIMENSION_MM = 1000.0  # a block extent, radius or height: 0 < d <= this
+MAX_POSITION_MM = 10000.0  # |x|, |y|, |z| of a block centre in the plan frame
+MAX_BLOCKS_PER_TYPE = 10000  # number_available of one block type
+
 # --- inventory ---------------------------------------------------------------
 DIM_MATCH_TOL_MM = 0.5  # a requested extent matches a block type's within this
 
@@ -71,8 +76,10 @@ DEFAULT_ITERATIONS = 10
 DEFAULT_MODEL = "gpt-4o"
 
 # --- llm ---------------------------------------------------------------------
-LLM_TIMEOUT_S = 120.0  # one HTTP request to the model server
+LLM_TIMEOUT_S = 120.0  # the longest silence of the model server (connect, or between bytes)
+LLM_REQUEST_TIMEOUT_S = 180.0  # one HTTP request in all: connect, send and read the answer
 LLM_MAX_RETRIES = 5  # retries of one request after 429, 5xx, a timeout or a connection error
+LLM_RETRY_BUDGET_S = 600.0  # one request with all its retries and waits gives up after this
 LLM_BACKOFF_BASE_S = 1.0  # the first backoff; doubles per retry, times a jitter in [0.5, 1]
 LLM_BACKOFF_MAX_S = 30.0
 LLM_RETRY_AFTER_MAX_S = 60.0  # a server's Retry-After is honoured up to this wait

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import reprlib
+
 
 class IdfraError(Exception):
     """Base of every error idfra raises on purpose."""
@@ -36,3 +38,19 @@ class LLMError(IdfraError):
 
 class LLMAnswerError(LLMError):
     """The model's answer could not be parsed or validated after the allowed re-asks."""
+
+
+def _short_repr() -> reprlib.Repr:
+    short = reprlib.Repr()
+    short.maxlevel, short.maxstring, short.maxother = 2, 60, 60
+    short.maxlist = short.maxdict = short.maxtuple = 4
+    short.maxlong = 40
+    return short
+
+
+_REPR = _short_repr()
+
+
+def shown(value: object) -> str:
+    """A value as an error message quotes it: one short line, however big or deep it is."""
+    return _REPR.repr(value)

@@ -4,12 +4,11 @@ A plan is a JSON list (or ``{"target": ..., "blocks": [...]}``) of
 ``{name, shape, dimensions, color, position {x, y, z?}, yaw}``; millimetres and degrees,
 ``position`` is the block centre in the plan frame (origin on the table top, +z up).
 Lenient where harmless (RGB gains alpha 1, lists for dimensions and positions, ints or
-floats, z optional), strict where it matters (finite numbers, positive sizes, known shapes).
+floats, z optional), strict where it matters (numbers within physical bounds, known shapes).
 """
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 from typing import Any
@@ -17,12 +16,21 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from idfra.blocks import Shape
-from idfra.errors import PlanError
+from idfra.config import MAX_BLOCK_DIMENSION_MM, MAX_POSITION_MM
+from idfra.errors import PlanError, shown
+from idfra.jsonfile import read_json_file
 
 
 def _finite(value: float, what: str) -> float:
     if not math.isfinite(value):
         raise ValueError(f"{what} must be a finite number, got {value!r}")
+    return value
+
+
+def _not_boolean(value: Any, what: str) -> Any:
+    """JSON ``true`` is not the number 1 here (pydantic would take it as one)."""
+    if isinstance(value, bool):
+        raise ValueError(f"{what} must be a number, got {str(value).lower()}")
     return value
 
 
@@ -40,14 +48,22 @@ class Dimensions(BaseModel):
     radius: float | None = None
     height: float | None = None
 
+    @field_validator("x", "y", "z", "radius", "height", mode="before")
+    @classmethod
+    def _number(cls, value: Any) -> Any:
+        return _not_boolean(value, "a dimension")
+
     @field_validator("x", "y", "z", "radius", "height")
     @classmethod
     def _positive(cls, value: float | None) -> float | None:
         if value is None:
             return None
         _finite(value, "a dimension")
-        if value <= 0:
-            raise ValueError(f"a dimension must be positive, got {value!r}")
+        if not 0 < value <= MAX_BLOCK_DIMENSION_MM:
+            raise ValueError(
+                f"a dimension must be more than 0 and at most {MAX_BLOCK_DIMENSION_MM:g} mm, "
+                f"got {value!r}"
+            )
         return value
 
 
@@ -58,10 +74,20 @@ class Position(BaseModel):
     y: float
     z: float | None = None
 
+    @field_validator("x", "y", "z", mode="before")
+    @classmethod
+    def _number(cls, value: Any) -> Any:
+        return _not_boolean(value, "a coordinate")
+
     @field_validator("x", "y", "z")
     @classmethod
-    def _finite_coord(cls, value: float | None) -> float | None:
-        return None if value is None else _finite(value, "a coordinate")
+    def _bounded_coord(cls, value: float | None) -> float | None:
+        if value is None:
+            return None
+        _finite(value, "a coordinate")
+        if abs(value) > MAX_POSITION_MM:
+            raise ValueError(f"a coordinate must lie within ±{MAX_POSITION_MM:g} mm, got {value!r}")
+        return value
 
     @model_validator(mode="before")
     @classmethod
@@ -114,6 +140,8 @@ class PlacedBlock(BaseModel):
             return (0.6, 0.6, 0.6, 1.0)
         if not isinstance(value, list | tuple) or len(value) not in (3, 4):
             raise ValueError("color must be [r, g, b] or [r, g, b, a]")
+        if any(isinstance(v, bool) or not isinstance(v, int | float) for v in value):
+            raise ValueError("color components must be numbers")
         numbers = [float(v) for v in value]
         if any(not math.isfinite(v) or v < 0 for v in numbers):
             raise ValueError("color components must be finite and non-negative")
@@ -127,10 +155,17 @@ class PlacedBlock(BaseModel):
             numbers.append(1.0)
         return tuple(min(v, 1.0) for v in numbers)
 
+    @field_validator("yaw", mode="before")
+    @classmethod
+    def _yaw_number(cls, value: Any) -> Any:
+        return _not_boolean(value, "yaw")
+
     @field_validator("yaw")
     @classmethod
     def _finite_yaw(cls, value: float) -> float:
-        return _finite(value, "yaw")
+        _finite(value, "yaw")
+        # many turns are the same yaw; reducing them keeps radians and rotations finite
+        return math.fmod(value, 360.0) if abs(value) > 360.0 else value
 
     @model_validator(mode="after")
     def _dimensions_fit_shape(self) -> PlacedBlock:
@@ -212,7 +247,7 @@ def parse_plan(data: Any, *, source: str) -> AssemblyPlan:
     blocks: list[PlacedBlock] = []
     for index, item in enumerate(items):
         if not isinstance(item, dict):
-            raise PlanError(f"{source}: block {index}: expected an object, got {item!r}")
+            raise PlanError(f"{source}: block {index}: expected an object, got {shown(item)}")
         try:
             blocks.append(PlacedBlock.model_validate(item))
         except ValidationError as exc:
@@ -226,15 +261,7 @@ def parse_plan(data: Any, *, source: str) -> AssemblyPlan:
 def load_plan(path: str | Path) -> AssemblyPlan:
     """Read and validate a plan file (NaN and Infinity are rejected per field)."""
     file = Path(path)
-    try:
-        text = file.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise PlanError(f"{file}: cannot read ({exc.strerror})") from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise PlanError(f"{file}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
-    return parse_plan(data, source=str(file))
+    return parse_plan(read_json_file(file, error=PlanError), source=str(file))
 
 
 def plan_json_schema() -> dict[str, Any]:

@@ -16,6 +16,7 @@ from typing import Any
 from pydantic import BaseModel, ValidationError
 
 from idfra.llm.messages import ImageRef, map_images
+from idfra.llm.secrets import Redactor
 from idfra.llm.transcript import LLM_DIR
 from idfra.llm.usage import ResponseFormatKind
 from idfra.storage import write_bytes_atomic
@@ -60,10 +61,17 @@ def cache_key(
 
 
 class ResponseCache:
-    """Stores and replays answers under `run_dir/llm/cache/`."""
+    """Stores and replays answers under `run_dir/llm/cache/`.
 
-    def __init__(self, run_dir: Path) -> None:
+    Args:
+        run_dir: The run directory.
+        redactor: Secrets to blank out of an answer before it is stored (a server may echo
+            the key it was sent).
+    """
+
+    def __init__(self, run_dir: Path, *, redactor: Redactor | None = None) -> None:
         self.directory = Path(run_dir) / LLM_DIR / CACHE_DIR
+        self._redactor = redactor or Redactor()
 
     def get(self, key: str) -> CachedAnswer | None:
         """The stored answer, or None (also for an unreadable entry, which is then resampled)."""
@@ -74,8 +82,9 @@ class ResponseCache:
             return None
 
     def put(self, key: str, answer: CachedAnswer) -> None:
-        """Store an answer atomically."""
-        write_bytes_atomic(self.directory / f"{key}.json", answer.model_dump_json().encode())
+        """Store an answer atomically, secrets redacted."""
+        text = self._redactor.text(answer.model_dump_json())
+        write_bytes_atomic(self.directory / f"{key}.json", text.encode("utf-8"))
 
 
 def _hashed_image(ref: ImageRef) -> dict[str, Any]:

@@ -8,6 +8,7 @@ transcript line per call and a per-run answer cache.
 
 from __future__ import annotations
 
+import json
 import os
 import random
 import re
@@ -19,8 +20,9 @@ from datetime import UTC, datetime
 from email.utils import parsedate_to_datetime
 from pathlib import Path
 from typing import Any, TypeVar
-from urllib.parse import urlsplit, urlunsplit
+from urllib.parse import urlsplit
 
+import httpx2
 import openai
 from pydantic import BaseModel, ValidationError
 
@@ -31,15 +33,19 @@ from idfra.config import (
     LLM_BACKOFF_MAX_S,
     LLM_LOCAL_API_KEY,
     LLM_MAX_RETRIES,
+    LLM_REQUEST_TIMEOUT_S,
     LLM_RETRY_AFTER_MAX_S,
+    LLM_RETRY_BUDGET_S,
     LLM_TIMEOUT_S,
 )
 from idfra.errors import ConfigError, LLMAnswerError, LLMError
 from idfra.llm.cache import CachedAnswer, ResponseCache, cache_key
+from idfra.llm.deadline import DeadlineTransport
 from idfra.llm.jsonparse import JSONExtractError, json_candidates
 from idfra.llm.messages import Message, assistant_message, count_images, user_message
 from idfra.llm.pricing import PriceOverrides, PriceTable
-from idfra.llm.transcript import REDACTED, CallUsage, Transcript, TranscriptEntry
+from idfra.llm.secrets import Redactor, redact_url, url_secrets
+from idfra.llm.transcript import CallUsage, Transcript, TranscriptEntry
 from idfra.llm.usage import CallRecord, ResponseFormatKind, Usage
 
 T = TypeVar("T")
@@ -88,6 +94,45 @@ class _TemperatureRejected(Exception):
     """The server (e.g. a reasoning model) refused the temperature it was sent."""
 
 
+class ServerFault(Exception):
+    """What a failed request left behind (its error, secrets redacted): an LLMError's cause."""
+
+
+class _MalformedCompletion(Exception):
+    """An HTTP 200 whose body is not a chat completion (an HTML page, `[]`, not JSON)."""
+
+
+class _WireMessage(BaseModel):
+    content: str | None = None
+    refusal: str | None = None
+
+
+class _WireChoice(BaseModel):
+    message: _WireMessage | None = None
+    finish_reason: str | None = None
+
+
+class _WireUsage(BaseModel):
+    prompt_tokens: int | None = None
+    completion_tokens: int | None = None
+
+
+class Completion(BaseModel):
+    """The parts of a chat.completion object this client reads, validated."""
+
+    choices: list[_WireChoice]
+    usage: _WireUsage | None = None
+    model: str | None = None
+
+    @property
+    def input_tokens(self) -> int:
+        return max(0, (self.usage.prompt_tokens or 0) if self.usage else 0)
+
+    @property
+    def output_tokens(self) -> int:
+        return max(0, (self.usage.completion_tokens or 0) if self.usage else 0)
+
+
 @dataclass(frozen=True)
 class _AskSpec:
     """What one ask_json / ask_text call asks for."""
@@ -124,8 +169,11 @@ class LLMClient:
         run_dir: Where the transcript (`llm/calls.jsonl`) and the cache (`llm/cache/`) live;
             None keeps neither.
         use_cache: Replay answers stored in `run_dir` (a resumed run) and store new ones.
-        timeout_s: Limit of one HTTP request.
-        max_retries: Retries of one request after 429, 5xx, a timeout or a connection error.
+        timeout_s: The longest silence of the server (to connect, or between bytes).
+        request_timeout_s: One HTTP request in all, connect, send and read together.
+        max_retries: Retries of one request after 429, 5xx, a timeout, a connection error or
+            an answer that is not a chat completion.
+        retry_budget_s: One request with all its retries and waits gives up after this.
         backoff_base_s, backoff_max_s: Exponential backoff (with jitter) between retries.
         retry_after_max_s: Longest `Retry-After` honoured.
         answer_attempts: Answers asked for before giving up (1 + re-asks).
@@ -147,7 +195,9 @@ class LLMClient:
         run_dir: Path | None = None,
         use_cache: bool = True,
         timeout_s: float = LLM_TIMEOUT_S,
+        request_timeout_s: float = LLM_REQUEST_TIMEOUT_S,
         max_retries: int = LLM_MAX_RETRIES,
+        retry_budget_s: float = LLM_RETRY_BUDGET_S,
         backoff_base_s: float = LLM_BACKOFF_BASE_S,
         backoff_max_s: float = LLM_BACKOFF_MAX_S,
         retry_after_max_s: float = LLM_RETRY_AFTER_MAX_S,
@@ -162,8 +212,10 @@ class LLMClient:
         if not self.model:
             raise ConfigError("the model name is empty")
         url = (base_url or env.get("OPENAI_BASE_URL", "")).strip() or None
-        if url is not None and urlsplit(url).scheme not in ("http", "https"):
-            raise ConfigError(f"base URL must start with http:// or https://, got {url!r}")
+        if url is not None and _scheme(url) not in ("http", "https"):
+            raise ConfigError(
+                f"base URL must start with http:// or https://, got {redact_url(url)!r}"
+            )
         key = (api_key or env.get("OPENAI_API_KEY", "")).strip()
         if not key:
             if url is None:
@@ -172,24 +224,38 @@ class LLMClient:
                     "base URL (--base-url / OPENAI_BASE_URL) for a local server"
                 )
             key = LLM_LOCAL_API_KEY
-        if timeout_s <= 0 or max_retries < 0 or answer_attempts < 1:
+        if not timeout_s > 0 or not request_timeout_s > 0:
             raise ConfigError(
-                f"need timeout_s > 0, max_retries >= 0, answer_attempts >= 1; got {timeout_s}, "
-                f"{max_retries}, {answer_attempts}"
+                f"the request timeouts must be positive, got {timeout_s} and {request_timeout_s}"
             )
-        self.base_url = _public_url(url or OPENAI_BASE_URL)
+        if max_retries < 0 or answer_attempts < 1 or not retry_budget_s >= 0:
+            raise ConfigError(
+                f"need max_retries >= 0, answer_attempts >= 1 and retry_budget_s >= 0; got "
+                f"{max_retries}, {answer_attempts}, {retry_budget_s}"
+            )
+        self.base_url = redact_url(url or OPENAI_BASE_URL)
         self.endpoint = f"{self.base_url.rstrip('/')}/chat/completions"
         self.timeout_s = timeout_s
+        self.request_timeout_s = request_timeout_s
         self.max_retries = max_retries
+        self.retry_budget_s = retry_budget_s
         self.backoff_base_s = backoff_base_s
         self.backoff_max_s = backoff_max_s
         self.retry_after_max_s = retry_after_max_s
         self.answer_attempts = answer_attempts
         self.prices = prices if isinstance(prices, PriceTable) else PriceTable(prices, env=env)
-        self._secrets = [key] if key != LLM_LOCAL_API_KEY else []
-        self._sdk = openai.OpenAI(api_key=key, base_url=url, timeout=timeout_s, max_retries=0)
-        self.transcript = Transcript(run_dir, redact=self._secrets) if run_dir else None
-        self.cache = ResponseCache(run_dir) if run_dir and use_cache else None
+        secrets = [key] if key != LLM_LOCAL_API_KEY else []
+        self.redactor = Redactor([*secrets, *url_secrets(url)])
+        http_client = openai.DefaultHttpx2Client(
+            transport=DeadlineTransport(request_timeout_s), timeout=timeout_s
+        )
+        self._sdk = openai.OpenAI(
+            api_key=key, base_url=url, timeout=timeout_s, max_retries=0, http_client=http_client
+        )
+        self.transcript = Transcript(run_dir, redact=self.redactor) if run_dir else None
+        self.cache = (
+            ResponseCache(run_dir, redactor=self.redactor) if run_dir and use_cache else None
+        )
         self._sleep = sleep
         self._rng = random.Random(seed)
         self._lock = threading.Lock()
@@ -362,7 +428,7 @@ class LLMClient:
 
     def _received(
         self,
-        completion: Any,
+        completion: Completion,
         conversation: list[Message],
         kind: ResponseFormatKind,
         spec: _AskSpec,
@@ -374,12 +440,12 @@ class LLMClient:
         choice = completion.choices[0] if completion.choices else None
         message = choice.message if choice is not None else None
         text = (message.content or "") if message is not None else ""
-        if not text and message is not None and getattr(message, "refusal", None):
+        if not text and message is not None and message.refusal:
             text = f"(refused: {message.refusal})"
         finish = choice.finish_reason if choice is not None else None
-        tokens_in = completion.usage.prompt_tokens if completion.usage else 0
-        tokens_out = completion.usage.completion_tokens if completion.usage else 0
-        served = getattr(completion, "model", None) or None
+        tokens_in = completion.input_tokens
+        tokens_out = completion.output_tokens
+        served = completion.model or None
         cost, known = self.prices.cost(self.model, tokens_in, tokens_out)
         if not known and served:
             cost, known = self.prices.cost(served, tokens_in, tokens_out)
@@ -443,40 +509,68 @@ class LLMClient:
             request["response_format"] = {"type": "json_object"}
         return request
 
-    def _send(self, request: dict[str, Any], stage: str) -> tuple[Any, int]:
-        """POST with bounded retries; returns (completion, retries used)."""
+    def _send(self, request: dict[str, Any], stage: str) -> tuple[Completion, int]:
+        """POST with bounded retries and a bounded total time; returns (completion, retries).
+
+        Raises:
+            LLMError: the server refused the request, or kept failing; its cause is a
+                `ServerFault` with the last error, secrets redacted (never the SDK's error,
+                which holds the raw request and answer).
+        """
         problem = ""
+        fault = ""
         delay = 0.0
+        started = time.monotonic()
+        tries = 0
         for retry in range(self.max_retries + 1):
             if retry:
+                if time.monotonic() - started + delay > self.retry_budget_s:
+                    problem += f" (retries stopped at the {self.retry_budget_s:g} s budget)"
+                    break
                 self._sleep(delay)
+            tries += 1
+            refused: LLMError | None = None
             try:
-                return self._sdk.chat.completions.create(**request), retry
+                raw = self._sdk.chat.completions.with_raw_response.create(**request)
+                return parse_completion(raw.content), retry
             except openai.APIStatusError as err:
                 status = err.status_code
-                detail = self._redacted(_error_detail(err))
+                detail = self.redactor.text(_error_detail(err))
+                fault = f"HTTP {status}: {detail}"
                 if status in (400, 422):
                     lowered = detail.lower()
                     if "response_format" in request and any(w in lowered for w in _FORMAT_WORDS):
-                        raise _FormatRejected(detail) from err
+                        raise _FormatRejected(detail) from None
                     if "temperature" in request and "temperature" in lowered:
-                        raise _TemperatureRejected(detail) from err
+                        raise _TemperatureRejected(detail) from None
                 if not _retryable(status):
-                    message = f"{stage}: HTTP {status} from {self.endpoint}: {detail}"
-                    raise LLMError(message) from err
-                problem = f"HTTP {status}"
-                headers = err.response.headers if status in RETRY_AFTER_STATUSES else None
-                delay = self._retry_delay(retry, headers)
-            except openai.APITimeoutError:
-                problem = f"no answer within {self.timeout_s:g} s"
+                    refused = LLMError(f"{stage}: HTTP {status} from {self.endpoint}: {detail}")
+                else:
+                    problem = f"HTTP {status}"
+                    headers = err.response.headers if status in RETRY_AFTER_STATUSES else None
+                    delay = self._retry_delay(retry, headers)
+            except (openai.APITimeoutError, httpx2.TimeoutException):
+                problem = (
+                    f"no complete answer within {self.request_timeout_s:g} s "
+                    f"(or {self.timeout_s:g} s of silence)"
+                )
+                fault = problem
                 delay = self._backoff(retry)
-            except openai.APIConnectionError as err:
+            except (openai.APIConnectionError, httpx2.TransportError) as err:
                 cause = err.__cause__ or err
-                problem = self._redacted(f"connection failed ({type(cause).__name__})")
+                problem = f"connection failed ({type(cause).__name__})"
+                fault = self.redactor.text(f"{problem}: {cause}")
                 delay = self._backoff(retry)
+            except _MalformedCompletion as err:
+                problem = self.redactor.text(f"an answer that is not a chat completion ({err})")
+                fault = problem
+                delay = self._backoff(retry)
+            if refused is not None:
+                raise refused from ServerFault(fault)
         raise LLMError(
-            f"{stage}: {problem} from {self.endpoint}; gave up after {self.max_retries + 1} tries"
-        )
+            f"{stage}: {problem} from {self.endpoint}; gave up after {tries} "
+            f"{'try' if tries == 1 else 'tries'}"
+        ) from ServerFault(fault)
 
     def _retry_delay(self, retry: int, headers: Mapping[str, str] | None) -> float:
         if headers is not None:
@@ -504,11 +598,6 @@ class LLMClient:
     def _account(self, usage: Usage) -> None:
         with self._lock:
             self._usage.add(usage)
-
-    def _redacted(self, text: str) -> str:
-        for secret in self._secrets:
-            text = text.replace(secret, REDACTED)
-        return text
 
     def _record(
         self,
@@ -588,6 +677,25 @@ class LLMClient:
         )
 
 
+def parse_completion(body: bytes) -> Completion:
+    """A server's HTTP 200 body as a chat completion.
+
+    Raises:
+        _MalformedCompletion: the body is not JSON, or not a chat.completion object.
+    """
+    try:
+        value = json.loads(body)
+    except (ValueError, RecursionError):
+        start = body[:40].decode("utf-8", "replace")
+        raise _MalformedCompletion(f"not JSON: {' '.join(start.split())!r}") from None
+    if not isinstance(value, dict):
+        raise _MalformedCompletion(f"a JSON {type(value).__name__}, not an object")
+    try:
+        return Completion.model_validate(value)
+    except ValidationError as err:
+        raise _MalformedCompletion(describe_validation_error(err)) from None
+
+
 def parse_answer(text: str, schema: type[ModelT]) -> ModelT:
     """The first JSON value in `text` that validates as `schema`.
 
@@ -664,9 +772,8 @@ def _error_detail(err: openai.APIStatusError) -> str:
     return detail
 
 
-def _public_url(url: str) -> str:
-    """`url` without any user:password part, for messages and logs."""
-    parts = urlsplit(url)
-    if "@" not in parts.netloc:
-        return url
-    return urlunsplit(parts._replace(netloc=parts.netloc.rsplit("@", 1)[1]))
+def _scheme(url: str) -> str:
+    try:
+        return urlsplit(url).scheme
+    except ValueError:
+        return ""

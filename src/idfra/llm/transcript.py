@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import threading
+import warnings
 from collections.abc import Mapping, Sequence
 from datetime import UTC, datetime
 from pathlib import Path
@@ -16,13 +17,14 @@ from typing import Any
 from pydantic import BaseModel, Field
 
 from idfra.llm.messages import EXTENSION_BY_MIME, ImageRef, Message, map_images
+from idfra.llm.secrets import REDACTED, Redactor
 from idfra.llm.usage import ResponseFormatKind
-from idfra.storage import write_bytes_atomic
+from idfra.storage import append_text, write_bytes_atomic
 
 LLM_DIR = "llm"
 TRANSCRIPT_FILE = "calls.jsonl"
 IMAGES_DIR = "images"
-REDACTED = "[redacted]"
+__all__ = ["REDACTED", "CallUsage", "Transcript", "TranscriptEntry", "read_transcript"]
 
 
 class CallUsage(BaseModel):
@@ -67,23 +69,19 @@ class Transcript:
         redact: Strings (secrets) that must never reach the file; each is replaced on write.
     """
 
-    def __init__(self, run_dir: Path, *, redact: Sequence[str] = ()) -> None:
+    def __init__(self, run_dir: Path, *, redact: Sequence[str] | Redactor = ()) -> None:
         self.run_dir = Path(run_dir)
         self.directory = self.run_dir / LLM_DIR
         self.path = self.directory / TRANSCRIPT_FILE
         self.images_directory = self.directory / IMAGES_DIR
-        self._redact = [secret for secret in redact if secret]
+        self._redactor = redact if isinstance(redact, Redactor) else Redactor(redact)
         self._lock = threading.Lock()
 
     def record(self, entry: TranscriptEntry) -> None:
         """Append one line."""
-        line = json.dumps(entry.model_dump(mode="json"), ensure_ascii=False)
-        for secret in self._redact:
-            line = line.replace(secret, REDACTED)
+        line = self._redactor.text(json.dumps(entry.model_dump(mode="json"), ensure_ascii=False))
         with self._lock:
-            self.directory.mkdir(parents=True, exist_ok=True)
-            with self.path.open("a", encoding="utf-8") as handle:
-                handle.write(line + "\n")
+            append_text(self.path, line + "\n")
 
     def externalize(self, messages: Sequence[Mapping[str, Any]]) -> list[Message]:
         """`messages` with each image saved once and replaced by its relative file path."""
@@ -101,14 +99,23 @@ class Transcript:
 
 
 def read_transcript(run_dir: Path) -> list[dict[str, Any]]:
-    """Every complete line of a run's transcript (a line cut by a crash is skipped)."""
+    """Every complete line of a run's transcript.
+
+    A line cut by a crash (mid-JSON or mid-character) is skipped with a warning.
+    """
     path = Path(run_dir) / LLM_DIR / TRANSCRIPT_FILE
     if not path.exists():
         return []
     entries: list[dict[str, Any]] = []
-    for line in path.read_text(encoding="utf-8").splitlines():
-        try:
-            entries.append(json.loads(line))
-        except json.JSONDecodeError:
+    for number, raw in enumerate(path.read_bytes().splitlines(), start=1):
+        if not raw.strip():
             continue
+        try:
+            entry = json.loads(raw.decode("utf-8"))
+        except (UnicodeDecodeError, ValueError, RecursionError):
+            entry = None
+        if not isinstance(entry, dict):
+            warnings.warn(f"{path}: line {number} is not a complete entry; skipped", stacklevel=2)
+            continue
+        entries.append(entry)
     return entries

@@ -1,0 +1,107 @@
+"""Mutation testing (mutmut) of one module at a time, against that module's own tests.
+
+Each module is mutated in its own scratch copy of the repository under
+``.mutation/<module>/`` with a generated ``[tool.mutmut]`` section, so runs do not share
+state and each mutant is tried only against the tests listed for its module. Prints one
+line per module: killed, survived, other outcomes and the score.
+
+Usage: python scripts/mutation.py [MODULE ...] [--max-children N] [--time-limit S]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+SCRATCH = ROOT / ".mutation"
+# module (as named on the command line) -> (files to mutate, its own tests)
+MODULES: dict[str, tuple[list[str], list[str]]] = {
+    "inventory": (["src/idfra/inventory.py"], ["tests/foundation/test_inventory.py"]),
+    "geometry": (["src/idfra/geometry.py"], ["tests/foundation/test_geometry.py"]),
+    "check": (["src/idfra/check.py"], ["tests/foundation/test_physics.py"]),
+    "evaluation": (["src/idfra/evaluation/*.py"], ["tests/evaluation"]),
+    "baseline": (["src/idfra/baseline/*.py"], ["tests/baseline"]),
+}
+MUTMUT_SECTION = """
+[tool.mutmut]
+source_paths = ["src/idfra"]
+only_mutate = {only}
+pytest_add_cli_args_test_selection = {tests}
+pytest_add_cli_args = ["-x", "-q", "-p", "no:cacheprovider", "-m", "not slow"]
+use_git_change_detection = false
+track_dependencies = false
+"""
+
+
+def _scratch_copy(module: str) -> Path:
+    only, tests = MODULES[module]
+    work = SCRATCH / module
+    shutil.rmtree(work, ignore_errors=True)
+    work.mkdir(parents=True)
+    ignore = shutil.ignore_patterns("__pycache__", "*.pyc")
+    shutil.copytree(ROOT / "src", work / "src", ignore=ignore)
+    shutil.copytree(ROOT / "tests", work / "tests", ignore=ignore)
+    pyproject = (ROOT / "pyproject.toml").read_text(encoding="utf-8")
+    section = MUTMUT_SECTION.format(only=json.dumps(only), tests=json.dumps(tests))
+    (work / "pyproject.toml").write_text(pyproject + section, encoding="utf-8")
+    return work
+
+
+def _counts(work: Path) -> dict[str, int]:
+    subprocess.run(
+        [sys.executable, "-m", "mutmut", "export-cicd-stats"],
+        cwd=work,
+        check=False,
+        capture_output=True,
+    )
+    stats_file = work / "mutants" / "mutmut-cicd-stats.json"
+    if not stats_file.is_file():
+        return {}
+    return {k: int(v) for k, v in json.loads(stats_file.read_text()).items()}
+
+
+def run_module(module: str, max_children: int, time_limit_s: float) -> dict[str, int]:
+    work = _scratch_copy(module)
+    started = time.monotonic()
+    try:
+        subprocess.run(
+            [sys.executable, "-m", "mutmut", "run", "--max-children", str(max_children)],
+            cwd=work,
+            check=False,
+            timeout=time_limit_s,
+            stdout=subprocess.DEVNULL,
+        )
+    except subprocess.TimeoutExpired:
+        print(f"{module}: stopped after {time_limit_s:g} s; counts are partial", file=sys.stderr)
+    counts = _counts(work)
+    counts["seconds"] = round(time.monotonic() - started)
+    return counts
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("modules", nargs="*", default=list(MODULES), choices=[*MODULES, []])
+    parser.add_argument("--max-children", type=int, default=1)
+    parser.add_argument("--time-limit", type=float, default=1800.0, help="seconds per module")
+    args = parser.parse_args()
+    for module in args.modules or list(MODULES):
+        counts = run_module(module, args.max_children, args.time_limit)
+        killed = counts.get("killed", 0) + counts.get("timeout", 0)
+        tried = killed + counts.get("survived", 0)
+        score = 100.0 * killed / tried if tried else 0.0
+        print(
+            f"{module}: {killed} killed, {counts.get('survived', 0)} survived, "
+            f"{counts.get('no_tests', 0)} without tests, {counts.get('skipped', 0)} skipped; "
+            f"score {score:.1f} % ({counts['seconds']} s)",
+            flush=True,
+        )
+
+
+if __name__ == "__main__":
+    main()
