@@ -7,6 +7,7 @@ import json
 from pathlib import Path
 from typing import Any
 
+import jinja2
 import pytest
 from PIL import Image
 
@@ -17,7 +18,7 @@ from idfra.agents.base import (
     Feedback,
     IterationRecord,
 )
-from idfra.agents.llm import STAGES, LLMJudge, LLMReplanner, LLMSelector, llm_agents
+from idfra.agents.llm import STAGES, LLMJudge, LLMSelector, llm_agents
 from idfra.agents.llm.history import format_history
 from idfra.agents.llm.prompts import render_prompt
 from idfra.agents.llm.snap import snap_heights
@@ -419,7 +420,12 @@ def test_llm_agents_report_the_clients_usage_and_every_stage_is_named(fake_opena
 
 
 def test_every_template_renders():
-    for name in ("design_system", "judge_system", "replan_system", "select_system"):
-        assert render_prompt(name)
+    systems = {
+        name: render_prompt(name)
+        for name in ("design_system", "judge_system", "replan_system", "select_system")
+    }
+    assert all(len(text) > 100 for text in systems.values())
+    assert len(set(systems.values())) == len(systems)  # each role has its own instructions
     assert "giraffe" in render_prompt("select_user", target="giraffe")
-    assert isinstance(LLMReplanner, type)
+    with pytest.raises(jinja2.UndefinedError):  # a forgotten value fails, never renders blank
+        render_prompt("select_user")

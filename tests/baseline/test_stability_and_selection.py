@@ -62,3 +62,18 @@ def test_offline_correction_repairs_a_falling_neck(tmp_path):
     assert selected == 0 and results[0].stable
     assert [c["instability"]["name"] for c in results[0].corrections] == ["long neck"]
     assert (tmp_path / "candidates" / "00" / "correction_01_plan.json").is_file()
+
+
+def test_an_earlier_block_knocked_over_by_the_newest_is_the_one_named():
+    # a heavy slab set down against a thin pillar's foot pushes the pillar over; the slab stays
+    blocks = [
+        {**giraffe_blocks(with_z=True)[0], "name": "pillar",
+         "dimensions": {"x": 10, "y": 10, "z": 100}, "position": {"x": 0, "y": 0, "z": 50}},
+        {**giraffe_blocks(with_z=True)[0], "name": "slab",
+         "dimensions": {"x": 100, "y": 100, "z": 20}, "position": {"x": 50, "y": 0, "z": 10}},
+    ]  # fmt: skip
+    fell = first_unstable(parse_plan(blocks, source="test"))
+    assert fell is not None
+    assert (fell.index, fell.name) == (0, "pillar")
+    assert (fell.placed_index, fell.placed_name) == (1, "slab")
+    assert fell.displacement_mm > 10

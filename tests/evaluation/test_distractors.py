@@ -44,3 +44,12 @@ def test_same_seed_repeats_the_sample_and_another_seed_changes_it():
 def test_too_many_distractors_is_bad_input():
     with pytest.raises(InputError, match=r"--distractors must be 1\.\."):
         sample_candidates("giraffe", 1000, np.random.default_rng(0))
+
+
+def test_the_target_lands_anywhere_in_the_list_and_the_distractors_vary():
+    samples = [sample_candidates("giraffe", 4, trial_rng(0, t)) for t in range(60)]
+    places = [names.index("giraffe") for names in samples]
+    assert set(places) == {0, 1, 2, 3, 4}
+    assert max(places.count(p) for p in range(5)) < 30  # no place is the usual one
+    distractors = {name for names in samples for name in names if name != "giraffe"}
+    assert len(distractors) > 20

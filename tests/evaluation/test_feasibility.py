@@ -42,3 +42,34 @@ def test_unfinished_run_directory_is_bad_input(tmp_path):
     summary = json.loads((run / "run.json").read_text())
     (run / "run.json").write_text(json.dumps({**summary, "final_plan": None}))
     assert "no final plan" in one_error_line(idfra("evaluate", "feasibility", str(run)))
+
+
+def _cube(x: float, size: float = 25) -> dict:
+    return {
+        "name": f"cube at {x}",
+        "shape": "cuboid",
+        "dimensions": {"x": size, "y": size, "z": size if size == 25 else 10},
+        "color": [1, 0, 0],
+        "position": {"x": x, "y": 0},
+        "yaw": 0,
+    }
+
+
+def test_rows_give_the_share_of_blocks_placed_and_of_builds_that_succeeded(tmp_path):
+    one_cube = tmp_path / "one_cube.json"
+    one_cube.write_text(json.dumps([_cube(0)]))
+    half_missing = tmp_path / "half_missing.json"  # the 33 mm tile is not in the giraffe set
+    half_missing.write_text(json.dumps([_cube(0), _cube(60, size=33)]))
+    done = idfra(
+        "evaluate", "feasibility", str(one_cube), str(half_missing),
+        "--blocks", "giraffe", "--n", "2", "--json",
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    table = json.loads(done.stdout)
+    rows = {row["name"]: row for row in table["rows"]}
+    assert (rows["one_cube"]["blocks_correct_pct"], rows["one_cube"]["success_pct"]) == (100, 100)
+    assert (rows["half_missing"]["blocks_correct_pct"], rows["half_missing"]["success_pct"]) == (
+        50,
+        0,
+    )
+    assert table["mean"] == {"blocks_correct_pct": 75.0, "success_pct": 50.0}

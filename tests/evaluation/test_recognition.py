@@ -114,3 +114,26 @@ def test_bad_inputs_exit_2_with_one_line(tmp_path):
     assert "--distractors" in one_error_line(
         idfra("evaluate", "recognition", str(image), "-t", "giraffe", "-k", "500", env=env)
     )
+
+
+def test_trials_without_a_valid_ranking_do_not_count_towards_the_rates(fake_openai, tmp_path):
+    image = write_png(tmp_path / "a.png")
+    never_valid = ["no idea"] * 3  # the answer and its two re-asks
+    fake_openai.push(ranking_with("piano", 1), *never_valid, ranking_with("piano", 3))
+    with _client(fake_openai) as client:
+        result = recognise(client, image, "piano", distractors=4, trials=3)
+    assert [t.target_rank for t in result.trials] == [1, None, 3]
+    assert result.trials[1].ranking is None and "no valid answer" in result.trials[1].error
+    assert result.failed_trials == 1
+    assert result.top1_rate == 0.5  # one of the two valid trials, not one of three
+    assert result.mean_rank == 2.0
+    assert result.relative_rank == 0.4
+
+
+def test_the_target_is_shown_at_varying_places_in_the_list(fake_openai, tmp_path):
+    image = write_png(tmp_path / "a.png")
+    fake_openai.default = ranking_with("giraffe", 1)
+    with _client(fake_openai) as client:
+        recognise(client, image, "giraffe", distractors=4, trials=12, seed=0)
+    places = {shown_names(r).index("giraffe") for r in fake_openai.requests}
+    assert len(places) >= 3  # a list that always opens (or ends) with the answer gives it away

@@ -19,14 +19,17 @@ def test_cube_past_its_supports_edge_falls():
 
 
 def test_counterweighted_cantilever_is_stable_but_not_in_order():
-    # a beam sticking out over a pillar falls until its counterweight arrives
+    # a beam sticking out over a pillar falls until both counterweights are on it: its centre
+    # of mass is 20 mm out, 13 mm with one cube, 8.3 mm (inside the 12.5 mm pillar) with two
     blocks = plan(
         cuboid(0, 0, 25, (25, 25, 50)),
-        cuboid(30, 0, 62.5, (100, 25, 25)),
-        cuboid(-10, 0, 87.5, (25, 25, 25)),
-        cuboid(-10, 0, 112.5, (25, 25, 25)),
+        cuboid(20, 0, 62.5, (100, 25, 25)),
+        cuboid(-15, 0, 87.5, (25, 25, 25)),
+        cuboid(-15, 0, 112.5, (25, 25, 25)),
     )
-    assert not check_stable_in_order(blocks, skip_full=False)
+    full = check_stability(blocks)
+    assert full.stable and full.max_displacement_mm < 1.0
+    assert check_stable_in_order(blocks, skip_full=False) is False
 
 
 def test_check_report_flags_missing_and_unstable():

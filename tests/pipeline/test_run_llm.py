@@ -210,12 +210,16 @@ def test_interrupted_run_resumes(fake_openai, tmp_path: Path):
     assert (out / "iterations" / "00" / "iteration.json").is_file()
     assert not (out / "iterations" / "01" / "iteration.json").is_file()
 
+    kept = [out / "iterations" / "00" / name for name in ("plan.json", "iteration.json")]
+    before_files = [(p.stat().st_ino, p.stat().st_mtime_ns) for p in kept]
     before = len(fake_openai.requests)
     code, stdout, stderr = finish(run_cli("--resume", str(out), "--json", url=fake_openai.url))
     assert code == 0, stderr
     summary = json.loads(stdout)
     assert [it["index"] for it in summary["iterations"]] == [0, 1, 2]
-    # iteration 0 was not redone: no design call (0.5 with the design prompt) after resuming
+    # iteration 0 was not redone: its files are the ones written before the interruption
+    # (the answer cache would hide a redo from a count of requests, not from the files)
+    assert [(p.stat().st_ino, p.stat().st_mtime_ns) for p in kept] == before_files
     resumed = fake_openai.requests[before:]
     assert sum(1 for r in resumed if r.get("temperature") == 0.4) == 2
     assert SECRET not in all_files_text(out)

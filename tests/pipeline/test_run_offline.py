@@ -93,13 +93,22 @@ def test_resume_of_a_finished_offline_run_adds_iterations(tmp_path: Path):
         "--no-gif",
         "--json",
     )
-    assert first.returncode in (0, 1), first.stderr
+    assert first.returncode == _verdict_code(json.loads(first.stdout)), first.stderr
+    kept = [out / "iterations" / "00" / name for name in ("plan.json", "iteration.json")]
+    before = [(p.stat().st_ino, p.stat().st_mtime_ns) for p in kept]
     again = idfra("run", "--resume", str(out), "--iterations", "2", "--json")
-    assert again.returncode in (0, 1), again.stderr
+    assert "Traceback" not in again.stderr
     summary = json.loads(again.stdout)
+    assert again.returncode == _verdict_code(summary), again.stderr
     assert [it["index"] for it in summary["iterations"]] == [0, 1]
-    plan0 = (out / "iterations" / "00" / "plan.json").read_text()
-    assert json.loads(plan0)["blocks"], "the first iteration was kept"
+    # the first iteration was kept as it was, not redone (a rewrite replaces the file)
+    assert [(p.stat().st_ino, p.stat().st_mtime_ns) for p in kept] == before
+
+
+def _verdict_code(summary: dict) -> int:
+    """The exit code a finished run owes: 0 when its selected plan is complete and stable."""
+    chosen = summary["iterations"][summary["selected_iteration"]]
+    return 0 if not chosen["missing_blocks"] and chosen["stable"] else 1
 
 
 def test_config_file_sets_defaults_and_the_environment_overrides_it(tmp_path: Path):
