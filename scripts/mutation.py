@@ -24,7 +24,10 @@ SCRATCH = ROOT / ".mutation"
 MODULES: dict[str, tuple[list[str], list[str]]] = {
     "inventory": (["src/idfra/inventory.py"], ["tests/foundation/test_inventory.py"]),
     "geometry": (["src/idfra/geometry.py"], ["tests/foundation/test_geometry.py"]),
-    "check": (["src/idfra/check.py"], ["tests/foundation/test_physics.py"]),
+    "check": (
+        ["src/idfra/check.py"],
+        ["tests/foundation/test_check.py", "tests/foundation/test_physics.py"],
+    ),
     "evaluation": (["src/idfra/evaluation/*.py"], ["tests/evaluation"]),
     "baseline": (["src/idfra/baseline/*.py"], ["tests/baseline"]),
 }

@@ -101,3 +101,70 @@ def test_hundreds_of_blocks_are_analysed_one_report_each():
     reports = report(*many)
     assert [r.index for r in reports] == list(range(300))
     assert all(r.supports and not r.errors for r in reports)
+
+
+def test_footprints_have_the_planned_size_turned_by_the_yaw_in_degrees():
+    from idfra.config import DISC_SEGMENTS
+    from idfra.geometry import footprint
+    from idfra.plan import parse_plan
+
+    flat, turned, disc = parse_plan(
+        [
+            cuboid(10, -5, 10, (40, 20, 20)),
+            cuboid(10, -5, 10, (40, 20, 20), yaw=90),
+            cylinder(3, 4, 5, 15, 10),
+        ],
+        source="t",
+    ).blocks
+    assert footprint(flat).bounds == pytest.approx((-10, -15, 30, 5))
+    assert footprint(turned).bounds == pytest.approx((0, -25, 20, 15))
+    circle = footprint(disc)
+    assert circle.bounds == pytest.approx((-12, -11, 18, 19))
+    assert len(circle.exterior.coords) == DISC_SEGMENTS + 1
+    assert circle.area == pytest.approx(3.14159 * 15**2, rel=0.005)
+
+
+def test_details_say_by_how_much_a_block_floats_sinks_or_interpenetrates():
+    _, floating = report(cuboid(0, 0, 12.5, CUBE), cuboid(0, 0, 40.5, CUBE))
+    assert floating.details == ["floating: bottom 3.0 mm above the surface below"]
+    (sunk,) = report(cuboid(0, 0, 11, CUBE))
+    assert sunk.details == ["overlap: bottom 1.5 mm into the table"]
+    a, _ = report(cuboid(0, 0, 12.5, CUBE), cuboid(10, 0, 12.5, CUBE))
+    assert a.details == ["overlap: interpenetrates block 1 by 15.0 mm"]
+
+
+def test_a_millimetre_into_the_table_is_within_tolerance():
+    (only,) = report(cuboid(0, 0, 11.5, CUBE))
+    assert only.supports == [GROUND] and only.errors == []
+
+
+def test_a_block_on_one_block_is_still_checked_against_the_next():
+    slab, tower, cube = report(
+        cuboid(0, 0, 5, (40, 25, 10)),
+        cuboid(32.5, 0, 25, (25, 25, 50)),
+        cuboid(15, 0, 22.5, CUBE),
+    )
+    assert cube.supports == [0]
+    assert cube.errors == [OVERLAP]
+    assert cube.details[0] == "overlap: interpenetrates block 1 by 7.5 mm"
+    assert slab.errors == [] and OVERLAP in tower.errors
+
+
+def test_the_build_area_edge_and_height_limit_are_inclusive():
+    from idfra.config import BUILD_AREA_HALF_MM, MAX_BUILD_HEIGHT_MM
+
+    inside = BUILD_AREA_HALF_MM - 12.5
+    (edge,) = report(cuboid(inside, -inside, 12.5, CUBE))
+    assert edge.errors == []
+    (out,) = report(cuboid(inside + 0.5, 0, 12.5, CUBE))
+    assert out.errors == [OUT_OF_WORKSPACE]
+    top = MAX_BUILD_HEIGHT_MM
+    _, at_limit = report(cuboid(0, 0, top / 2 - 12.5, (25, 25, top - 25)), cuboid(0, 0, None, CUBE))
+    assert at_limit.errors == []
+    assert report(cuboid(0, 0, top / 2, (25, 25, top + 1)))[0].errors == [OUT_OF_WORKSPACE]
+
+
+def test_a_floating_block_gets_no_support_warnings():
+    (only,) = report(cuboid(0, 0, 30, CUBE))
+    assert only.errors == [FLOATING]
+    assert only.warnings == []

@@ -91,3 +91,86 @@ def test_realising_rotation_exists_for_any_permutation(own, order):
     rotation = realising_rotation(own, requested)
     assert rotation is not None
     assert np.allclose(np.abs(rotation) @ np.array(own), requested)
+
+
+def test_the_axis_rotations_are_the_24_proper_ones_smallest_turn_first():
+    from idfra.inventory import _axis_rotations
+
+    rotations = _axis_rotations()
+    assert len(rotations) == 24
+    assert len({tuple(r.flatten()) for r in rotations}) == 24
+    for rotation in rotations:
+        assert np.allclose(rotation @ rotation.T, np.eye(3))
+        assert np.isclose(np.linalg.det(rotation), 1.0)
+        assert set(np.abs(rotation).sum(axis=0)) == {1.0}
+    assert np.array_equal(rotations[0], np.eye(3))
+    angles = [np.degrees(np.arccos(np.clip((np.trace(r) - 1) / 2, -1, 1))) for r in rotations]
+    assert angles == sorted(angles)
+    assert np.allclose(angles[1:7], 90) and np.allclose(angles[7:15], 120)
+    # among the quarter turns, the two that keep z up (turns about z) come first
+    assert [r[2, 2] for r in rotations[1:3]] == [1.0, 1.0]
+    assert all(r[2, 2] != 1.0 for r in rotations[3:7])
+
+
+def test_an_extent_off_by_exactly_the_tolerance_still_matches():
+    from idfra.config import DIM_MATCH_TOL_MM
+
+    assert realising_rotation((25, 25, 50), (25 + DIM_MATCH_TOL_MM, 25, 50)) is not None
+    assert realising_rotation((25, 25, 50), (25 + 2 * DIM_MATCH_TOL_MM, 25, 50)) is None
+    burger = load_blockset("burger")
+    edge = cylinder(0, 0, 5, 30 + DIM_MATCH_TOL_MM / 2, 10 - DIM_MATCH_TOL_MM)
+    assert allocate(plan(edge), burger).missing_blocks == []
+
+
+def test_unknown_sizes_are_counted_per_size_and_the_plan_goes_on_after_them():
+    giraffe = load_blockset("giraffe")
+    blocks = [
+        cuboid(0, 0, 5, (33, 33, 10), yaw=15),
+        cuboid(50, 0, 5, (33, 33, 10)),
+        cuboid(-50, 0, 12.5, (25, 25, 25), yaw=90),
+    ]
+    allocation = allocate(plan(*blocks), giraffe)
+    assert [b.index for b in allocation.blocks] == [0, 1, 2]
+    assert [b.instance for b in allocation.blocks] == [
+        "33x33x10-cuboid_1",
+        "33x33x10-cuboid_2",
+        "25x25x25-cuboid_1",
+    ]
+    assert [b.missing for b in allocation.blocks] == [True, True, False]
+    assert allocation.missing_blocks == ["33x33x10-cuboid_1", "33x33x10-cuboid_2"]
+    assert [b.index for b in allocation.placed] == [2]
+    unknown, _, cube = allocation.blocks
+    assert unknown.block_type is None and cube.block_type is giraffe.types[0]
+    # a missing block still has its planned turn, for renders and reports
+    assert unknown.rotation_deg == pytest.approx((0, 0, 15))
+    assert unknown.quaternion_xyzw == pytest.approx(
+        (0, 0, np.sin(np.radians(7.5)), np.cos(np.radians(7.5)))
+    )
+    assert cube.quaternion_xyzw == pytest.approx((0, 0, np.sqrt(0.5), np.sqrt(0.5)))
+
+
+def test_uses_beyond_the_count_are_marked_missing_block_by_block():
+    giraffe = load_blockset("giraffe")
+    cubes = [cuboid(30 * i - 90, 0, 12.5, (25, 25, 25)) for i in range(7)]
+    flags = [b.missing for b in allocate(plan(*cubes), giraffe).blocks]
+    assert flags == [False] * 6 + [True]
+
+
+@pytest.mark.parametrize(
+    ("yaw", "expected"),
+    [(1.0, 1.0), (12.3456789, 12.345679), (-0.0, 0.0), (-90.0, -90.0)],
+)
+def test_euler_angles_are_rounded_to_a_millionth_of_a_degree_without_negative_zero(yaw, expected):
+    block = allocate(plan(cuboid(0, 0, 10, (90, 70, 20), yaw=yaw)), ODD).blocks[0]
+    roll, pitch, turned = block.rotation_deg
+    assert turned == expected
+    assert np.copysign(1.0, roll) == np.copysign(1.0, pitch) == 1.0  # 0.0, never -0.0
+    assert np.copysign(1.0, turned) == np.copysign(1.0, expected)
+
+
+def test_a_yawed_cylinder_is_upright_and_turned_about_z():
+    burger = load_blockset("burger")
+    block = allocate(plan(cylinder(0, 0, 5, 30, 10)), burger).blocks[0]
+    assert np.array_equal(block.base_rotation, np.eye(3))
+    assert np.allclose(block.orientation, np.eye(3))
+    assert not block.needs_reorientation

@@ -1,0 +1,77 @@
+"""`check_plan`: one report of inventory, geometry and physics, block by block."""
+
+from __future__ import annotations
+
+import json
+
+from idfra.blocks import load_blockset
+from idfra.check import check_plan
+
+from .helpers import cuboid, plan
+
+CUBE = (25, 25, 25)
+GIRAFFE = load_blockset("giraffe")
+
+
+def test_a_good_plan_is_ok_with_every_block_placed_and_measured():
+    result = check_plan(plan(cuboid(0, 0, None, CUBE), cuboid(0, 0, None, CUBE)), GIRAFFE)
+    report = result.report
+    assert (report.ok, report.schema_ok, report.stable, report.stable_in_order) == (
+        True,
+        True,
+        True,
+        True,
+    )
+    assert report.missing_blocks == []
+    assert [b.instance for b in report.blocks] == ["25x25x25-cuboid_1", "25x25x25-cuboid_2"]
+    assert [b.supports for b in report.blocks] == [["ground"], [0]]
+    assert result.plan.blocks[1].position.z == 37.5  # the resolved heights are kept
+    for block in report.blocks:
+        assert 0 <= block.displacement_mm < 1.0
+        assert block.displacement_mm == round(block.displacement_mm, 3)
+        assert block.rotation_change_rad == round(block.rotation_change_rad, 5)
+    assert report.max_displacement_mm == max(b.displacement_mm for b in report.blocks)
+    assert report.max_displacement_mm == round(report.max_displacement_mm, 3)
+    assert json.loads(json.dumps(report.json_object()))["ok"] is True
+
+
+def test_a_missing_block_alone_makes_a_standing_plan_not_ok():
+    report = check_plan(plan(cuboid(0, 0, None, (33, 33, 10))), GIRAFFE).report
+    assert report.stable is True and report.blocks[0].errors == []
+    assert report.missing_blocks == ["33x33x10-cuboid_1"]
+    assert report.blocks[0].instance is None
+    assert report.ok is False
+
+
+def test_a_geometry_error_alone_makes_a_standing_plan_not_ok():
+    report = check_plan(plan(cuboid(200, 0, None, CUBE)), GIRAFFE).report  # off the build area
+    assert report.stable is True and report.missing_blocks == []
+    assert report.blocks[0].errors == ["out_of_workspace"]
+    assert report.ok is False
+
+
+def test_a_falling_plan_is_not_ok_and_not_stable_in_order():
+    report = check_plan(plan(cuboid(0, 0, 12.5, CUBE), cuboid(17, 0, 37.5, CUBE)), GIRAFFE).report
+    assert report.stable is False and report.stable_in_order is False
+    assert report.ok is False
+    assert report.blocks[1].displacement_mm > 10
+    assert report.max_displacement_mm == report.blocks[1].displacement_mm
+
+
+def test_without_physics_nothing_is_claimed_about_stability():
+    result = check_plan(plan(cuboid(0, 0, None, CUBE)), GIRAFFE, physics=False)
+    report = result.report
+    assert (report.stable, report.stable_in_order, report.max_displacement_mm) == (None, None, None)
+    assert report.blocks[0].displacement_mm is None
+    assert report.blocks[0].rotation_change_rad is None
+    assert report.ok is False  # ok needs a stability verdict
+
+
+def test_an_empty_plan_is_checked_without_a_simulation():
+    report = check_plan(plan(), GIRAFFE).report
+    assert report.blocks == [] and report.stable is None and report.ok is False
+
+
+def test_geometry_details_are_kept_per_block_for_humans():
+    result = check_plan(plan(cuboid(0, 0, 30, CUBE)), GIRAFFE, physics=False)
+    assert result.details == {0: ["floating: bottom 17.5 mm above the surface below"]}
