@@ -22,11 +22,11 @@ ROOT = Path(__file__).resolve().parent.parent
 SCRATCH = ROOT / ".mutation"
 # module (as named on the command line) -> (files to mutate, its own tests)
 MODULES: dict[str, tuple[list[str], list[str]]] = {
-    "inventory": (["src/idfra/inventory.py"], ["tests/foundation/test_inventory.py"]),
-    "geometry": (["src/idfra/geometry.py"], ["tests/foundation/test_geometry.py"]),
+    "inventory": (["src/idfra/inventory.py"], ["tests/test_inventory.py"]),
+    "geometry": (["src/idfra/geometry.py"], ["tests/test_geometry.py"]),
     "check": (
         ["src/idfra/check.py"],
-        ["tests/foundation/test_check.py", "tests/foundation/test_physics.py"],
+        ["tests/test_check.py", "tests/test_physics.py"],
     ),
     "evaluation": (["src/idfra/evaluation/*.py"], ["tests/evaluation"]),
     "baseline": (["src/idfra/baseline/*.py"], ["tests/baseline"]),

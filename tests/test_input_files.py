@@ -12,8 +12,7 @@ from idfra.blocks import load_blockset, parse_blockset
 from idfra.check import check_plan
 from idfra.errors import BlockSetError, PlanError
 from idfra.plan import load_plan, parse_plan
-
-from .helpers import cuboid
+from tests.plans import cuboid
 
 GOOD_PLAN = [cuboid(0, 0, None, (25, 25, 25))]
 GOOD_SET = {"cube": {"shape": "cuboid", "dimensions": {"x": 25, "y": 25, "z": 25},

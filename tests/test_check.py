@@ -6,8 +6,7 @@ import json
 
 from idfra.blocks import load_blockset
 from idfra.check import check_plan
-
-from .helpers import cuboid, plan
+from tests.plans import cuboid, plan
 
 CUBE = (25, 25, 25)
 GIRAFFE = load_blockset("giraffe")
