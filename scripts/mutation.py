@@ -31,9 +31,11 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
     "evaluation": (["src/idfra/evaluation/*.py"], ["tests/evaluation"]),
     "baseline": (["src/idfra/baseline/*.py"], ["tests/baseline"]),
 }
+COPIED = ("tests", "examples", "blocksets")  # besides src/: what the tests read
 MUTMUT_SECTION = """
 [tool.mutmut]
 source_paths = ["src/idfra"]
+also_copy = ["examples", "blocksets"]
 only_mutate = {only}
 pytest_add_cli_args_test_selection = {tests}
 pytest_add_cli_args = ["-x", "-q", "-p", "no:cacheprovider", "-m", "not slow"]
@@ -49,7 +51,8 @@ def _scratch_copy(module: str) -> Path:
     work.mkdir(parents=True)
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc")
     shutil.copytree(ROOT / "src", work / "src", ignore=ignore)
-    shutil.copytree(ROOT / "tests", work / "tests", ignore=ignore)
+    for folder in COPIED:
+        shutil.copytree(ROOT / folder, work / folder, ignore=ignore)
     pyproject = (ROOT / "pyproject.toml").read_text(encoding="utf-8")
     section = MUTMUT_SECTION.format(only=json.dumps(only), tests=json.dumps(tests))
     (work / "pyproject.toml").write_text(pyproject + section, encoding="utf-8")

@@ -4,11 +4,11 @@ Chat Completions server scripted by temperature (0.5 design, 0.25 correction, 0 
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import sys
 from pathlib import Path
 
+from tests.evaluation.helpers import idfra
 from tests.fake_openai_server import by_temperature, image_urls, last_user_text, message_texts
 from tests.pipeline.test_run_llm import all_files_text, giraffe_blocks
 
@@ -16,16 +16,8 @@ SECRET = "sk-test-secret-bloxnet-0123456789"
 
 
 def bloxnet(*args: str, api_key: str | None = None) -> subprocess.CompletedProcess:
-    env = {k: v for k, v in os.environ.items() if not k.startswith("OPENAI_")}
-    if api_key:
-        env["OPENAI_API_KEY"] = api_key
-    return subprocess.run(
-        [sys.executable, "-m", "idfra", "bloxnet", *args],
-        capture_output=True,
-        text=True,
-        env=env,
-        timeout=120,
-    )
+    """`idfra bloxnet ARGS` through the CLI's entry point, in this process (fast, and traced)."""
+    return idfra("bloxnet", *args, env={"OPENAI_API_KEY": api_key} if api_key else None)
 
 
 def test_offline_giraffe_selects_a_stable_candidate(tmp_path: Path):
