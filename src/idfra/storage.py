@@ -59,7 +59,11 @@ def default_run_dir(name: str, kind: str | None = None) -> Path:
 
 
 def make_dirs(path: Path) -> None:
-    """Create `path` and its missing parents, each with the run's folder mode."""
+    """Create `path` and its missing parents, each with the run's folder mode.
+
+    Raises:
+        InputError: a file stands where a folder must be, or the folder cannot be made.
+    """
     path = Path(path)
     missing: list[Path] = []
     while not path.is_dir():
@@ -72,7 +76,9 @@ def make_dirs(path: Path) -> None:
             folder.mkdir(mode=dir_mode())
         except FileExistsError:
             if not folder.is_dir():
-                raise
+                raise InputError(f"{folder}: is a file, not a folder") from None
+        except OSError as exc:
+            raise InputError(f"{folder}: cannot create the folder ({exc.strerror})") from None
 
 
 def create_new_dir(path: Path) -> Path:
@@ -84,10 +90,7 @@ def create_new_dir(path: Path) -> Path:
         InputError: the folder cannot be created, or every suffix is taken.
     """
     path = Path(path)
-    try:
-        make_dirs(path.parent)
-    except OSError as exc:
-        raise InputError(f"{path.parent}: cannot create the folder ({exc.strerror})") from None
+    make_dirs(path.parent)
     for number in range(1, MAX_DIR_SUFFIX + 1):
         candidate = path if number == 1 else path.with_name(f"{path.name}-{number}")
         try:
@@ -122,6 +125,8 @@ def write_bytes_atomic(path: Path, data: bytes, *, durable: bool = False) -> Non
     """
     path = Path(path)
     make_dirs(path.parent)
+    if path.is_dir():
+        raise InputError(f"{path}: is a folder, not a file")
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "wb") as handle:

@@ -9,14 +9,21 @@ This module imports typer and rich only; a command imports its domain modules in
 from __future__ import annotations
 
 import json
+import os
+import re
 import sys
 import warnings
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 from rich.console import Console
 from rich.text import Text
+from typer._click import Context as ClickContext  # typer runs on its own copy of click
+from typer._click import Parameter
+from typer._click import exceptions as click_errors
+from typer._click.core import ParameterSource
 
 from idfra.config import AgentKind
 from idfra.errors import IdfraError, InputError
@@ -32,6 +39,7 @@ __all__ = [
     "ModelOption",
     "PlanArgument",
     "app",
+    "escape_control",
     "invoke",
     "load_option_defaults",
     "model_settings",
@@ -50,9 +58,35 @@ app = typer.Typer(
     no_args_is_help=True,
 )
 
+_CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f]")
+CONFIG_META = "idfra.config_path"  # where the root callback leaves the --config file's path
+
+
+def escape_control(text: str, keep: str = "") -> str:
+    """`text` with control characters (ESC, NUL, newline, ...) written as escapes (``\\x1b``).
+
+    Args:
+        keep: control characters to leave as they are (a console keeps ``"\\n"``).
+    """
+
+    def escaped(match: re.Match[str]) -> str:
+        char = match.group()
+        return char if char in keep else char.encode("unicode_escape").decode("ascii")
+
+    return _CONTROL.sub(escaped, text)
+
+
+class SafeConsole(Console):
+    """A console that never sends a control character of user text (names, paths) raw to the
+    terminal, where an ESC could recolour or clear it; line breaks and tabs are kept."""
+
+    def render_str(self, text: str, **options: Any) -> Text:
+        return super().render_str(escape_control(text, keep="\n\t"), **options)
+
+
 # user text (block names, paths, error messages) is never read as rich markup
-stderr = Console(stderr=True, markup=False, highlight=False, soft_wrap=True)
-stdout = Console(markup=False, highlight=False)
+stderr = SafeConsole(stderr=True, markup=False, highlight=False, soft_wrap=True)
+stdout = SafeConsole(markup=False, highlight=False)
 
 BlocksOption = Annotated[
     str, typer.Option("--blocks", "-b", help="Bundled block set name or path to a block set file")
@@ -75,12 +109,18 @@ def load_option_defaults(path: Path, group: Any) -> dict[str, dict[str, Any]]:
     """
     import tomllib
 
+    from idfra.jsonfile import decode_text
+
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        raw = path.read_bytes()
     except OSError as exc:
         raise InputError(f"{path}: cannot read the config file ({exc.strerror})") from None
+    try:
+        data = tomllib.loads(decode_text(raw, source=str(path)))
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"{path}: not valid TOML ({exc})") from None
+    except RecursionError:
+        raise InputError(f"{path}: not valid TOML (nested too deeply)") from None
     defaults: dict[str, dict[str, Any]] = {}
     for section, values in data.items():
         command = group.commands.get(section) if hasattr(group, "commands") else None
@@ -105,9 +145,21 @@ def root(
             help="TOML file of option defaults, one table per command (e.g. a run table)",
         ),
     ] = None,
+    shareable: Annotated[
+        bool,
+        typer.Option(
+            "--shareable",
+            envvar="IDFRA_SHAREABLE",
+            help="Write files others may read (0644); by default run files are private (0600)",
+        ),
+    ] = False,
 ) -> None:
     """Iterative Design for Robotic Assembly: plan, build with a simulated UR5e, judge, replan."""
+    from idfra.storage import set_shareable
+
+    set_shareable(shareable)
     if config is not None:
+        ctx.meta[CONFIG_META] = config
         ctx.default_map = load_option_defaults(config, ctx.command)
 
 
@@ -153,17 +205,76 @@ def _show_warning(message: Any, category: Any, filename: str, lineno: int, *_: A
     stderr.print(f"warning: {message}", highlight=False)
 
 
-def invoke() -> None:
-    """Run the app on ``sys.argv``, turning idfra errors into one line and an exit code."""
+def _error_line(message: str) -> None:
+    stderr.print(f"error: {escape_control(message)}", highlight=False, soft_wrap=True)
+
+
+def _is_option(param: Parameter) -> bool:
+    return param.param_type_name == "option"
+
+
+def _option_name(param: Parameter) -> str:
+    if _is_option(param) and param.opts:
+        return max(param.opts, key=len)  # the long form
+    return (param.human_readable_name or param.name or "argument").upper()
+
+
+def _value_source(ctx: ClickContext | None, param: Parameter) -> str:
+    """Where a parameter's value came from, as a user would look for it."""
+    if ctx is None or param.name is None:
+        return ""
+    source = ctx.get_parameter_source(param.name)
+    if source is ParameterSource.DEFAULT_MAP:
+        path = ctx.find_root().meta.get(CONFIG_META, "the config file")
+        return f" (from [{ctx.info_name}] in {path})"
+    if source is ParameterSource.ENVIRONMENT:
+        names = [param.envvar] if isinstance(param.envvar, str) else list(param.envvar or [])
+        name = next((n for n in names if os.environ.get(n)), names[0] if names else "")
+        return f" (from the environment variable {name})"
+    if source is ParameterSource.COMMANDLINE:
+        return " (on the command line)"
+    return ""
+
+
+def usage_message(exc: click_errors.UsageError) -> str:
+    """A usage error as one line naming the command, the option and where its value came from."""
+    ctx = exc.ctx
+    where = ctx.command_path if ctx is not None else "idfra"
+    if isinstance(exc, click_errors.MissingParameter) and exc.param is not None:
+        kind = "option" if _is_option(exc.param) else "argument"
+        return f"{where}: missing {kind} {_option_name(exc.param)}"
+    if isinstance(exc, click_errors.BadParameter) and exc.param is not None:
+        name = _option_name(exc.param)
+        message = exc.message.removeprefix("Value error, ")
+        return f"{where}: {name}{_value_source(ctx, exc.param)}: {message}"
+    return f"{where}: {exc.format_message()}"
+
+
+def invoke(args: Sequence[str] | None = None) -> None:
+    """Run the app on ``args`` (default ``sys.argv``): idfra errors and usage errors become one
+    line on stderr and an exit code (2 bad input, 1 a failed domain step)."""
     warnings.showwarning = _show_warning
     try:
-        app()
+        code = app(args=args, prog_name="idfra", standalone_mode=False)
+    except click_errors.NoArgsIsHelpError as exc:
+        typer.echo(exc.ctx.get_help(), err=True)
+        sys.exit(2)
+    except click_errors.UsageError as exc:
+        _error_line(usage_message(exc))
+        sys.exit(2)
+    except click_errors.ClickException as exc:
+        _error_line(exc.format_message())
+        sys.exit(exc.exit_code)
+    except typer.Abort:
+        stderr.print("aborted")
+        sys.exit(1)
     except InputError as exc:
-        stderr.print(f"error: {exc}", highlight=False, soft_wrap=True)
+        _error_line(str(exc))
         sys.exit(2)
     except IdfraError as exc:
-        stderr.print(f"error: {exc}", highlight=False, soft_wrap=True)
+        _error_line(str(exc))
         sys.exit(1)
     except KeyboardInterrupt:
         stderr.print("interrupted")
         sys.exit(130)
+    sys.exit(code if isinstance(code, int) else 0)
