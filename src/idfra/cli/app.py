@@ -216,7 +216,7 @@ def _is_option(param: Parameter) -> bool:
 def _option_name(param: Parameter) -> str:
     if _is_option(param) and param.opts:
         return max(param.opts, key=len)  # the long form
-    return (param.human_readable_name or param.name or "argument").upper()
+    return (param.name or "argument").upper()
 
 
 def _value_source(ctx: ClickContext | None, param: Parameter) -> str:

@@ -32,7 +32,7 @@ class _DeadlineTimeouts(dict[str, Any]):
         left = max(0.0, self._deadline - time.monotonic())
         return left if own is None else min(own, left)
 
-    def get(self, key: str, default: Any = None) -> Any:  # type: ignore[override]
+    def get(self, key: str, default: Any = None) -> Any:
         return self._capped(key, default) if key in TIMEOUT_KINDS else super().get(key, default)
 
     def __getitem__(self, key: str) -> Any:
