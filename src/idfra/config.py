@@ -129,6 +129,7 @@ class AgentKind(StrEnum):
 OPENAI_API_KEY_ENV = "OPENAI_API_KEY"
 OPENAI_BASE_URL_ENV = "OPENAI_BASE_URL"
 MODEL_ENV = "IDFRA_MODEL"
+REQUEST_TIMEOUT_ENV = "IDFRA_REQUEST_TIMEOUT"
 
 # --- llm ---------------------------------------------------------------------
 LLM_TIMEOUT_S = 120.0  # the longest silence of the model server (connect, or between bytes)

@@ -5,15 +5,15 @@ complete iteration.
 
 from __future__ import annotations
 
-import json
 import time
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any, Protocol, TypeVar
 
 import numpy as np
-from pydantic import BaseModel
+from pydantic import BaseModel, ValidationError, field_validator
 
 from idfra.agents.base import Agents, BuildSummary, Context, Feedback, IterationRecord, Selection
 from idfra.blocks import BlockSet, load_blockset
@@ -21,10 +21,12 @@ from idfra.check import CheckReport, check_plan
 from idfra.config import DEFAULT_ITERATIONS, JUDGE_MAX_KEYFRAMES, LLM_IMAGE_DETAIL, ImageDetail
 from idfra.errors import IdfraError, InputError, LLMAnswerError
 from idfra.geometry import resolve_heights
+from idfra.jsonfile import read_json_file
+from idfra.llm.secrets import redact_url
 from idfra.plan import AssemblyPlan, load_plan, parse_plan
 from idfra.render import render_plan, save_png
 from idfra.robot_builder import load_build
-from idfra.storage import write_json_atomic
+from idfra.storage import clear_dir, write_json_atomic
 
 COMPLETE_MARKER = "iteration.json"
 
@@ -45,6 +47,12 @@ class RunConfig(BaseModel):
     image_detail: ImageDetail = LLM_IMAGE_DETAIL
     max_keyframes: int = JUDGE_MAX_KEYFRAMES
     initial_plan: str | None = None
+
+    @field_validator("base_url")
+    @classmethod
+    def _without_password(cls, value: str | None) -> str | None:
+        # the file is shared with the run; a password is given again on resume
+        return None if value is None else redact_url(value)
 
 
 class Builder(Protocol):
@@ -86,10 +94,27 @@ class RunStore:
         write_json_atomic(self.root / "config.json", config.model_dump(mode="json"))
 
     def load_config(self) -> RunConfig:
+        """The run's config.json; anything unreadable in it is one `InputError` naming it."""
         path = self.root / "config.json"
         if not path.is_file():
             raise InputError(f"{self.root}: not an idfra run directory (no config.json)")
-        return RunConfig.model_validate_json(path.read_text(encoding="utf-8"))
+        data = read_json_file(path)
+        try:
+            return RunConfig.model_validate(data)
+        except ValidationError as exc:
+            raise InputError(f"{path}: not a run config ({_first_problem(exc)})") from None
+
+    def start_iteration(self, index: int) -> None:
+        """Empty the folder of an iteration about to be (re)done, and unmark later ones.
+
+        A redone iteration must not keep files of its earlier attempt, and a later
+        iteration built on that attempt is no longer complete.
+        """
+        clear_dir(self.iteration_dir(index))
+        later = index + 1
+        while self.iteration_dir(later).is_dir():
+            (self.iteration_dir(later) / COMPLETE_MARKER).unlink(missing_ok=True)
+            later += 1
 
     def save_iteration(self, record: IterationRecord) -> None:
         folder = self.iteration_dir(record.index)
@@ -107,35 +132,46 @@ class RunStore:
                 "render": self.rel(record.render),
                 "extras": record.extras,
             },
+            durable=True,
         )
 
     def load_iterations(self) -> list[IterationRecord]:
+        """The complete iterations, in order, up to the first whose files cannot be read
+        (that one is redone, with a warning naming the file)."""
         records: list[IterationRecord] = []
         index = 0
         while (self.iteration_dir(index) / COMPLETE_MARKER).is_file():
-            folder = self.iteration_dir(index)
-            meta = _read_json(folder / COMPLETE_MARKER)
-            plan = parse_plan(_read_json(folder / "plan.json"), source=str(folder / "plan.json"))
-            check = CheckReport.model_validate(_read_json(folder / "check.json"))
-            build = load_build(folder)
-            feedback = None
-            if (folder / "feedback.json").is_file():
-                feedback = Feedback.model_validate(_read_json(folder / "feedback.json"))
-            render = self.root / meta["render"] if meta.get("render") else None
-            records.append(
-                IterationRecord(
-                    index=index,
-                    plan=plan,
-                    check=check,
-                    build=build,
-                    feedback=feedback,
-                    failed=meta.get("failed"),
-                    render=render,
-                    extras=meta.get("extras") or {},
-                )
-            )
+            try:
+                records.append(self._load_iteration(index))
+            except (InputError, ValidationError, KeyError, TypeError, ValueError) as exc:
+                problem = _first_problem(exc) if isinstance(exc, ValidationError) else str(exc)
+                warnings.warn(f"{problem}; iteration {index} is redone", stacklevel=2)
+                break
             index += 1
         return records
+
+    def _load_iteration(self, index: int) -> IterationRecord:
+        folder = self.iteration_dir(index)
+        meta = _read_json(folder / COMPLETE_MARKER)
+        if not isinstance(meta, dict):
+            raise InputError(f"{folder / COMPLETE_MARKER}: not an iteration record")
+        plan = parse_plan(_read_json(folder / "plan.json"), source=str(folder / "plan.json"))
+        check = _read_model(CheckReport, folder / "check.json")
+        build = load_build(folder)
+        feedback = None
+        if (folder / "feedback.json").is_file():
+            feedback = _read_model(Feedback, folder / "feedback.json")
+        render = self.root / meta["render"] if meta.get("render") else None
+        return IterationRecord(
+            index=index,
+            plan=plan,
+            check=check,
+            build=build,
+            feedback=feedback,
+            failed=meta.get("failed"),
+            render=render,
+            extras=meta.get("extras") or {},
+        )
 
     def write_summary(
         self,
@@ -191,15 +227,29 @@ class RunStore:
             "final_plan": final_plan,
             "usage": usage,
         }
-        write_json_atomic(self.root / "run.json", summary)
+        write_json_atomic(self.root / "run.json", summary, durable=True)
         return summary
 
 
 def _read_json(path: Path) -> Any:
+    return read_json_file(path)
+
+
+ModelT = TypeVar("ModelT", bound=BaseModel)
+
+
+def _read_model(model: type[ModelT], path: Path) -> ModelT:
+    """A run file validated as `model`; any problem is an `InputError` naming the file."""
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError) as exc:
-        raise InputError(f"{path}: unreadable run file ({exc})") from None
+        return model.model_validate(_read_json(path))
+    except ValidationError as exc:
+        raise InputError(f"{path}: {_first_problem(exc)}") from None
+
+
+def _first_problem(exc: ValidationError) -> str:
+    error = exc.errors()[0]
+    field = ".".join(str(part) for part in error["loc"]) or "(top level)"
+    return f"field '{field}': {error['msg']}"
 
 
 USAGE_FIELDS = ("calls", "input_tokens", "output_tokens", "images_sent", "cost_usd")
@@ -258,6 +308,7 @@ class Loop:
             usage_before = usage_snapshot(self.agents)
             timings_before = dict(self.timings)
             started = time.perf_counter()
+            self.store.start_iteration(index)
             record = self._iteration(index, history)
             usage_after = usage_snapshot(self.agents)
             record.extras["figures"] = {

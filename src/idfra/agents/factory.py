@@ -12,16 +12,19 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from pydantic import BaseModel, ConfigDict, SecretStr, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, SecretStr, ValidationError, field_validator
 
 from idfra.config import (
     DEFAULT_MODEL,
+    LLM_REQUEST_TIMEOUT_S,
     MODEL_ENV,
     OPENAI_API_KEY_ENV,
     OPENAI_BASE_URL_ENV,
+    REQUEST_TIMEOUT_ENV,
     AgentKind,
 )
 from idfra.errors import ConfigError
+from idfra.llm.secrets import REDACTED, redact_url
 
 if TYPE_CHECKING:
     from idfra.agents.base import Agents
@@ -52,6 +55,7 @@ SETTINGS_ENV: dict[str, str] = {
     "api_key": OPENAI_API_KEY_ENV,
     "base_url": OPENAI_BASE_URL_ENV,
     "model": MODEL_ENV,
+    "request_timeout_s": REQUEST_TIMEOUT_ENV,
 }
 
 
@@ -63,6 +67,7 @@ class ModelSettings(BaseModel):
     model: str = DEFAULT_MODEL
     base_url: str | None = None
     api_key: SecretStr | None = None
+    request_timeout_s: float = Field(default=LLM_REQUEST_TIMEOUT_S, gt=0, allow_inf_nan=False)
 
     @field_validator("model", "base_url", mode="before")
     @classmethod
@@ -102,7 +107,8 @@ class ModelSettings(BaseModel):
             return cls(**values)
         except ValidationError as exc:
             problems = "; ".join(
-                f"{'.'.join(str(p) for p in e['loc'])}: {e['msg']}" for e in exc.errors()
+                f"{SETTINGS_ENV.get(str(e['loc'][0]), e['loc'][0]) if e['loc'] else ''}: {e['msg']}"
+                for e in exc.errors()
             )
             raise ConfigError(f"model settings: {problems}") from None
 
@@ -153,13 +159,34 @@ def llm_client(
         base_url=settings.base_url,
         api_key=settings.api_key.get_secret_value() if settings.api_key else None,
         run_dir=run_dir,
+        request_timeout_s=settings.request_timeout_s,
     )
 
 
-def build_agents(config: RunConfig, run_dir: Path) -> Agents:
+def run_base_url(stored: str | None, server: ModelSettings) -> str | None:
+    """The base URL to use for a run whose config.json holds `stored`.
+
+    config.json keeps a URL's password redacted; the full URL must come again from the
+    command line or the environment (`server`), and must be the one the run used.
+
+    Raises:
+        ConfigError: the stored URL had a password and no matching URL was given.
+    """
+    if stored is None or REDACTED not in stored:
+        return stored
+    if server.base_url is not None and redact_url(server.base_url) == stored:
+        return server.base_url
+    raise ConfigError(
+        f"this run's base URL {stored} had a password, which is not stored: give the URL "
+        f"again with --base-url or {OPENAI_BASE_URL_ENV}"
+    )
+
+
+def build_agents(config: RunConfig, run_dir: Path, server: ModelSettings | None = None) -> Agents:
     """The agents a run config asks for (LLM agents share one client per run).
 
-    The config's model and base URL win; the key comes from the environment, never from disk.
+    The config's model and base URL win; the key (and a base URL's password) come from
+    `server` or the environment, never from disk.
     """
     if config.agent == AgentKind.offline:
         from idfra.agents.offline import offline_agents
@@ -167,8 +194,14 @@ def build_agents(config: RunConfig, run_dir: Path) -> Agents:
         return offline_agents(seed=config.seed)
     from idfra.agents.llm import llm_agents
 
-    settings = ModelSettings.layered(
-        command_line={"model": config.model, "base_url": config.base_url}
+    server = server or ModelSettings.layered()
+    settings = server.model_copy(
+        update={
+            "model": config.model or server.model,
+            "base_url": run_base_url(config.base_url, server)
+            if config.base_url
+            else server.base_url,
+        }
     )
     return llm_agents(
         llm_client(settings, run_dir),

@@ -15,7 +15,7 @@ import sys
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any, TextIO
 
 import typer
 from rich.console import Console
@@ -38,6 +38,7 @@ __all__ = [
     "JsonOption",
     "ModelOption",
     "PlanArgument",
+    "RequestTimeoutOption",
     "app",
     "escape_control",
     "invoke",
@@ -98,6 +99,14 @@ ModelOption = Annotated[
 BaseUrlOption = Annotated[
     str | None,
     typer.Option("--base-url", envvar="OPENAI_BASE_URL", help="OpenAI-compatible server"),
+]
+RequestTimeoutOption = Annotated[
+    float | None,
+    typer.Option(
+        "--request-timeout",
+        envvar="IDFRA_REQUEST_TIMEOUT",
+        help="Seconds one model request may take in all: connect, send and read (180)",
+    ),
 ]
 PlanArgument = Annotated[Path, typer.Argument(metavar="PLAN", help="Plan file (JSON)")]
 
@@ -163,6 +172,9 @@ def root(
         ctx.default_map = load_option_defaults(config, ctx.command)
 
 
+SETTING_OF_OPTION = {"request_timeout": "request_timeout_s"}  # option name -> settings field
+
+
 def model_settings(ctx: typer.Context, **options: Any) -> ModelSettings:
     """The model server settings from a command's ``--model`` / ``--base-url`` values.
 
@@ -176,7 +188,7 @@ def model_settings(ctx: typer.Context, **options: Any) -> ModelSettings:
     for name, value in options.items():
         source = ctx.get_parameter_source(name)
         from_file = source is not None and source.name == "DEFAULT_MAP"
-        (file if from_file else command_line)[name] = value
+        (file if from_file else command_line)[SETTING_OF_OPTION.get(name, name)] = value
     return ModelSettings.layered(file=file, command_line=command_line)
 
 
@@ -201,7 +213,14 @@ def print_json(value: Any) -> None:
     sys.stdout.flush()
 
 
-def _show_warning(message: Any, category: Any, filename: str, lineno: int, *_: Any) -> None:
+def _show_warning(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: TextIO | None = None,
+    line: str | None = None,
+) -> None:
     stderr.print(f"warning: {message}", highlight=False)
 
 

@@ -13,6 +13,7 @@ from idfra.cli.app import (
     BlocksOption,
     JsonOption,
     ModelOption,
+    RequestTimeoutOption,
     app,
     model_settings,
     print_json,
@@ -51,6 +52,7 @@ def bloxnet_command(
     agent: Annotated[AgentKind | None, typer.Option("--agent", help="llm or offline")] = None,
     model: ModelOption = None,
     base_url: BaseUrlOption = None,
+    request_timeout: RequestTimeoutOption = None,
     out: Annotated[Path | None, typer.Option("--out", "-o", help="Output directory")] = None,
     seed: Annotated[int, typer.Option("--seed", help="Seed of the offline designs")] = 0,
     json_out: JsonOption = False,
@@ -68,7 +70,7 @@ def bloxnet_command(
         raise InputError("TARGET is empty: say what to build, e.g. 'giraffe'")
     blockset = load_blockset(blocks)
     say = say_unless(json_out)
-    settings = model_settings(ctx, model=model, base_url=base_url)
+    settings = model_settings(ctx, model=model, base_url=base_url, request_timeout=request_timeout)
     kind = choose_agent(agent, settings, notice=say)
     root = out or default_run_dir(target, kind="bloxnet")
     if (root / "bloxnet.json").exists():

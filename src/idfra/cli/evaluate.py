@@ -12,6 +12,7 @@ from idfra.cli.app import (
     BaseUrlOption,
     JsonOption,
     ModelOption,
+    RequestTimeoutOption,
     app,
     model_settings,
     print_json,
@@ -57,11 +58,16 @@ OutOption = Annotated[
 
 
 def _client(
-    ctx: typer.Context, model: str | None, base_url: str | None, out: Path | None, command: str
+    ctx: typer.Context,
+    model: str | None,
+    base_url: str | None,
+    out: Path | None,
+    command: str,
+    request_timeout: float | None = None,
 ) -> LLMClient:
     from idfra.agents.factory import llm_client
 
-    settings = model_settings(ctx, model=model, base_url=base_url)
+    settings = model_settings(ctx, model=model, base_url=base_url, request_timeout=request_timeout)
     return llm_client(settings, out, needs=f"idfra evaluate {command}")
 
 
@@ -78,6 +84,7 @@ def recognition_command(
     seed: SeedOption = 0,
     model: ModelOption = None,
     base_url: BaseUrlOption = None,
+    request_timeout: RequestTimeoutOption = None,
     temperature: TemperatureOption = RECOGNITION_TEMPERATURE,
     image_detail: DetailOption = RECOGNITION_IMAGE_DETAIL,
     out: OutOption = None,
@@ -94,7 +101,7 @@ def recognition_command(
         if not chosen:
             raise InputError(f"{source}: say what the image should show with --target NAME")
         resolved.append((source, image, chosen))
-    client = _client(ctx, model, base_url, out, "recognition")
+    client = _client(ctx, model, base_url, out, "recognition", request_timeout)
     with client:
         results = [
             recognise(
@@ -185,6 +192,7 @@ def iterations_command(
     seed: SeedOption = 0,
     model: ModelOption = None,
     base_url: BaseUrlOption = None,
+    request_timeout: RequestTimeoutOption = None,
     temperature: TemperatureOption = RECOGNITION_TEMPERATURE,
     image_detail: DetailOption = RECOGNITION_IMAGE_DETAIL,
     out: OutOption = None,
@@ -203,7 +211,9 @@ def iterations_command(
         if not chosen:
             raise InputError(f"{run_dir}: the run names no target; pass --target NAME")
         images = [iteration_render(run_dir, row.index) for row in report.iterations]
-        with _client(ctx, model, base_url, out, "iterations --recognition") as client:
+        with _client(
+            ctx, model, base_url, out, "iterations --recognition", request_timeout
+        ) as client:
             for row, image in zip(report.iterations, images, strict=True):
                 result: ImageRecognition = recognise(
                     client,

@@ -12,6 +12,7 @@ from idfra.cli.app import (
     BaseUrlOption,
     JsonOption,
     ModelOption,
+    RequestTimeoutOption,
     app,
     model_settings,
     print_json,
@@ -41,6 +42,7 @@ def run_command(
     ] = None,
     model: ModelOption = None,
     base_url: BaseUrlOption = None,
+    request_timeout: RequestTimeoutOption = None,
     out: Annotated[Path | None, typer.Option("--out", "-o", help="Run directory")] = None,
     seed: Annotated[
         int, typer.Option("--seed", envvar="IDFRA_SEED", help="Seed of every random choice")
@@ -79,9 +81,10 @@ def run_command(
         RunStore,
         resume_records,
     )
-    from idfra.storage import default_run_dir
+    from idfra.storage import create_new_dir, default_run_dir
 
     say = say_unless(json_out)
+    settings = model_settings(ctx, model=model, base_url=base_url, request_timeout=request_timeout)
 
     if resume is not None:
         store = RunStore(resume)
@@ -101,7 +104,6 @@ def run_command(
             raise InputError("idfra run needs a TARGET and --blocks (or --resume DIR)")
         if not target.strip():
             raise InputError("TARGET is empty: say what to build, e.g. 'giraffe'")
-        settings = model_settings(ctx, model=model, base_url=base_url)
         kind = choose_agent(agent, settings, notice=say)
         if initial_plan is not None:
             from idfra.plan import load_plan
@@ -122,25 +124,30 @@ def run_command(
             max_keyframes=max_keyframes,
             initial_plan=str(initial_plan) if initial_plan else None,
         )
-        store = RunStore(out or default_run_dir(config.target))
-        if (store.root / "config.json").exists():
-            raise InputError(f"{store.root}: already holds a run; use --resume {store.root}")
+        if out is not None and (out / "config.json").exists():
+            raise InputError(f"{out}: already holds a run; use --resume {out}")
+        # a folder of its own: two runs started in the same second get two folders
+        store = RunStore(out if out is not None else create_new_dir(default_run_dir(config.target)))
         records = []
 
-    agents = build_agents(config, store.root)
     from idfra.agents.offline import offline_agents
     from idfra.robot_builder import RobotBuilder
 
-    loop = Loop(
-        config,
-        agents,
-        RobotBuilder(),
-        store,
-        Progress(say=say),
-        fallback_designer=offline_agents(seed=config.seed).designer
-        if config.agent == "llm"
-        else None,
-    )
+    try:
+        loop = Loop(
+            config,
+            build_agents(config, store.root, settings),
+            RobotBuilder(),
+            store,
+            Progress(say=say),
+            fallback_designer=offline_agents(seed=config.seed).designer
+            if config.agent == "llm"
+            else None,
+        )
+    except BaseException:
+        if resume is None and out is None and not any(store.root.iterdir()):
+            store.root.rmdir()  # bad input found before anything was written: leave no trace
+        raise
     try:
         summary = loop.run(records)
     except KeyboardInterrupt:
