@@ -107,8 +107,7 @@ class ModelSettings(BaseModel):
             return cls(**values)
         except ValidationError as exc:
             problems = "; ".join(
-                f"{SETTINGS_ENV.get(str(e['loc'][0]), e['loc'][0]) if e['loc'] else ''}: {e['msg']}"
-                for e in exc.errors()
+                f"{'.'.join(str(p) for p in e['loc'])}: {e['msg']}" for e in exc.errors()
             )
             raise ConfigError(f"model settings: {problems}") from None
 

@@ -105,6 +105,7 @@ RequestTimeoutOption = Annotated[
     typer.Option(
         "--request-timeout",
         envvar="IDFRA_REQUEST_TIMEOUT",
+        min=1.0,
         help="Seconds one model request may take in all: connect, send and read (180)",
     ),
 ]

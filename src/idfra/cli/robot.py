@@ -94,12 +94,9 @@ def execute_command(
 
 
 def _writable(out_dir: Path) -> None:
-    from idfra.errors import InputError
+    from idfra.storage import make_dirs
 
-    try:
-        out_dir.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(f"--out {out_dir}: cannot create the directory ({exc.strerror})") from None
+    make_dirs(out_dir)  # an InputError naming the path when a file is in the way
 
 
 def _fmt(value: float | None, digits: int = 1) -> str:
