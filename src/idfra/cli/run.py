@@ -131,7 +131,7 @@ def run_command(
         records = []
 
     from idfra.agents.offline import offline_agents
-    from idfra.robot_builder import RobotBuilder
+    from idfra.pipeline import RobotBuilder
 
     try:
         loop = Loop(
