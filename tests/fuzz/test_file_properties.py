@@ -10,7 +10,7 @@ from hypothesis import given
 
 from idfra.blocks import load_blockset, parse_blockset
 from idfra.errors import BlockSetError, InputError, PlanError
-from idfra.llm.client import Completion, _MalformedCompletion, parse_completion
+from idfra.llm.wire import Completion, MalformedCompletion, parse_completion
 from idfra.plan import load_plan, parse_plan
 from tests.fuzz import strategies as fz
 
@@ -74,7 +74,7 @@ def test_any_block_set_file_gives_a_block_set_or_one_line_naming_the_file(data):
 def test_any_http_200_body_is_a_completion_or_a_retryable_fault(body):
     try:
         completion = parse_completion(body)
-    except _MalformedCompletion as exc:
+    except MalformedCompletion as exc:
         assert str(exc)
         return
     assert isinstance(completion, Completion)

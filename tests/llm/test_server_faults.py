@@ -12,7 +12,7 @@ import pytest
 
 from idfra.errors import ConfigError, LLMError
 from idfra.llm import LLMClient, read_transcript, user_message
-from idfra.llm.client import ServerFault
+from idfra.llm.wire import ServerFault
 from tests.fake_openai_server import FakeOpenAIServer, Raw, Status, Text, completion
 from tests.llm.conftest import API_KEY, VALID, Verdict
 

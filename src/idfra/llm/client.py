@@ -1,30 +1,22 @@
 """`LLMClient`: Chat Completions over any OpenAI-compatible server, with typed JSON answers.
 
-The official SDK does the HTTP (its own retries off); this client adds bounded retries with
-backoff that honour `Retry-After`, structured outputs with fallbacks for servers that refuse
-them, re-asks carrying the validation error (at the same temperature), usage and cost, a
-transcript line per call and a per-run answer cache.
+`server.ChatServer` does the HTTP (bounded retries, deadlines); this client adds structured
+outputs with fallbacks for servers that refuse them, re-asks carrying the validation error
+(at the same temperature, see `answers`), usage and cost, a transcript line per call and a
+per-run answer cache.
 """
 
 from __future__ import annotations
 
-import json
 import os
-import random
-import re
 import threading
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from datetime import UTC, datetime
-from email.utils import parsedate_to_datetime
 from pathlib import Path
 from typing import Any, TypeVar
-from urllib.parse import urlsplit
 
-import httpx2
-import openai
-from pydantic import BaseModel, ValidationError
+from pydantic import BaseModel
 
 from idfra.config import (
     DEFAULT_MODEL,
@@ -38,99 +30,47 @@ from idfra.config import (
     LLM_RETRY_BUDGET_S,
     LLM_TIMEOUT_S,
 )
-from idfra.errors import ConfigError, LLMAnswerError, LLMError
+from idfra.errors import ConfigError, LLMError
+from idfra.llm.answers import (
+    REASK_JSON,
+    REASK_TEXT,
+    AnswerRejected,
+    InvalidAnswerError,
+    describe_validation_error,
+    parse_answer,
+)
 from idfra.llm.cache import CachedAnswer, ResponseCache, cache_key
-from idfra.llm.deadline import DeadlineTransport
-from idfra.llm.jsonparse import JSONExtractError, json_candidates
 from idfra.llm.messages import Message, assistant_message, count_images, user_message
 from idfra.llm.pricing import PriceOverrides, PriceTable
+from idfra.llm.retry import Backoff, retry_after_seconds
 from idfra.llm.secrets import Redactor, redact_url, url_secrets
+from idfra.llm.server import ChatServer, FormatRejected, TemperatureRejected, server_address
 from idfra.llm.transcript import CallUsage, Transcript, TranscriptEntry
 from idfra.llm.usage import CallRecord, ResponseFormatKind, Usage
+from idfra.llm.wire import (
+    Completion,
+    ServerFault,
+    format_request,
+    parse_completion,
+)
+
+__all__ = [
+    "AnswerRejected",
+    "Completion",
+    "InvalidAnswerError",
+    "LLMClient",
+    "ServerFault",
+    "describe_validation_error",
+    "parse_answer",
+    "parse_completion",
+    "retry_after_seconds",
+]
 
 T = TypeVar("T")
 ModelT = TypeVar("ModelT", bound=BaseModel)
 
 OPENAI_BASE_URL = "https://api.openai.com/v1"
 JSON_FORMATS: tuple[ResponseFormatKind, ...] = ("json_schema", "json_object", "none")
-RETRY_AFTER_STATUSES = frozenset({429, 503})
-_FORMAT_WORDS = (
-    "response_format",
-    "response format",
-    "json_schema",
-    "json schema",
-    "json_object",
-    "structured",
-    "guided",
-    "grammar",
-)
-_SCHEMA_NAME = re.compile(r"[^A-Za-z0-9_-]")
-MAX_ERROR_DETAIL_CHARS = 300
-MAX_SCHEMA_PROBLEMS = 8
-REASK_JSON = (
-    "Your previous answer could not be used: {error}\n"
-    "Answer again with only the corrected JSON, nothing else."
-)
-REASK_TEXT = "Your previous answer was empty. Please answer the request above."
-
-
-class InvalidAnswerError(LLMAnswerError):
-    """No valid answer after the allowed re-asks; `record` holds what the attempts cost."""
-
-    def __init__(self, message: str, record: CallRecord) -> None:
-        super().__init__(message)
-        self.record = record
-
-
-class AnswerRejected(ValueError):
-    """An answer failed to parse or validate; the message is what goes back to the model."""
-
-
-class _FormatRejected(Exception):
-    """The server refused the response_format it was sent."""
-
-
-class _TemperatureRejected(Exception):
-    """The server (e.g. a reasoning model) refused the temperature it was sent."""
-
-
-class ServerFault(Exception):
-    """What a failed request left behind (its error, secrets redacted): an LLMError's cause."""
-
-
-class _MalformedCompletion(Exception):
-    """An HTTP 200 whose body is not a chat completion (an HTML page, `[]`, not JSON)."""
-
-
-class _WireMessage(BaseModel):
-    content: str | None = None
-    refusal: str | None = None
-
-
-class _WireChoice(BaseModel):
-    message: _WireMessage | None = None
-    finish_reason: str | None = None
-
-
-class _WireUsage(BaseModel):
-    prompt_tokens: int | None = None
-    completion_tokens: int | None = None
-
-
-class Completion(BaseModel):
-    """The parts of a chat.completion object this client reads, validated."""
-
-    choices: list[_WireChoice]
-    usage: _WireUsage | None = None
-    model: str | None = None
-
-    @property
-    def input_tokens(self) -> int:
-        return max(0, (self.usage.prompt_tokens or 0) if self.usage else 0)
-
-    @property
-    def output_tokens(self) -> int:
-        return max(0, (self.usage.completion_tokens or 0) if self.usage else 0)
 
 
 @dataclass(frozen=True)
@@ -211,19 +151,7 @@ class LLMClient:
         self.model = (model or DEFAULT_MODEL).strip()
         if not self.model:
             raise ConfigError("the model name is empty")
-        url = (base_url or env.get("OPENAI_BASE_URL", "")).strip() or None
-        if url is not None and _scheme(url) not in ("http", "https"):
-            raise ConfigError(
-                f"base URL must start with http:// or https://, got {redact_url(url)!r}"
-            )
-        key = (api_key or env.get("OPENAI_API_KEY", "")).strip()
-        if not key:
-            if url is None:
-                raise ConfigError(
-                    "no model server configured: set OPENAI_API_KEY for OpenAI, or give a "
-                    "base URL (--base-url / OPENAI_BASE_URL) for a local server"
-                )
-            key = LLM_LOCAL_API_KEY
+        url, key = server_address(base_url, api_key, env)
         if not timeout_s > 0 or not request_timeout_s > 0:
             raise ConfigError(
                 f"the request timeouts must be positive, got {timeout_s} and {request_timeout_s}"
@@ -246,18 +174,22 @@ class LLMClient:
         self.prices = prices if isinstance(prices, PriceTable) else PriceTable(prices, env=env)
         secrets = [key] if key != LLM_LOCAL_API_KEY else []
         self.redactor = Redactor([*secrets, *url_secrets(url)])
-        http_client = openai.DefaultHttpx2Client(
-            transport=DeadlineTransport(request_timeout_s), timeout=timeout_s
-        )
-        self._sdk = openai.OpenAI(
-            api_key=key, base_url=url, timeout=timeout_s, max_retries=0, http_client=http_client
+        self.server = ChatServer(
+            url=url,
+            endpoint=self.endpoint,
+            key=key,
+            timeout_s=timeout_s,
+            request_timeout_s=request_timeout_s,
+            max_retries=max_retries,
+            retry_budget_s=retry_budget_s,
+            backoff=Backoff(backoff_base_s, backoff_max_s, retry_after_max_s, seed),
+            redactor=self.redactor,
+            sleep=sleep,
         )
         self.transcript = Transcript(run_dir, redact=self.redactor) if run_dir else None
         self.cache = (
             ResponseCache(run_dir, redactor=self.redactor) if run_dir and use_cache else None
         )
-        self._sleep = sleep
-        self._rng = random.Random(seed)
         self._lock = threading.Lock()
         self._usage = Usage()
         self._format_index = 0  # into JSON_FORMATS: the richest format this server accepts
@@ -274,7 +206,7 @@ class LLMClient:
 
     def close(self) -> None:
         """Close the HTTP connections."""
-        self._sdk.close()
+        self.server.close()
 
     @property
     def usage(self) -> Usage:
@@ -380,12 +312,12 @@ class LLMClient:
             kind: ResponseFormatKind = JSON_FORMATS[self._format_index] if spec.schema else "text"
             request = self._request(conversation, kind, spec)
             try:
-                completion, retries = self._send(request, spec.stage)
-            except _FormatRejected:
+                completion, retries = self.server.send(request, spec.stage)
+            except FormatRejected:
                 with self._lock:
                     self._format_index = max(self._format_index, JSON_FORMATS.index(kind) + 1)
                 continue
-            except _TemperatureRejected:
+            except TemperatureRejected:
                 self._send_temperature = False
                 continue
             except LLMError as err:
@@ -495,94 +427,10 @@ class LLMClient:
             request["temperature"] = spec.temperature
         if spec.max_tokens is not None:
             request["max_tokens"] = spec.max_tokens
-        schema = spec.schema
-        if kind == "json_schema" and schema is not None:
-            request["response_format"] = {
-                "type": "json_schema",
-                "json_schema": {
-                    "name": _SCHEMA_NAME.sub("_", schema.__name__)[:64] or "answer",
-                    "schema": schema.model_json_schema(),
-                    "strict": False,
-                },
-            }
-        elif kind == "json_object":
-            request["response_format"] = {"type": "json_object"}
+        response_format = format_request(kind, spec.schema)
+        if response_format is not None:
+            request["response_format"] = response_format
         return request
-
-    def _send(self, request: dict[str, Any], stage: str) -> tuple[Completion, int]:
-        """POST with bounded retries and a bounded total time; returns (completion, retries).
-
-        Raises:
-            LLMError: the server refused the request, or kept failing; its cause is a
-                `ServerFault` with the last error, secrets redacted (never the SDK's error,
-                which holds the raw request and answer).
-        """
-        problem = ""
-        fault = ""
-        delay = 0.0
-        started = time.monotonic()
-        tries = 0
-        for retry in range(self.max_retries + 1):
-            if retry:
-                if time.monotonic() - started + delay > self.retry_budget_s:
-                    problem += f" (retries stopped at the {self.retry_budget_s:g} s budget)"
-                    break
-                self._sleep(delay)
-            tries += 1
-            refused: LLMError | None = None
-            try:
-                raw = self._sdk.chat.completions.with_raw_response.create(**request)
-                return parse_completion(raw.content), retry
-            except openai.APIStatusError as err:
-                status = err.status_code
-                detail = self.redactor.text(_error_detail(err))
-                fault = f"HTTP {status}: {detail}"
-                if status in (400, 422):
-                    lowered = detail.lower()
-                    if "response_format" in request and any(w in lowered for w in _FORMAT_WORDS):
-                        raise _FormatRejected(detail) from None
-                    if "temperature" in request and "temperature" in lowered:
-                        raise _TemperatureRejected(detail) from None
-                if not _retryable(status):
-                    refused = LLMError(f"{stage}: HTTP {status} from {self.endpoint}: {detail}")
-                else:
-                    problem = f"HTTP {status}"
-                    headers = err.response.headers if status in RETRY_AFTER_STATUSES else None
-                    delay = self._retry_delay(retry, headers)
-            except (openai.APITimeoutError, httpx2.TimeoutException):
-                problem = (
-                    f"no complete answer within {self.request_timeout_s:g} s "
-                    f"(or {self.timeout_s:g} s of silence)"
-                )
-                fault = problem
-                delay = self._backoff(retry)
-            except (openai.APIConnectionError, httpx2.TransportError) as err:
-                cause = err.__cause__ or err
-                problem = f"connection failed ({type(cause).__name__})"
-                fault = self.redactor.text(f"{problem}: {cause}")
-                delay = self._backoff(retry)
-            except _MalformedCompletion as err:
-                problem = self.redactor.text(f"an answer that is not a chat completion ({err})")
-                fault = problem
-                delay = self._backoff(retry)
-            if refused is not None:
-                raise refused from ServerFault(fault)
-        raise LLMError(
-            f"{stage}: {problem} from {self.endpoint}; gave up after {tries} "
-            f"{'try' if tries == 1 else 'tries'}"
-        ) from ServerFault(fault)
-
-    def _retry_delay(self, retry: int, headers: Mapping[str, str] | None) -> float:
-        if headers is not None:
-            wait = retry_after_seconds(headers)
-            if wait is not None:
-                return min(wait, self.retry_after_max_s)
-        return self._backoff(retry)
-
-    def _backoff(self, retry: int) -> float:
-        with self._lock:
-            jitter = self._rng.uniform(0.5, 1.0)
-        return float(min(self.backoff_max_s, self.backoff_base_s * 2**retry) * jitter)
 
     def _key(self, conversation: list[Message], kind: ResponseFormatKind, spec: _AskSpec) -> str:
         return cache_key(
@@ -677,103 +525,5 @@ class LLMClient:
         )
 
 
-def parse_completion(body: bytes) -> Completion:
-    """A server's HTTP 200 body as a chat completion.
-
-    Raises:
-        _MalformedCompletion: the body is not JSON, or not a chat.completion object.
-    """
-    try:
-        value = json.loads(body)
-    except (ValueError, RecursionError):
-        start = body[:40].decode("utf-8", "replace")
-        raise _MalformedCompletion(f"not JSON: {' '.join(start.split())!r}") from None
-    if not isinstance(value, dict):
-        raise _MalformedCompletion(f"a JSON {type(value).__name__}, not an object")
-    try:
-        return Completion.model_validate(value)
-    except ValidationError as err:
-        raise _MalformedCompletion(describe_validation_error(err)) from None
-
-
-def parse_answer(text: str, schema: type[ModelT]) -> ModelT:
-    """The first JSON value in `text` that validates as `schema`.
-
-    Raises:
-        AnswerRejected: with a message fit to send back to the model.
-    """
-    try:
-        values = json_candidates(text)
-    except JSONExtractError as err:
-        raise AnswerRejected(str(err)) from err
-    first_error: ValidationError | None = None
-    for value in values:
-        try:
-            return schema.model_validate(value)
-        except ValidationError as err:
-            first_error = first_error or err
-    assert first_error is not None
-    raise AnswerRejected(describe_validation_error(first_error))
-
-
-def describe_validation_error(err: ValidationError) -> str:
-    """A pydantic error as one line naming each wrong field."""
-    problems = err.errors()
-    parts = [
-        f"{'.'.join(str(p) for p in problem['loc']) or '(top level)'}: {problem['msg']}"
-        for problem in problems[:MAX_SCHEMA_PROBLEMS]
-    ]
-    if len(problems) > MAX_SCHEMA_PROBLEMS:
-        parts.append(f"and {len(problems) - MAX_SCHEMA_PROBLEMS} more")
-    return f"the JSON does not match the expected {err.title} schema: " + "; ".join(parts)
-
-
-def retry_after_seconds(headers: Mapping[str, str], *, now: datetime | None = None) -> float | None:
-    """Seconds a server asks to wait (`retry-after-ms`, `Retry-After` seconds or HTTP date)."""
-    for name, scale in (("retry-after-ms", 0.001), ("retry-after", 1.0)):
-        value = headers.get(name)
-        if not value:
-            continue
-        try:
-            return max(0.0, float(value) * scale)
-        except ValueError:
-            pass
-        if scale == 1.0:
-            try:
-                when = parsedate_to_datetime(value)
-            except (TypeError, ValueError, IndexError):
-                return None
-            if when.tzinfo is None:
-                when = when.replace(tzinfo=UTC)
-            return max(0.0, (when - (now or datetime.now(UTC))).total_seconds())
-    return None
-
-
 def _sample_key(value: str | int | None) -> str | None:
     return None if value is None else str(value)
-
-
-def _retryable(status: int) -> bool:
-    return status in (408, 409, 429) or status >= 500
-
-
-def _error_detail(err: openai.APIStatusError) -> str:
-    body = err.body
-    if isinstance(body, dict):
-        message = body.get("message") or body.get("error") or body
-        detail = message if isinstance(message, str) else str(message)
-    elif isinstance(body, str) and body:
-        detail = body
-    else:
-        detail = err.message
-    detail = " ".join(detail.split())
-    if len(detail) > MAX_ERROR_DETAIL_CHARS:
-        detail = detail[: MAX_ERROR_DETAIL_CHARS - 1] + "…"
-    return detail
-
-
-def _scheme(url: str) -> str:
-    try:
-        return urlsplit(url).scheme
-    except ValueError:
-        return ""
