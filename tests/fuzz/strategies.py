@@ -249,8 +249,10 @@ def blockset_file(draw: st.DrawFn) -> bytes:
 TOML_VALUES = st.sampled_from(
     ["3", '"three"', "true", "[1, 2]", "{ a = 1 }", "1e400", "-1", '"gpt-4o"', '""', "2.5"]
 )
-TOML_KEYS = st.sampled_from(["iterations", "agent", "model", "gif", "seed", "nope", "base-url"])
-TOML_SECTIONS = st.sampled_from(["run", "check", "execute", "bogus", "run.sub"])
+TOML_KEYS = st.sampled_from(
+    ["iterations", "agent", "model", "gif", "seed", "nope", "base-url", "blocks", "json-out"]
+)
+TOML_SECTIONS = st.sampled_from(["run", "check", "check", "execute", "bogus", "run.sub"])
 
 
 @st.composite

@@ -270,12 +270,22 @@ def usage_message(exc: click_errors.UsageError) -> str:
     return f"{where}: {exc.format_message()}"
 
 
+_COMMANDS: list[Any] = []  # the click command built from `app`, once per process
+
+
+def _command() -> Any:
+    """The click command of `app` (building it reads every command's signature: ~0.1 s)."""
+    if not _COMMANDS:
+        _COMMANDS.append(typer.main.get_command(app))
+    return _COMMANDS[0]
+
+
 def invoke(args: Sequence[str] | None = None) -> None:
     """Run the app on ``args`` (default ``sys.argv``): idfra errors and usage errors become one
     line on stderr and an exit code (2 bad input, 1 a failed domain step)."""
     warnings.showwarning = _show_warning
     try:
-        code = app(args=args, prog_name="idfra", standalone_mode=False)
+        code = _command().main(args=args, prog_name="idfra", standalone_mode=False)
     except click_errors.NoArgsIsHelpError as exc:
         typer.echo(exc.ctx.get_help(), err=True)
         sys.exit(2)
