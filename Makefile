@@ -3,7 +3,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: setup demo test lint typecheck clean
+.PHONY: setup demo test lint typecheck mutation clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -21,8 +21,8 @@ demo: $(STAMP)
 	env -u OPENAI_API_KEY -u OPENAI_BASE_URL $(BIN)/idfra run "$(DEMO_TARGET)" --blocks $(DEMO_BLOCKS) --agent offline
 
 lint: $(STAMP)
-	$(BIN)/ruff check src tests benchmarks
-	$(BIN)/ruff format --check src tests benchmarks
+	$(BIN)/ruff check src tests benchmarks scripts
+	$(BIN)/ruff format --check src tests benchmarks scripts
 
 typecheck: $(STAMP)
 	$(BIN)/mypy
@@ -30,5 +30,12 @@ typecheck: $(STAMP)
 test: $(STAMP) lint
 	$(BIN)/pytest
 
+MUTATION_MODULES ?= inventory geometry check evaluation baseline
+MUTATION_TIME_LIMIT ?= 1800
+
+# mutmut on each module against its own tests (scratch copies under .mutation/); prints scores
+mutation: $(STAMP)
+	$(BIN)/python scripts/mutation.py $(MUTATION_MODULES) --max-children 1 --time-limit $(MUTATION_TIME_LIMIT)
+
 clean:
-	rm -rf $(VENV) .pytest_cache .ruff_cache
+	rm -rf $(VENV) .pytest_cache .ruff_cache .mutation

@@ -92,7 +92,7 @@ def run_module(module: str, max_children: int, time_limit_s: float) -> dict[str,
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("modules", nargs="*", default=list(MODULES), choices=[*MODULES, []])
+    parser.add_argument("modules", nargs="*", default=list(MODULES), choices=list(MODULES))
     parser.add_argument("--max-children", type=int, default=1)
     parser.add_argument("--time-limit", type=float, default=1800.0, help="seconds per module")
     args = parser.parse_args()
