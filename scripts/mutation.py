@@ -92,10 +92,15 @@ def run_module(module: str, max_children: int, time_limit_s: float) -> dict[str,
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("modules", nargs="*", default=list(MODULES), choices=list(MODULES))
+    parser.add_argument(
+        "modules", nargs="*", metavar="MODULE", help=f"some of: {', '.join(MODULES)} (all)"
+    )
     parser.add_argument("--max-children", type=int, default=1)
     parser.add_argument("--time-limit", type=float, default=1800.0, help="seconds per module")
     args = parser.parse_args()
+    unknown = [m for m in args.modules if m not in MODULES]
+    if unknown:
+        parser.error(f"unknown module {unknown[0]!r}; choose from {', '.join(MODULES)}")
     for module in args.modules or list(MODULES):
         counts = run_module(module, args.max_children, args.time_limit)
         killed = counts.get("killed", 0) + counts.get("timeout", 0)
