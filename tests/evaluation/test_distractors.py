@@ -53,3 +53,18 @@ def test_the_target_lands_anywhere_in_the_list_and_the_distractors_vary():
     assert max(places.count(p) for p in range(5)) < 30  # no place is the usual one
     distractors = {name for names in samples for name in names if name != "giraffe"}
     assert len(distractors) > 20
+
+
+def test_a_plural_is_the_same_object_but_short_words_keep_their_s():
+    from idfra.evaluation.distractors import related
+
+    assert related("Giraffes", "giraffe") and related("cats", "cat")
+    assert not related("bus", "bu")  # three letters: no plural is taken off
+
+
+def test_one_distractor_is_enough_and_none_is_bad_input():
+    assert len(sample_candidates("giraffe", 1, np.random.default_rng(0))) == 2
+    with pytest.raises(InputError, match=r"--distractors must be 1\.\."):
+        sample_candidates("giraffe", 0, np.random.default_rng(0))
+    with pytest.raises(InputError, match="--target is empty"):
+        sample_candidates(" ?! ", 3, np.random.default_rng(0))

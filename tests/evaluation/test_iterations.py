@@ -78,3 +78,12 @@ def test_a_real_offline_run_reads_back_and_its_final_plan_is_buildable(offline_r
     assert built.returncode == 0, built.stderr
     [row] = json.loads(built.stdout)["rows"]
     assert row["name"] == "giraffe" and row["blockset"] == "giraffe" and row["trials"] == 1
+
+
+def test_truncate_makes_one_line_of_at_most_the_limit():
+    from idfra.evaluation.iterations import truncate
+
+    assert truncate(None) == truncate("") == "-"
+    assert truncate("a  long\n neck", limit=20) == "a long neck"
+    assert truncate("abcdef", limit=6) == "abcdef"
+    assert truncate("abcdefg", limit=6) == "abcde…"

@@ -137,3 +137,27 @@ def test_the_target_is_shown_at_varying_places_in_the_list(fake_openai, tmp_path
         recognise(client, image, "giraffe", distractors=4, trials=12, seed=0)
     places = {shown_names(r).index("giraffe") for r in fake_openai.requests}
     assert len(places) >= 3  # a list that always opens (or ends) with the answer gives it away
+
+
+def test_rates_are_rounded_and_none_without_a_valid_trial(fake_openai, tmp_path):
+    from idfra.evaluation.recognition import Trial, summarise
+
+    image = tmp_path / "a.png"
+    trials = [Trial(trial=i, candidates=[], ranking=None, target_rank=r) for i, r in
+              enumerate([1, 2, 2])]  # fmt: skip
+    result = summarise(image, "piano", 4, trials, source="run-dir")
+    assert (result.top1_rate, result.mean_rank, result.relative_rank) == (0.3333, 1.6667, 0.3333)
+    assert result.source == "run-dir" and result.image == str(image)
+    assert summarise(image, "piano", 4, trials).source == str(image)
+    failed = [Trial(trial=0, candidates=[], ranking=None, target_rank=None, error="no")]
+    none = summarise(image, "piano", 4, failed)
+    assert (none.top1_rate, none.mean_rank, none.relative_rank) == (None, None, None)
+    assert none.failed_trials == 1
+
+
+def test_a_run_directory_passes_its_path_as_the_source(fake_openai, tmp_path):
+    image = write_png(tmp_path / "a.png")
+    fake_openai.default = ranking_with("giraffe", 1)
+    with _client(fake_openai) as client:
+        result = recognise(client, image, "giraffe", distractors=2, trials=1, source="run")
+    assert result.source == "run"
