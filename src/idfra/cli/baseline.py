@@ -63,7 +63,7 @@ def bloxnet_command(
     from idfra.baseline import BloxNet, LLMCorrector, LLMRater, OfflineCorrector
     from idfra.blocks import load_blockset
     from idfra.errors import InputError, LLMError
-    from idfra.storage import default_run_dir
+    from idfra.storage import create_new_dir, default_run_dir
 
     target = target.strip()
     if not target:
@@ -72,9 +72,10 @@ def bloxnet_command(
     say = say_unless(json_out)
     settings = model_settings(ctx, model=model, base_url=base_url, request_timeout=request_timeout)
     kind = choose_agent(agent, settings, notice=say)
-    root = out or default_run_dir(target, kind="bloxnet")
-    if (root / "bloxnet.json").exists():
-        raise InputError(f"{root}: already holds a Blox-Net run; choose another --out")
+    if out is not None and (out / "bloxnet.json").exists():
+        raise InputError(f"{out}: already holds a Blox-Net run; choose another --out")
+    # a folder of its own: two runs started in the same second get two
+    root = out if out is not None else create_new_dir(default_run_dir(target, kind="bloxnet"))
     context = Context(target=target, blockset=blockset, work_dir=root)
 
     client = None

@@ -79,8 +79,13 @@ def execute_command(
 
     plan = load_plan(plan_path)
     block_set = load_blockset(blocks)
-    out_dir = out if out is not None else default_out_dir(plan_path, plan.target)
-    _writable(out_dir)
+    if out is not None:
+        out_dir = out
+        _writable(out_dir)
+    else:  # a folder of its own: two builds started in the same second get two
+        from idfra.storage import create_new_dir
+
+        out_dir = create_new_dir(default_out_dir(plan_path, plan.target))
     if not json_out:
         stderr.print(f"building {len(plan.blocks)} blocks from {block_set.name} (seed {seed})")
     result = execute_plan(plan, block_set, seed=seed, out_dir=out_dir, gif=gif)
