@@ -29,7 +29,7 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
         ["tests/test_check.py", "tests/test_physics.py"],
     ),
     "evaluation": (["src/idfra/evaluation/*.py"], ["tests/evaluation"]),
-    "baseline": (["src/idfra/baseline/*.py"], ["tests/baseline"]),
+    "baseline": (["src/idfra/baseline/*.py"], ["tests/baseline", "tests/cli/test_baseline.py"]),
 }
 COPIED = ("tests", "examples", "blocksets")  # besides src/: what the tests read
 MUTMUT_SECTION = """

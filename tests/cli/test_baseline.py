@@ -4,30 +4,20 @@ Chat Completions server scripted by temperature (0.5 design, 0.25 correction, 0 
 from __future__ import annotations
 
 import json
-<<<<<<< HEAD:tests/baseline/test_bloxnet_cli.py
 import subprocess
-import sys
 from pathlib import Path
 
-from tests.evaluation.helpers import idfra
-=======
-from pathlib import Path
-
-from tests.cli_runner import idfra
->>>>>>> main:tests/cli/test_baseline.py
+from tests.cli_runner import idfra, idfra_in_process
 from tests.fake_openai_server import by_temperature, image_urls, last_user_text, message_texts
 from tests.pipeline.test_run_llm import all_files_text, giraffe_blocks
 
 SECRET = "sk-test-secret-bloxnet-0123456789"
 
 
-<<<<<<< HEAD:tests/baseline/test_bloxnet_cli.py
 def bloxnet(*args: str, api_key: str | None = None) -> subprocess.CompletedProcess:
-    """`idfra bloxnet ARGS` through the CLI's entry point, in this process (fast, and traced)."""
-=======
-def bloxnet(*args: str, api_key: str | None = None):
->>>>>>> main:tests/cli/test_baseline.py
-    return idfra("bloxnet", *args, env={"OPENAI_API_KEY": api_key} if api_key else None)
+    """`idfra bloxnet ARGS` through the CLI's entry point in this process (fast, and seen by
+    mutation testing, which a child process is not)."""
+    return idfra_in_process("bloxnet", *args, env={"OPENAI_API_KEY": api_key} if api_key else None)
 
 
 def test_offline_giraffe_selects_a_stable_candidate(tmp_path: Path):

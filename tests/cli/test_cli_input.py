@@ -8,7 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from tests.evaluation.helpers import idfra, one_error_line
+from tests.cli_runner import idfra_in_process as idfra
+from tests.evaluation.helpers import one_error_line
 from tests.plans import cuboid
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "giraffe_plan.json"

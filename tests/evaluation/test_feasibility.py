@@ -46,8 +46,7 @@ def test_unfinished_run_directory_is_bad_input(tmp_path):
     run = write_run(tmp_path / "run")
     summary = json.loads((run / "run.json").read_text())
     (run / "run.json").write_text(json.dumps({**summary, "final_plan": None}))
-<<<<<<< HEAD
-    assert "no final plan" in one_error_line(idfra("evaluate", "feasibility", str(run)))
+    assert "no final plan" in one_error_line(idfra_in_process("evaluate", "feasibility", str(run)))
 
 
 def _cube(x: float, size: float = 25) -> dict:
@@ -66,7 +65,7 @@ def test_rows_give_the_share_of_blocks_placed_and_of_builds_that_succeeded(tmp_p
     one_cube.write_text(json.dumps([_cube(0)]))
     half_missing = tmp_path / "half_missing.json"  # the 33 mm tile is not in the giraffe set
     half_missing.write_text(json.dumps([_cube(0), _cube(60, size=33)]))
-    done = idfra(
+    done = idfra_in_process(
         "evaluate", "feasibility", str(one_cube), str(half_missing),
         "--blocks", "giraffe", "--n", "2", "--json",
     )  # fmt: skip
@@ -79,6 +78,3 @@ def test_rows_give_the_share_of_blocks_placed_and_of_builds_that_succeeded(tmp_p
         0,
     )
     assert table["mean"] == {"blocks_correct_pct": 75.0, "success_pct": 50.0}
-=======
-    assert "no final plan" in one_error_line(idfra_in_process("evaluate", "feasibility", str(run)))
->>>>>>> main

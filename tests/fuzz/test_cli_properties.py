@@ -10,7 +10,7 @@ from pathlib import Path
 from hypothesis import given
 from hypothesis import strategies as st
 
-from tests.evaluation.helpers import idfra
+from tests.cli_runner import idfra_in_process as idfra
 from tests.fuzz import strategies as fz
 
 ONE_CUBE = {

@@ -12,7 +12,8 @@ import pytest
 from idfra.agents.factory import ModelSettings, run_base_url
 from idfra.errors import ConfigError
 from idfra.pipeline import RunConfig
-from tests.evaluation.helpers import idfra, one_error_line
+from tests.cli_runner import idfra_in_process as idfra
+from tests.evaluation.helpers import one_error_line
 
 
 @pytest.fixture(scope="module")
