@@ -12,7 +12,6 @@ import os
 import threading
 import time
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -40,12 +39,13 @@ from idfra.llm.answers import (
     parse_answer,
 )
 from idfra.llm.cache import CachedAnswer, ResponseCache, cache_key
+from idfra.llm.calls import Answer, AskSpec, answer_entry, call_record, failure_entry
 from idfra.llm.messages import Message, assistant_message, count_images, user_message
 from idfra.llm.pricing import PriceOverrides, PriceTable
 from idfra.llm.retry import Backoff, retry_after_seconds
 from idfra.llm.secrets import Redactor, redact_url, url_secrets
 from idfra.llm.server import ChatServer, FormatRejected, TemperatureRejected, server_address
-from idfra.llm.transcript import CallUsage, Transcript, TranscriptEntry
+from idfra.llm.transcript import CallUsage, Transcript
 from idfra.llm.usage import CallRecord, ResponseFormatKind, Usage
 from idfra.llm.wire import (
     Completion,
@@ -71,31 +71,6 @@ ModelT = TypeVar("ModelT", bound=BaseModel)
 
 OPENAI_BASE_URL = "https://api.openai.com/v1"
 JSON_FORMATS: tuple[ResponseFormatKind, ...] = ("json_schema", "json_object", "none")
-
-
-@dataclass(frozen=True)
-class _AskSpec:
-    """What one ask_json / ask_text call asks for."""
-
-    stage: str
-    temperature: float
-    sample_key: str | None
-    max_tokens: int | None
-    schema: type[BaseModel] | None  # None: free text
-
-
-@dataclass
-class _Answer:
-    text: str
-    finish_reason: str | None
-    served_model: str | None
-    kind: ResponseFormatKind
-    key: str | None
-    cached: bool
-    usage: Usage
-    call_usage: CallUsage
-    http_retries: int
-    temperature_sent: bool
 
 
 class LLMClient:
@@ -250,7 +225,7 @@ class LLMClient:
         def validate(text: str) -> ModelT:
             return parse_answer(text, schema)
 
-        spec = _AskSpec(stage, temperature, _sample_key(sample_key), max_tokens, schema)
+        spec = AskSpec(stage, temperature, _sample_key(sample_key), max_tokens, schema)
         return self._ask(messages, validate, spec)
 
     def ask_text(
@@ -269,15 +244,15 @@ class LLMClient:
                 raise AnswerRejected("the answer is empty")
             return text
 
-        spec = _AskSpec(stage, temperature, _sample_key(sample_key), max_tokens, None)
+        spec = AskSpec(stage, temperature, _sample_key(sample_key), max_tokens, None)
         return self._ask(messages, validate, spec)
 
     def _ask(
-        self, messages: Sequence[Message], validate: Callable[[str], T], spec: _AskSpec
+        self, messages: Sequence[Message], validate: Callable[[str], T], spec: AskSpec
     ) -> tuple[T, CallRecord]:
         conversation = [dict(message) for message in messages]
         spent = Usage()
-        answer: _Answer | None = None
+        answer: Answer | None = None
         error = ""
         all_cached = True
         for attempt in range(1, self.answer_attempts + 1):
@@ -295,14 +270,16 @@ class LLMClient:
                 conversation += [assistant_message(answer.text), user_message(reask)]
                 continue
             self._transcribe(conversation, spec, attempt, answer, None)
-            return value, self._record(spec, attempt, answer, None, all_cached, spent)
+            return value, call_record(self.model, spec, attempt, answer, None, all_cached, spent)
         assert answer is not None  # answer_attempts >= 1
-        record = self._record(spec, self.answer_attempts, answer, error, all_cached, spent)
+        record = call_record(
+            self.model, spec, self.answer_attempts, answer, error, all_cached, spent
+        )
         raise InvalidAnswerError(
             f"{spec.stage}: no valid answer after {self.answer_attempts} attempts: {error}", record
         )
 
-    def _complete(self, conversation: list[Message], spec: _AskSpec, attempt: int) -> _Answer:
+    def _complete(self, conversation: list[Message], spec: AskSpec, attempt: int) -> Answer:
         """One answer: replayed from the cache, else requested (with format fallbacks)."""
         started = time.perf_counter()
         while True:
@@ -321,7 +298,7 @@ class LLMClient:
                 self._send_temperature = False
                 continue
             except LLMError as err:
-                self._transcribe_failure(conversation, spec, attempt, err)
+                self._transcribe_failure(conversation, spec, attempt, str(err))
                 raise
             latency_s = time.perf_counter() - started
             temperature_sent = "temperature" in request
@@ -329,7 +306,7 @@ class LLMClient:
                 completion, conversation, kind, spec, retries, temperature_sent, latency_s
             )
 
-    def _replay(self, conversation: list[Message], spec: _AskSpec) -> _Answer | None:
+    def _replay(self, conversation: list[Message], spec: AskSpec) -> Answer | None:
         """A cached answer under the current format or any poorer one (adopting that one)."""
         if self.cache is None:
             return None
@@ -344,7 +321,7 @@ class LLMClient:
                     self._format_index = max(self._format_index, JSON_FORMATS.index(kind))
             usage = Usage(cache_hits=1)
             self._account(usage)
-            return _Answer(
+            return Answer(
                 text=hit.text,
                 finish_reason=hit.finish_reason,
                 served_model=hit.served_model,
@@ -363,11 +340,11 @@ class LLMClient:
         completion: Completion,
         conversation: list[Message],
         kind: ResponseFormatKind,
-        spec: _AskSpec,
+        spec: AskSpec,
         retries: int,
         temperature_sent: bool,
         latency_s: float,
-    ) -> _Answer:
+    ) -> Answer:
         """Account for, cache and unpack a server's completion."""
         choice = completion.choices[0] if completion.choices else None
         message = choice.message if choice is not None else None
@@ -404,7 +381,7 @@ class LLMClient:
                     output_tokens=tokens_out,
                 ),
             )
-        return _Answer(
+        return Answer(
             text=text,
             finish_reason=finish,
             served_model=served,
@@ -420,7 +397,7 @@ class LLMClient:
         )
 
     def _request(
-        self, conversation: list[Message], kind: ResponseFormatKind, spec: _AskSpec
+        self, conversation: list[Message], kind: ResponseFormatKind, spec: AskSpec
     ) -> dict[str, Any]:
         request: dict[str, Any] = {"model": self.model, "messages": conversation}
         if self._send_temperature:
@@ -432,7 +409,7 @@ class LLMClient:
             request["response_format"] = response_format
         return request
 
-    def _key(self, conversation: list[Message], kind: ResponseFormatKind, spec: _AskSpec) -> str:
+    def _key(self, conversation: list[Message], kind: ResponseFormatKind, spec: AskSpec) -> str:
         return cache_key(
             model=self.model,
             stage=spec.stage,
@@ -447,82 +424,33 @@ class LLMClient:
         with self._lock:
             self._usage.add(usage)
 
-    def _record(
-        self,
-        spec: _AskSpec,
-        attempts: int,
-        answer: _Answer,
-        error: str | None,
-        cached: bool,
-        spent: Usage,
-    ) -> CallRecord:
-        return CallRecord(
-            stage=spec.stage,
-            model=self.model,
-            temperature=spec.temperature,
-            sample_key=spec.sample_key,
-            attempts=attempts,
-            response_format=answer.kind,
-            response_text=answer.text,
-            ok=error is None,
-            error=error,
-            cached=cached,
-            usage=spent,
-        )
-
     def _transcribe(
         self,
         conversation: list[Message],
-        spec: _AskSpec,
+        spec: AskSpec,
         attempt: int,
-        answer: _Answer,
+        answer: Answer,
         error: str | None,
     ) -> None:
-        if self.transcript is None:
-            return
-        self.transcript.record(
-            TranscriptEntry(
-                stage=spec.stage,
-                model=self.model,
-                served_model=answer.served_model,
-                temperature=spec.temperature,
-                temperature_sent=answer.temperature_sent,
-                sample_key=spec.sample_key,
-                attempt=attempt,
-                response_format=answer.kind,
-                messages=self.transcript.externalize(conversation),
-                response=answer.text,
-                finish_reason=answer.finish_reason,
-                ok=error is None,
-                error=error,
-                usage=answer.call_usage,
-                images_sent=answer.usage.images_sent,
-                latency_s=answer.usage.latency_s,
-                http_retries=answer.http_retries,
-                cached=answer.cached,
-                cache_key=answer.key,
-            )
-        )
+        if self.transcript is not None:
+            messages = self.transcript.externalize(conversation)
+            self.transcript.record(answer_entry(self.model, spec, attempt, answer, error, messages))
 
     def _transcribe_failure(
-        self, conversation: list[Message], spec: _AskSpec, attempt: int, err: LLMError
+        self, conversation: list[Message], spec: AskSpec, attempt: int, error: str
     ) -> None:
-        if self.transcript is None:
-            return
-        self.transcript.record(
-            TranscriptEntry(
-                stage=spec.stage,
-                model=self.model,
-                temperature=spec.temperature,
+        if self.transcript is not None:
+            kind: ResponseFormatKind = JSON_FORMATS[self._format_index] if spec.schema else "text"
+            entry = failure_entry(
+                self.model,
+                spec,
+                attempt,
+                response_format=kind,
                 temperature_sent=self._send_temperature,
-                sample_key=spec.sample_key,
-                attempt=attempt,
-                response_format=JSON_FORMATS[self._format_index] if spec.schema else "text",
                 messages=self.transcript.externalize(conversation),
-                ok=False,
-                error=str(err),
+                error=error,
             )
-        )
+            self.transcript.record(entry)
 
 
 def _sample_key(value: str | int | None) -> str | None:
