@@ -167,3 +167,26 @@ def test_a_floating_block_gets_no_support_warnings():
     (only,) = report(cuboid(0, 0, 30, CUBE))
     assert only.errors == [FLOATING]
     assert only.warnings == []
+
+
+def test_details_say_how_much_overhangs_and_how_far_the_centre_is_outside():
+    _, shifted = report(cuboid(0, 0, 12.5, CUBE), cuboid(10, 0, 37.5, CUBE))
+    assert shifted.details == ["overhang: 40% of the bottom face is beyond its supports"]
+    _, past = report(cuboid(0, 0, 12.5, CUBE), cuboid(15, 0, 37.5, CUBE))
+    assert past.details == [
+        "overhang: 60% of the bottom face is beyond its supports",
+        "com_outside_support: centre of mass 2.5 mm outside its support",
+    ]
+    (out,) = report(cuboid(200, 0, 12.5, CUBE))
+    assert out.details == [
+        "out_of_workspace: outside the build area (|x|, |y| <= 110 mm, top <= 400 mm)"
+    ]
+
+
+def test_a_bottom_exactly_the_contact_tolerance_above_a_surface_rests_on_it():
+    from idfra.config import CONTACT_TOL_MM
+
+    (low,) = report(cuboid(0, 0, 12.5 + CONTACT_TOL_MM, CUBE))
+    assert low.supports == [GROUND] and low.errors == []
+    _, upper = report(cuboid(0, 0, 12.5, CUBE), cuboid(0, 0, 37.5 + CONTACT_TOL_MM, CUBE))
+    assert upper.supports == [0] and upper.errors == []
