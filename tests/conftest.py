@@ -8,6 +8,9 @@ import pytest
 
 from tests.fake_openai_server import FakeOpenAIServer
 
+# session fixtures shared by several test packages: one Chromium, one set of real runs
+pytest_plugins = ("tests.browser", "tests.report.runs")
+
 
 @pytest.fixture
 def fake_openai() -> Iterator[FakeOpenAIServer]:

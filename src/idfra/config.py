@@ -264,10 +264,11 @@ SUCTION_MAX_FORCE_N = 1000.0  # holds jungle's 400 g slab through the arm's acce
 SUCTION_TOUCH_DISTANCE_M = 0.0005  # a contact point this close (or penetrating) is a touch
 
 # --- Blox-Net baseline -----------------------------------------------------------
-BLOXNET_CANDIDATES = 3  # independent designs
+BLOXNET_CANDIDATES = 10  # independent designs: the release's num_structures, its Fig. 3b
 BLOXNET_CORRECTIONS = 2  # correction rounds per design
 BLOXNET_MAX_CANDIDATES = 20
 BLOXNET_MAX_CORRECTIONS = 5
+BLOXNET_CORRECTION_TEMPERATURE = 0.0  # the release asks everything but the design at 0
 
 # --- evaluation (paper §IV) --------------------------------------------------------
 RECOGNITION_DISTRACTORS = 9  # the paper's best list length, N = 10

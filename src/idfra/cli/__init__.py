@@ -49,6 +49,9 @@ COMMAND_MODULES: tuple[str, ...] = (
     "robot",
     "schema",
     "evaluate",
+    "report",
+    "survey",
+    "experiment",
 )
 
 __all__ = ["COMMAND_MODULES", "main", "register_commands"]

@@ -12,6 +12,7 @@ import os
 import threading
 import time
 from collections.abc import Callable, Mapping, Sequence
+from contextlib import AbstractContextManager
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -96,6 +97,8 @@ class LLMClient:
         seed: Seeds the backoff jitter.
         sleep: Waits between retries (tests pass a recorder).
         env: Environment to read (default `os.environ`).
+        request_slot: Held around every HTTP request (a limit on requests in flight shared
+            with other clients, processes or hosts); None: no limit.
 
     Raises:
         ConfigError: neither a key nor a base URL, or a malformed base URL.
@@ -121,6 +124,7 @@ class LLMClient:
         seed: int = 0,
         sleep: Callable[[float], None] = time.sleep,
         env: Mapping[str, str] | None = None,
+        request_slot: Callable[[], AbstractContextManager[object]] | None = None,
     ) -> None:
         env = os.environ if env is None else env
         self.model = (model or DEFAULT_MODEL).strip()
@@ -160,6 +164,7 @@ class LLMClient:
             backoff=Backoff(backoff_base_s, backoff_max_s, retry_after_max_s, seed),
             redactor=self.redactor,
             sleep=sleep,
+            request_slot=request_slot,
         )
         self.transcript = Transcript(run_dir, redact=self.redactor) if run_dir else None
         self.cache = (

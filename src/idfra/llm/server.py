@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Mapping
+from contextlib import AbstractContextManager, nullcontext
 from typing import Any
 from urllib.parse import urlsplit
 
@@ -91,6 +92,7 @@ class ChatServer:
         backoff: The waits between retries.
         redactor: Secrets blanked out of every message and cause.
         sleep: Waits between retries (tests pass a recorder).
+        request_slot: Held around every request (a limit shared with other clients).
     """
 
     def __init__(
@@ -106,6 +108,7 @@ class ChatServer:
         backoff: Backoff,
         redactor: Redactor,
         sleep: Callable[[float], None] = time.sleep,
+        request_slot: Callable[[], AbstractContextManager[object]] | None = None,
     ) -> None:
         self.endpoint = endpoint
         self.timeout_s = timeout_s
@@ -115,6 +118,7 @@ class ChatServer:
         self.redactor = redactor
         self._backoff = backoff
         self._sleep = sleep
+        self._request_slot = request_slot
         http_client = openai.DefaultHttpx2Client(
             transport=DeadlineTransport(request_timeout_s), timeout=timeout_s
         )
@@ -148,8 +152,10 @@ class ChatServer:
             tries += 1
             refused: LLMError | None = None
             try:
-                raw = self._sdk.chat.completions.with_raw_response.create(**request)
-                return parse_completion(raw.content), retry
+                with self._request_slot() if self._request_slot else nullcontext():
+                    raw = self._sdk.chat.completions.with_raw_response.create(**request)
+                    body = raw.content
+                return parse_completion(body), retry
             except openai.APIStatusError as err:
                 status = err.status_code
                 detail = self.redactor.text(error_detail(err))
