@@ -17,6 +17,7 @@ from idfra.baseline.correction import (
 from idfra.baseline.stability import Instability
 from idfra.blocks import load_blockset
 from idfra.check import check_plan
+from idfra.config import BLOXNET_CORRECTION_TEMPERATURE
 from idfra.llm import LLMClient
 from tests.fake_openai_server import image_urls, message_texts
 from tests.plans import cuboid, plan
@@ -66,7 +67,7 @@ def test_the_correction_request_shows_the_plan_the_fall_and_two_marked_views(fak
     assert "a tower" in user and '"name": "tête"' in user and "-77.50" in user
     assert '"number_available"' in user  # the blocks it may use
     assert len(image_urls(request)) == len(CORRECTION_VIEWS) == 2
-    assert request["temperature"] == 0.25
+    assert request["temperature"] == BLOXNET_CORRECTION_TEMPERATURE
 
 
 def test_without_images_the_request_is_text_only(fake_openai):
