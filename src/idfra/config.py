@@ -276,3 +276,7 @@ RECOGNITION_TRIALS = 5
 RECOGNITION_TEMPERATURE = 0.0
 RECOGNITION_IMAGE_DETAIL: ImageDetail = "high"  # as the authors' script asked
 FEASIBILITY_BUILDS = 10  # builds per plan, the paper's Table II
+
+# --- lessons -------------------------------------------------------------------
+LESSONS_ENV = "IDFRA_LESSONS"  # the lessons database, when set
+DEFAULT_LESSONS_PATH = "~/.idfra/lessons.sqlite"

@@ -29,6 +29,7 @@ from idfra.llm.secrets import REDACTED, redact_url
 
 if TYPE_CHECKING:
     from idfra.agents.base import Agents
+    from idfra.lessons import LessonStore
     from idfra.llm import LLMClient
     from idfra.pipeline import RunConfig
 
@@ -193,17 +194,23 @@ def build_agents(
     config: RunConfig,
     run_dir: Path,
     server: ModelSettings | None = None,
+    lessons: LessonStore | None = None,
     request_slot: Callable[[], AbstractContextManager[object]] | None = None,
 ) -> Agents:
     """The agents a run config asks for (LLM agents share one client per run).
 
     The config's model and base URL win; the key (and a base URL's password) come from
-    `server` or the environment, never from disk. ``request_slot``: see `llm_client`.
+    `server` or the environment, never from disk.
+
+    Args:
+        server: the model server settings of this command (for a password and the key).
+        lessons: the lessons database the agents read (None: no lessons).
+        request_slot: see `llm_client`.
     """
     if config.agent == AgentKind.offline:
         from idfra.agents.offline import offline_agents
 
-        return offline_agents(seed=config.seed)
+        return offline_agents(seed=config.seed, lessons=lessons)
     from idfra.agents.llm import llm_agents
 
     server = server or ModelSettings.layered()
@@ -221,4 +228,5 @@ def build_agents(
         snap=config.snap,
         image_detail=config.image_detail,
         max_keyframes=config.max_keyframes,
+        lessons=lessons,
     )

@@ -52,6 +52,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "report",
     "survey",
     "experiment",
+    "lessons",
 )
 
 __all__ = ["COMMAND_MODULES", "main", "register_commands"]

@@ -25,7 +25,7 @@ from typer._click import Parameter
 from typer._click import exceptions as click_errors
 from typer._click.core import ParameterSource
 
-from idfra.config import AgentKind
+from idfra.config import LESSONS_ENV, AgentKind
 from idfra.errors import IdfraError, InputError
 
 if TYPE_CHECKING:
@@ -36,6 +36,7 @@ __all__ = [
     "BaseUrlOption",
     "BlocksOption",
     "JsonOption",
+    "LessonsOption",
     "ModelOption",
     "PlanArgument",
     "RequestTimeoutOption",
@@ -110,6 +111,14 @@ RequestTimeoutOption = Annotated[
     ),
 ]
 PlanArgument = Annotated[Path, typer.Argument(metavar="PLAN", help="Plan file (JSON)")]
+LessonsOption = Annotated[
+    Path | None,
+    typer.Option(
+        "--lessons",
+        envvar=LESSONS_ENV,
+        help="Lessons database (SQLite; default ~/.idfra/lessons.sqlite)",
+    ),
+]
 
 
 def load_option_defaults(path: Path, group: Any) -> dict[str, dict[str, Any]]:
