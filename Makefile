@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 CHROMIUM := /usr/bin/chromium
 export PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD := 1
 
-.PHONY: setup demo test lint typecheck clean
+.PHONY: setup demo test lint typecheck mutation clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -32,8 +32,8 @@ demo: $(STAMP)
 	env -u OPENAI_API_KEY -u OPENAI_BASE_URL $(BIN)/idfra run "$(DEMO_TARGET)" --blocks $(DEMO_BLOCKS) --agent offline --lessons $(DEMO_LESSONS)
 
 lint: $(STAMP)
-	$(BIN)/ruff check src tests benchmarks
-	$(BIN)/ruff format --check src tests benchmarks
+	$(BIN)/ruff check src tests benchmarks scripts
+	$(BIN)/ruff format --check src tests benchmarks scripts
 
 typecheck: $(STAMP)
 	$(BIN)/mypy
@@ -41,5 +41,12 @@ typecheck: $(STAMP)
 test: $(STAMP) $(CHROMIUM) lint typecheck
 	$(BIN)/pytest
 
+MUTATION_MODULES ?= inventory geometry check evaluation baseline
+MUTATION_TIME_LIMIT ?= 1800
+
+# mutmut on each module against its own tests (scratch copies under .mutation/); prints scores
+mutation: $(STAMP)
+	$(BIN)/python scripts/mutation.py $(MUTATION_MODULES) --max-children 1 --time-limit $(MUTATION_TIME_LIMIT)
+
 clean:
-	rm -rf $(VENV) .pytest_cache .ruff_cache
+	rm -rf $(VENV) .pytest_cache .ruff_cache .mutation

@@ -107,8 +107,13 @@ def execute_command(
 
     plan = load_plan(plan_path)
     block_set = load_blockset(blocks)
-    out_dir = out if out is not None else default_out_dir(plan_path, plan.target)
-    _writable(out_dir)
+    if out is not None:
+        out_dir = out
+        _writable(out_dir)
+    else:  # a folder of its own: two builds started in the same second get two
+        from idfra.storage import create_new_dir
+
+        out_dir = create_new_dir(default_out_dir(plan_path, plan.target))
     if not json_out:
         stderr.print(f"building {len(plan.blocks)} blocks from {block_set.name} (seed {seed})")
     options = build_options(pose_noise_mm, pose_noise_deg, spawn_all)
@@ -123,12 +128,9 @@ def execute_command(
 
 
 def _writable(out_dir: Path) -> None:
-    from idfra.errors import InputError
+    from idfra.storage import make_dirs
 
-    try:
-        out_dir.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(f"--out {out_dir}: cannot create the directory ({exc.strerror})") from None
+    make_dirs(out_dir)  # an InputError naming the path when a file is in the way
 
 
 def _fmt(value: float | None, digits: int = 1) -> str:

@@ -117,6 +117,7 @@ class Loop:
             usage_before = usage_snapshot(self.agents)
             timings_before = dict(self.timings)
             started = time.perf_counter()
+            self.store.start_iteration(index)
             record = self._iteration(index, history)
             usage_after = usage_snapshot(self.agents)
             record.extras["figures"] = {

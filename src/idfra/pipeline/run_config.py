@@ -5,9 +5,10 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-from pydantic import BaseModel
+from pydantic import BaseModel, field_validator
 
 from idfra.config import DEFAULT_ITERATIONS, JUDGE_MAX_KEYFRAMES, LLM_IMAGE_DETAIL, ImageDetail
+from idfra.llm.secrets import redact_url
 
 if TYPE_CHECKING:
     from idfra.agents.base import IterationRecord
@@ -41,6 +42,12 @@ class RunConfig(BaseModel):
         if self.patience is not None:
             return self.patience
         return PATIENCE_DEFAULTS.get(self.agent, 0)
+
+    @field_validator("base_url")
+    @classmethod
+    def _without_password(cls, value: str | None) -> str | None:
+        # the file is shared with the run; a password is given again on resume
+        return None if value is None else redact_url(value)
 
 
 def unchanged_streak(records: Sequence[IterationRecord]) -> int:

@@ -9,19 +9,20 @@ iteration complete, ``iteration.json``. Every path stored in a run file goes thr
 
 from __future__ import annotations
 
-import json
+import warnings
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
-from pydantic import BaseModel
+from pydantic import BaseModel, ValidationError
 
 from idfra.agents.base import BuildSummary, Feedback, IterationRecord, Selection
 from idfra.check import CheckReport
 from idfra.errors import InputError
+from idfra.jsonfile import read_json_file
 from idfra.outcome import ExecutionResult
 from idfra.pipeline.run_config import RunConfig
 from idfra.plan import parse_plan
-from idfra.storage import write_json_atomic
+from idfra.storage import clear_dir, write_json_atomic
 
 COMPLETE_MARKER = "iteration.json"
 EXECUTION_FILE = "execution.json"
@@ -83,10 +84,24 @@ def relative_path(path: str | Path, folder: Path) -> str:
 
 
 def _read_json(path: Path) -> Any:
+    return read_json_file(path)
+
+
+ModelT = TypeVar("ModelT", bound=BaseModel)
+
+
+def _read_model(model: type[ModelT], path: Path) -> ModelT:
+    """A run file validated as `model`; any problem is an `InputError` naming the file."""
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError) as exc:
-        raise InputError(f"{path}: unreadable run file ({exc})") from None
+        return model.model_validate(_read_json(path))
+    except ValidationError as exc:
+        raise InputError(f"{path}: {_first_problem(exc)}") from None
+
+
+def _first_problem(exc: ValidationError) -> str:
+    error = exc.errors()[0]
+    field = ".".join(str(part) for part in error["loc"]) or "(top level)"
+    return f"field '{field}': {error['msg']}"
 
 
 # --- execution.json ----------------------------------------------------------------------
@@ -149,10 +164,26 @@ class RunStore:
         write_json_atomic(self.root / "config.json", config.model_dump(mode="json"))
 
     def load_config(self) -> RunConfig:
+        """The run's config.json; anything unreadable in it is one `InputError` naming it."""
         path = self.root / "config.json"
         if not path.is_file():
             raise InputError(f"{self.root}: not an idfra run directory (no config.json)")
-        return RunConfig.model_validate_json(path.read_text(encoding="utf-8"))
+        try:
+            return RunConfig.model_validate(_read_json(path))
+        except ValidationError as exc:
+            raise InputError(f"{path}: not a run config ({_first_problem(exc)})") from None
+
+    def start_iteration(self, index: int) -> None:
+        """Empty the folder of an iteration about to be (re)done, and unmark later ones.
+
+        A redone iteration must not keep files of its earlier attempt, and a later
+        iteration built on that attempt is no longer complete.
+        """
+        clear_dir(self.iteration_dir(index))
+        later = index + 1
+        while self.iteration_dir(later).is_dir():
+            (self.iteration_dir(later) / COMPLETE_MARKER).unlink(missing_ok=True)
+            later += 1
 
     def save_iteration(self, record: IterationRecord) -> None:
         folder = self.iteration_dir(record.index)
@@ -170,35 +201,46 @@ class RunStore:
                 "render": self.rel(record.render),
                 "extras": record.extras,
             },
+            durable=True,
         )
 
     def load_iterations(self) -> list[IterationRecord]:
+        """The complete iterations, in order, up to the first whose files cannot be read
+        (that one is redone, with a warning naming the file)."""
         records: list[IterationRecord] = []
         index = 0
         while (self.iteration_dir(index) / COMPLETE_MARKER).is_file():
-            folder = self.iteration_dir(index)
-            meta = _read_json(folder / COMPLETE_MARKER)
-            plan = parse_plan(_read_json(folder / "plan.json"), source=str(folder / "plan.json"))
-            check = CheckReport.model_validate(_read_json(folder / "check.json"))
-            build = load_build(folder)
-            feedback = None
-            if (folder / "feedback.json").is_file():
-                feedback = Feedback.model_validate(_read_json(folder / "feedback.json"))
-            render = self.root / meta["render"] if meta.get("render") else None
-            records.append(
-                IterationRecord(
-                    index=index,
-                    plan=plan,
-                    check=check,
-                    build=build,
-                    feedback=feedback,
-                    failed=meta.get("failed"),
-                    render=render,
-                    extras=meta.get("extras") or {},
-                )
-            )
+            try:
+                records.append(self._load_iteration(index))
+            except (InputError, ValidationError, KeyError, TypeError, ValueError) as exc:
+                problem = _first_problem(exc) if isinstance(exc, ValidationError) else str(exc)
+                warnings.warn(f"{problem}; iteration {index} is redone", stacklevel=2)
+                break
             index += 1
         return records
+
+    def _load_iteration(self, index: int) -> IterationRecord:
+        folder = self.iteration_dir(index)
+        meta = _read_json(folder / COMPLETE_MARKER)
+        if not isinstance(meta, dict):
+            raise InputError(f"{folder / COMPLETE_MARKER}: not an iteration record")
+        plan = parse_plan(_read_json(folder / "plan.json"), source=str(folder / "plan.json"))
+        check = _read_model(CheckReport, folder / "check.json")
+        build = load_build(folder)
+        feedback = None
+        if (folder / "feedback.json").is_file():
+            feedback = _read_model(Feedback, folder / "feedback.json")
+        render = self.root / meta["render"] if meta.get("render") else None
+        return IterationRecord(
+            index=index,
+            plan=plan,
+            check=check,
+            build=build,
+            feedback=feedback,
+            failed=meta.get("failed"),
+            render=render,
+            extras=meta.get("extras") or {},
+        )
 
     def write_summary(
         self,
@@ -257,7 +299,7 @@ class RunStore:
             stop=stop,
         )
         content = summary.model_dump(mode="json")
-        write_json_atomic(self.root / SUMMARY_FILE, content)
+        write_json_atomic(self.root / SUMMARY_FILE, content, durable=True)
         return content
 
     def load_summary(self) -> RunSummary:
