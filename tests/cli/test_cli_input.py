@@ -59,7 +59,7 @@ def test_a_file_name_with_a_newline_or_escape_stays_on_one_line(tmp_path):
 def test_control_characters_in_names_are_escaped_in_human_output(tmp_path):
     plan = tmp_path / "plan.json"
     plan.write_text(json.dumps([{**cuboid(0, 0, None, (25, 25, 25)), "name": "evil\x1b[31m\x00"}]))
-    done = idfra("check", str(plan), "-b", "giraffe")
+    done = idfra("check", str(plan), "-b", "giraffe", env={"COLUMNS": "200"})  # no wrapping
     assert done.returncode == 0, done.stderr
     assert "\x1b" not in done.stdout and "\x00" not in done.stdout
     assert "evil\\x1b[31m\\x00" in done.stdout

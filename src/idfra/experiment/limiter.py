@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any, Protocol
 
 from idfra.errors import LLMError
+from idfra.storage import make_dirs
 
 SLOT_WAIT_MAX_S = 900.0  # a request that finds no free slot this long fails (never hangs)
 SLOT_POLL_S = 0.02
@@ -45,7 +46,7 @@ class FileSlots:
     def slot(self) -> Iterator[int]:
         """Hold one slot (its index) until the block ends."""
         directory = Path(self.directory)
-        directory.mkdir(parents=True, exist_ok=True)
+        make_dirs(directory)
         deadline = time.monotonic() + self.wait_max_s
         start = os.getpid() % self.count  # spread first tries over the slots
         while True:

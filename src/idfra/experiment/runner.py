@@ -24,6 +24,7 @@ from idfra.experiment.record import (
 )
 from idfra.experiment.spec import ExperimentSpec
 from idfra.experiment.tasks import Task, TaskOutcome, TaskSettings, is_complete, plan_tasks
+from idfra.storage import make_dirs
 
 MAX_ATTEMPTS = 2  # a failed task is retried once
 
@@ -124,7 +125,7 @@ def run_experiment(
         InputError: the directory holds another spec; bad ``--workers`` / ``--address``.
     """
     root = Path(root)
-    root.mkdir(parents=True, exist_ok=True)
+    make_dirs(root)
     record = prepare_record(spec, root)
     sink = progress or ProgressSink()
     tasks = plan_tasks(spec)

@@ -23,6 +23,7 @@ from typing import Any
 from idfra.config import DEFAULT_LESSONS_PATH, LESSONS_ENV
 from idfra.errors import InputError
 from idfra.lessons.patterns import PLACEMENT_KINDS, Observation
+from idfra.storage import make_dirs
 
 SCHEMA_VERSION = 1
 BUSY_TIMEOUT_S = 30.0
@@ -119,7 +120,7 @@ class LessonStore:
     # --- opening --------------------------------------------------------------------------
     def _connect(self) -> sqlite3.Connection:
         try:
-            self.path.parent.mkdir(parents=True, exist_ok=True)
+            make_dirs(self.path.parent)
         except OSError as exc:
             raise InputError(f"{self.path}: cannot create the lessons folder ({exc})") from None
         conn = sqlite3.connect(self.path, timeout=BUSY_TIMEOUT_S, isolation_level=None)

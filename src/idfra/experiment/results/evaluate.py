@@ -25,7 +25,7 @@ from idfra.experiment.results.pairs import survey_pairs
 from idfra.experiment.results.table1 import Table1, aggregate, rank_designs, write_table1
 from idfra.experiment.results.table2 import feasibility, write_table2
 from idfra.experiment.spec import ExperimentSpec, evaluator_configured
-from idfra.storage import write_json_atomic
+from idfra.storage import make_dirs, write_json_atomic
 
 SUMMARY_FILE = "summary.json"
 EVALUATION_FILE = "evaluation.json"  # the evaluator model, its cost, the renders' fill
@@ -51,7 +51,7 @@ def evaluate_experiment(
     record = load_record(root)
     spec = record.parsed_spec(str(root))
     results = root / RESULTS_DIR
-    results.mkdir(parents=True, exist_ok=True)
+    make_dirs(results)
     designs = collect_designs(record, root)
     say(f"evaluating {len(designs)} designs of {len(record.tasks)} tasks")
     client = _evaluator(spec, results, env, request_slot)

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from idfra.experiment.results.designs import Design
-from idfra.storage import slugify, write_json_atomic
+from idfra.storage import make_dirs, slugify, write_json_atomic
 
 SURVEY_DIR = "survey"
 PAIRS_FILE = "pairs.json"
@@ -50,7 +50,7 @@ def survey_pairs(designs: Sequence[Design], results: Path, *, seed: int) -> dict
         for method, chosen in zip(PAIRED_METHODS, both, strict=True):
             assert chosen is not None
             name = f"{slugify(design.target)}-{design.run}-{method}.png"
-            (folder / IMAGES_DIR).mkdir(parents=True, exist_ok=True)
+            make_dirs(folder / IMAGES_DIR)
             shutil.copyfile(chosen.render, folder / IMAGES_DIR / name)
             sides.append({"method": method, "image": f"{IMAGES_DIR}/{name}"})
         if not left_first(seed, design.target, design.run):
