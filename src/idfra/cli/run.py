@@ -196,8 +196,10 @@ def run_command(
         stderr.print(f"run directory: {store.root}", highlight=False)
         if summary.get("stop"):
             stderr.print(f"stopped: {summary['stop']['reason']}", highlight=False)
+        chosen = store.iteration_dir(selected).relative_to(store.root)
         stderr.print(
-            f"final plan: {store.root / 'final_plan.json'} (iteration {selected})", highlight=False
+            f"final plan: {store.root / 'final_plan.json'} (iteration {selected + 1}, {chosen})",
+            highlight=False,
         )
         shape = _shape_score(store.iteration_dir(selected))
         if shape is not None:
