@@ -2,6 +2,8 @@
 
 The child never inherits a model configuration from the shell that runs the tests: every
 ``OPENAI_*`` and ``IDFRA_*`` variable is removed, and only what a test passes in ``env`` is set.
+The one exception is ``IDFRA_LESSONS``, which the test session points at a temporary file so
+that no child reads or writes the user's lessons database.
 """
 
 from __future__ import annotations
@@ -15,12 +17,13 @@ from collections.abc import Iterator, Mapping
 from typing import Any
 
 MODEL_ENV_PREFIXES = ("OPENAI_", "IDFRA_")
+KEPT_ENV = frozenset({"IDFRA_LESSONS"})  # where lessons go: the session's temporary file
 DEFAULT_TIMEOUT_S = 120.0
 
 
 def is_model_env(name: str) -> bool:
     """True for the variables that configure a model server or idfra itself."""
-    return name.startswith(MODEL_ENV_PREFIXES)
+    return name.startswith(MODEL_ENV_PREFIXES) and name not in KEPT_ENV
 
 
 def clean_env(env: Mapping[str, str] | None = None) -> dict[str, str]:

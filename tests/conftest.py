@@ -12,6 +12,15 @@ from tests.fake_openai_server import FakeOpenAIServer
 pytest_plugins = ("tests.browser", "tests.report.runs")
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _session_lessons_in_tmp(tmp_path_factory: pytest.TempPathFactory) -> Iterator[None]:
+    """Session fixtures (real runs made once) write no lessons to the user's database either."""
+    folder = tmp_path_factory.mktemp("session-lessons")
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("IDFRA_LESSONS", str(folder / "lessons.sqlite"))
+        yield
+
+
 @pytest.fixture(autouse=True)
 def _lessons_in_tmp(
     tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch
