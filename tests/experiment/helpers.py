@@ -118,3 +118,24 @@ def experiment_dir(
         records.append(record)
     save_record(root, ExperimentRecord(spec=spec_json(parsed), tasks=records))
     return root
+
+
+FIRST, LAST = "Aardvark den", "Zzyzx tower"  # sort before and after every pool name
+
+
+def two_target_spec(base_url: str | None, runs: int = 2) -> dict[str, Any]:
+    """Two targets that sort before and after every pool name, ranked at N = 5 and 10."""
+    value: dict[str, Any] = {
+        "name": "t1",
+        "targets": [{"target": FIRST, "blocks": "giraffe"}, {"target": LAST, "blocks": "house"}],
+        "runs": runs,
+        "agent": "offline",
+        "model": "designer-model",
+        "max_concurrent_requests": 1,  # rankings in order: the scripted invalid one is known
+        "idfra": {"iterations": 2},
+        "recognition": {"n": [5, 10], "trials": 2, "model": "judge-model"},
+        "feasibility": {"targets": []},
+    }
+    if base_url:
+        value["recognition"]["base_url"] = base_url
+    return value

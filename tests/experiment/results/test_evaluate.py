@@ -7,30 +7,13 @@ import json
 from pathlib import Path
 
 from idfra.experiment import evaluate_experiment
-from tests.experiment.helpers import experiment_dir
-
-FIRST, LAST = "Aardvark den", "Zzyzx tower"  # sort before and after every pool name
-
-
-def spec(base_url: str | None, runs: int = 2) -> dict:
-    value: dict = {
-        "name": "t1",
-        "targets": [{"target": FIRST, "blocks": "giraffe"}, {"target": LAST, "blocks": "house"}],
-        "runs": runs,
-        "agent": "offline",
-        "model": "designer-model",
-        "max_concurrent_requests": 1,  # rankings in order: the scripted invalid one is known
-        "idfra": {"iterations": 2},
-        "recognition": {"n": [5, 10], "trials": 2, "model": "judge-model"},
-        "feasibility": {"targets": []},
-    }
-    if base_url:
-        value["recognition"]["base_url"] = base_url
-    return value
+from tests.experiment.helpers import FIRST, LAST, experiment_dir, two_target_spec
 
 
 def test_without_a_model_table1_is_not_assessed_and_the_rest_is_written(tmp_path: Path):
-    root = experiment_dir(tmp_path / "exp", spec(None, 1), [(0, True, True), (1, True, True)])
+    root = experiment_dir(
+        tmp_path / "exp", two_target_spec(None, 1), [(0, True, True), (1, True, True)]
+    )
     summary = evaluate_experiment(root, env={})
     assert set(summary) == {"spec", "tasks", "table1", "table2", "fig5", "cost_usd"}
     assert summary["tasks"] == {"total": 4, "completed": 4, "failed": 0}

@@ -7,27 +7,8 @@ from pathlib import Path
 
 from idfra.evaluation.distractors import all_names
 from idfra.experiment import evaluate_experiment
-from tests.experiment.helpers import experiment_dir
+from tests.experiment.helpers import FIRST, LAST, experiment_dir, two_target_spec
 from tests.fake_openai_server import FakeOpenAIServer, alphabetical_ranker, is_reask, shown_names
-
-FIRST, LAST = "Aardvark den", "Zzyzx tower"  # sort before and after every pool name
-
-
-def spec(base_url: str | None, runs: int = 2) -> dict:
-    value: dict = {
-        "name": "t1",
-        "targets": [{"target": FIRST, "blocks": "giraffe"}, {"target": LAST, "blocks": "house"}],
-        "runs": runs,
-        "agent": "offline",
-        "model": "designer-model",
-        "max_concurrent_requests": 1,  # rankings in order: the scripted invalid one is known
-        "idfra": {"iterations": 2},
-        "recognition": {"n": [5, 10], "trials": 2, "model": "judge-model"},
-        "feasibility": {"targets": []},
-    }
-    if base_url:
-        value["recognition"]["base_url"] = base_url
-    return value
 
 
 def test_table1_counts_an_answer_that_stays_invalid_as_rank_n(tmp_path: Path):
@@ -38,7 +19,7 @@ def test_table1_counts_an_answer_that_stays_invalid_as_rank_n(tmp_path: Path):
         server.default = alphabetical_ranker(
             invalid=lambda shown: len(shown) == 5 and FIRST in shown
         )
-        root = experiment_dir(tmp_path / "exp", spec(server.url), [(0, True, True)] * 2)
+        root = experiment_dir(tmp_path / "exp", two_target_spec(server.url), [(0, True, True)] * 2)
         summary = evaluate_experiment(root, env={})
         asked = [r for r in server.requests if not is_reask(r)]
     assert summary["table1"] == [

@@ -116,9 +116,8 @@ class OfflineReplanner:
     """Rule-based repairs and design search (the ``Replanner`` protocol).
 
     Args:
-        lessons: the lessons database, whose repeated failures rule moves out.
-        variants: the Designer's compositions for a target and block set (the "change
-            variant" move); None leaves that move out.
+        lessons, variants: as for ``DesignSearch``, which the Replanner runs after a build
+            that stood.
     """
 
     def __init__(
@@ -127,8 +126,7 @@ class OfflineReplanner:
         variants: Callable[[Context], list[tuple[str, AssemblyPlan]]] | None = None,
     ) -> None:
         self.log: list[str] = []  # what the last replan tried and chose, for notes and tests
-        self.lessons = lessons
-        self.search = DesignSearch(lessons, variants)
+        self.search = DesignSearch(lessons, variants)  # holds the lessons and the variants
         self._extras: dict[int, dict[str, object]] = {}
 
     def extras_for(self, index: int) -> dict[str, object]:
