@@ -74,3 +74,10 @@ def test_schema_describes_blocks():
     schema = plan_json_schema()
     assert "blocks" in schema["properties"]
     assert "PlacedBlock" in schema["$defs"]
+
+
+def test_an_alpha_beyond_255_is_refused_even_with_a_0_to_1_colour() -> None:
+    block = cuboid(0, 0, None, (25, 25, 25))
+    block["color"] = [0.0, 0.0, 0.0, 300.0]
+    with pytest.raises(PlanError, match=r"block 0: field 'color': .*0\.\.1"):
+        parse_plan([block], source="plan.json")

@@ -145,9 +145,9 @@ class PlacedBlock(BaseModel):
         numbers = [float(v) for v in value]
         if any(not math.isfinite(v) or v < 0 for v in numbers):
             raise ValueError("color components must be finite and non-negative")
+        if any(v > 255.0 for v in numbers):
+            raise ValueError("color components must lie in 0..1 (or 0..255)")
         if any(v > 1.0 for v in numbers[:3]):  # 0..255 colours, a common slip
-            if any(v > 255.0 for v in numbers):
-                raise ValueError("color components must lie in 0..1 (or 0..255)")
             numbers[:3] = [v / 255.0 for v in numbers[:3]]
             if len(numbers) == 4 and numbers[3] > 1.0:
                 numbers[3] /= 255.0
