@@ -28,6 +28,9 @@ FUZZ = settings(
     deadline=None,  # the shared machine's timing varies; pytest's timeout bounds a test
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
     print_blob=True,
+    # the suite draws the same examples on every run, so CI is decided by the code, not by
+    # chance; benchmarks/fuzz.py (which sets the variable above) explores at random
+    derandomize=EXAMPLES_ENV not in os.environ,
 )
 
 # --- valid values ---------------------------------------------------------------------------
