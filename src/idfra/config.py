@@ -86,6 +86,7 @@ class PhysicsParams(_Validated):
     """Paper defaults for the PyBullet world (DESIGN §4)."""
 
     SIGNED: ClassVar[frozenset[str]] = frozenset({"gravity"})
+    NON_NEGATIVE: ClassVar[frozenset[str]] = frozenset({"restitution"})
 
     dt: float = 1.0 / 480.0
     gravity: float = -9.81
@@ -101,6 +102,23 @@ class PhysicsParams(_Validated):
     rest_drift_rad: float = 0.001
     rest_check_seconds: float = 1.0 / 60.0
     sleep_speed: float = 0.001  # bodies slower than this (m/s, rad/s) may sleep
+    # --- contact model, calibrated against rigid statics (benchmarks/sim_calibration.py)
+    # Bullet rounds every convex shape by its collision margin (default 1 mm); a rounded
+    # edge moves a resting block's outermost contact inwards and tips it before its centre
+    # of mass leaves the support (a cylinder on a cube: 1.25 mm early). 0.03 mm keeps the
+    # edges sharp to well within the statics' resolution; far smaller margins make the
+    # cylinder's contact search noisy again (0.001 mm: 0.34 mm early)
+    collision_margin_m: float = 3e-5
+    # the sequential-impulse solver's passes per step: a stack of n blocks passes its load
+    # down one contact per pass, and with PyBullet's 50 an off-centre 5-high tower's edge
+    # contacts stay under-loaded, so it leans and tips 0.6 mm early; 200 converges
+    solver_iterations: int = 200
+    # share of a contact's penetration corrected per step: PyBullet's 0.2 lets the loaded
+    # edge of a staggered stack sink more than the other, a lean that grows into a topple;
+    # 0.8 removes it within a few steps without making contacts bounce
+    contact_erp: float = 0.8
+    # wood and PLA blocks set down gently do not bounce: perfectly inelastic impacts
+    restitution: float = 0.0
 
 
 @dataclass(frozen=True)

@@ -27,6 +27,7 @@ from idfra.config import (
 )
 from idfra.plan import AssemblyPlan, PlacedBlock
 from idfra.sim.bodies import create_block_body
+from idfra.sim.contact import configure_solver, configure_surface
 from idfra.sim.settle import settle
 
 GROUND_HALF_EXTENT_M = 5.0
@@ -77,8 +78,7 @@ class StabilityWorld:
         self.params = params
         self.visual = visual
         self.client = BulletClient()
-        self.client.setGravity(0.0, 0.0, params.gravity)
-        self.client.setTimeStep(params.dt)
+        configure_solver(self.client, params)
         half = [GROUND_HALF_EXTENT_M, GROUND_HALF_EXTENT_M, 0.05]
         ground_shape = self.client.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half)
         ground_visual = -1
@@ -91,6 +91,7 @@ class StabilityWorld:
             0.0, ground_shape, ground_visual, [0.0, 0.0, -0.05]
         )
         self.client.changeDynamics(self.ground, -1, lateralFriction=params.lateral_friction)
+        configure_surface(self.client, self.ground, params)
         self.bodies: list[int] = []
         self.poses: list[tuple[tuple[float, float, float], tuple[float, ...]]] = []
 

@@ -13,6 +13,7 @@ from typing import Any
 from idfra.blocks import Shape, volume_m3
 from idfra.bullet import BulletClient, pybullet
 from idfra.config import PhysicsParams
+from idfra.sim.contact import configure_surface
 
 
 def create_block_body(
@@ -61,4 +62,5 @@ def create_block_body(
         activationState=pybullet.ACTIVATION_STATE_ENABLE_SLEEPING,
         sleepThreshold=params.sleep_speed,
     )
+    configure_surface(client, body, params)
     return body

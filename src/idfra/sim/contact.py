@@ -1,0 +1,32 @@
+"""The contact model every world shares, calibrated against rigid statics.
+
+PyBullet's defaults round every edge and leave a stack's contact forces unconverged, so a
+simulated tower tips before its centre of mass leaves the support (``PhysicsParams``
+gives each setting and its physical reason). The stability check and the robot world
+both apply this model, so a plan is judged by the same contacts the robot builds on.
+"""
+
+from __future__ import annotations
+
+from idfra.bullet import BulletClient
+from idfra.config import PhysicsParams
+
+
+def configure_solver(client: BulletClient, params: PhysicsParams) -> None:
+    """Gravity, time step and the contact solver of a fresh world."""
+    client.setGravity(0.0, 0.0, params.gravity)
+    client.setTimeStep(params.dt)
+    client.setPhysicsEngineParameter(
+        numSolverIterations=params.solver_iterations,
+        contactERP=params.contact_erp,
+    )
+
+
+def configure_surface(client: BulletClient, body: int, params: PhysicsParams) -> None:
+    """The contact surface of a block or the table: sharp edges, no bounce."""
+    client.changeDynamics(
+        body,
+        -1,
+        collisionMargin=params.collision_margin_m,
+        restitution=params.restitution,
+    )
