@@ -3,7 +3,9 @@
 Runs inventory allocation, geometry and the stability checks, and reports per block.
 Stability is judged two ways (``Stability``): the simulation (``physics``: settle, measure
 drift) and exact static equilibrium (``statics``: do contact forces exist?). With both, a
-prefix of the build order that statics proves to stand is not simulated again.
+prefix of the build order that statics proves to stand is not simulated again, and a plan
+that statics proves far from tipping at every step (``PROVEN_MARGIN_MM``) is simulated
+only briefly (a longer run would find it standing too).
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from typing import Any
 from pydantic import BaseModel, Field
 
 from idfra.blocks import BlockSet
+from idfra.config import PROVEN_MARGIN_MM, PROVEN_SETTLE_SECONDS
 from idfra.geometry import analyse, resolve_heights
 from idfra.inventory import Allocation, allocate
 from idfra.physics import (
@@ -23,7 +26,8 @@ from idfra.physics import (
     check_stable_in_order,
 )
 from idfra.plan import AssemblyPlan
-from idfra.statics import EquilibriumResult, check_equilibrium, prefix_equilibria
+from idfra.stack_proof import StackProof, prefix_statics
+from idfra.statics import EquilibriumResult, check_equilibrium
 
 
 class Stability(StrEnum):
@@ -95,6 +99,17 @@ def _in_order(
     return check_stable_in_order(resolved, proven=proven)
 
 
+def _simulate(plan: AssemblyPlan, proof: StackProof | None) -> StabilityResult:
+    """The whole-plan simulation: brief where statics proved every prefix with room to
+    spare, in full otherwise (and whenever the brief run saw a block move)."""
+    least = proof.least_margin_mm if proof is not None else None
+    if least is not None and least >= PROVEN_MARGIN_MM:
+        brief = check_stability(plan, max_seconds=PROVEN_SETTLE_SECONDS)
+        if brief.stable:
+            return brief
+    return check_stability(plan)
+
+
 def check_plan(
     plan: AssemblyPlan,
     blockset: BlockSet,
@@ -114,16 +129,17 @@ def check_plan(
     result: StabilityResult | None = None
     prefixes: list[EquilibriumResult] | None = None
     whole: EquilibriumResult | None = None
+    proof: StackProof | None = None
     in_order: bool | None = None
     if physics and resolved.blocks:
         if mode.solves_statics:
             if len(resolved.blocks) <= MAX_PREFIX_CHECK_BLOCKS:
-                prefixes = prefix_equilibria(resolved)
+                prefixes, proof = prefix_statics(resolved)
                 whole = prefixes[-1]
             else:  # as the simulation: very large plans are judged whole only
                 whole = check_equilibrium(resolved)
         if mode.simulates:
-            result = check_stability(resolved)
+            result = _simulate(resolved, proof)
         in_order = _in_order(resolved, result, prefixes, mode)
     blocks = []
     for block, alloc, geo in zip(resolved.blocks, allocation.blocks, geometry, strict=True):

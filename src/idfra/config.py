@@ -138,6 +138,17 @@ class Temperatures(_Validated):
 
 
 PHYSICS = PhysicsParams()
+
+# --- the fast stability check (check_plan, ``both``) ---------------------------------
+# a stack proof needs every carried centre of mass this far inside its support (mm): far
+# above the LP's tolerance, so a proven prefix is one the LP also finds in equilibrium
+STACK_PROOF_TOL_MM = 1e-3
+# a plan whose every prefix statics proves this far from tipping (mm) is simulated only
+# briefly: the calibrated simulation tips stacks within 0.3 mm of the rigid boundary, so
+# with 2 mm to spare it keeps them standing, and a short run measures the drift it reports
+PROVEN_MARGIN_MM = 2.0
+PROVEN_SETTLE_SECONDS = 0.05  # the short run: long enough for contacts to take the load
+POOLED_CLIENTS = 4  # idle PyBullet clients kept per thread for the next stability world
 TEMPERATURES = Temperatures()
 JUDGE_MAX_KEYFRAMES = 8  # placement keyframes shown to the Judge (the final views come on top)
 DEFAULT_ITERATIONS = 10

@@ -1,19 +1,20 @@
 """Static stability: spawn every block at its planned pose, let gravity act, measure drift.
 
-A fresh PyBullet world per check (DESIGN §7: no global simulator state) with the paper's
-parameters (DESIGN §4). A plan is ``stable`` iff after settling every block stayed within
-``PLACE_TOL_MM`` and ``PLACE_TOL_RAD`` of where it started; ``stable_in_order`` iff every
-prefix of the build order is stable on its own (what the robot meets while building).
+An empty PyBullet world per check (DESIGN §7: no global simulator state) with the paper's
+parameters (DESIGN §4) and the calibrated contact model (``sim.contact``). A closed world's
+client is reset and kept for the thread's next world (connecting costs more than a short
+check); a world owns its client alone while it is open. A plan is ``stable`` iff after
+settling every block stayed within ``PLACE_TOL_MM`` and ``PLACE_TOL_RAD`` of where it
+started; ``stable_in_order`` iff every prefix of the build order is stable on its own (what
+the robot meets while building).
 """
 
 from __future__ import annotations
 
 import math
+import threading
 from collections.abc import Sequence
 from dataclasses import dataclass
-
-import numpy as np
-from scipy.spatial.transform import Rotation
 
 from idfra.blocks import volume_m3
 from idfra.bullet import BulletClient, pybullet
@@ -21,6 +22,7 @@ from idfra.config import (
     PHYSICS,
     PLACE_TOL_MM,
     PLACE_TOL_RAD,
+    POOLED_CLIENTS,
     RENDER_TABLE_RGBA,
     TABLE_HALF_EXTENT_M,
     PhysicsParams,
@@ -28,11 +30,35 @@ from idfra.config import (
 from idfra.plan import AssemblyPlan, PlacedBlock
 from idfra.sim.bodies import create_block_body
 from idfra.sim.contact import configure_solver, configure_surface
-from idfra.sim.settle import settle
+from idfra.sim.settle import settle, turn_angle
 
 GROUND_HALF_EXTENT_M = 5.0
 # Beyond this many blocks the prefix-by-prefix check is skipped (reported as unknown).
 MAX_PREFIX_CHECK_BLOCKS = 60
+
+
+class _ClientPool(threading.local):
+    """Idle, reset clients of this thread."""
+
+    def __init__(self) -> None:
+        self.idle: list[BulletClient] = []
+
+
+_POOL = _ClientPool()
+
+
+def _take_client() -> BulletClient:
+    return _POOL.idle.pop() if _POOL.idle else BulletClient()
+
+
+def _give_back(client: BulletClient) -> None:
+    if client.id < 0:
+        return
+    if len(_POOL.idle) >= POOLED_CLIENTS:
+        client.disconnect()
+        return
+    client.resetSimulation()
+    _POOL.idle.append(client)
 
 
 @dataclass(frozen=True)
@@ -77,7 +103,8 @@ class StabilityWorld:
         """
         self.params = params
         self.visual = visual
-        self.client = BulletClient()
+        self.client = _take_client()
+        self._open = True
         configure_solver(self.client, params)
         half = [GROUND_HALF_EXTENT_M, GROUND_HALF_EXTENT_M, 0.05]
         ground_shape = self.client.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half)
@@ -120,14 +147,16 @@ class StabilityWorld:
         result = []
         for body, (position, orientation) in zip(self.bodies, self.poses, strict=True):
             now_pos, now_orn = self.client.getBasePositionAndOrientation(body)
-            moved = 1000.0 * float(np.linalg.norm(np.subtract(now_pos, position)))
-            turn = Rotation.from_quat(now_orn) * Rotation.from_quat(orientation).inv()
-            result.append(BlockDrift(moved, float(turn.magnitude())))
+            moved = 1000.0 * math.dist(now_pos, position)
+            result.append(BlockDrift(moved, turn_angle(now_orn, orientation)))
         return result
 
-    def settle(self, *, stop_when_unstable: bool) -> StabilityResult:
+    def settle(
+        self, *, stop_when_unstable: bool, max_seconds: float | None = None
+    ) -> StabilityResult:
         """Step until everything rests (the drift rule of ``sim.settle``), a block leaves
-        tolerance (when asked to stop then), or the settle time runs out."""
+        tolerance (when asked to stop then), or the settle time (``max_seconds``, else
+        ``params.settle_seconds``) runs out."""
 
         def left_tolerance() -> bool:
             return not all(d.stayed for d in self.drifts())
@@ -137,6 +166,7 @@ class StabilityWorld:
             self.bodies,
             self.params,
             self._step,
+            max_seconds=max_seconds,
             stop=left_tolerance if stop_when_unstable else None,
         )
         drifts = self.drifts()
@@ -147,7 +177,9 @@ class StabilityWorld:
             self.client.stepSimulation()
 
     def close(self) -> None:
-        self.client.disconnect()
+        if self._open:
+            self._open = False
+            _give_back(self.client)
 
     def __enter__(self) -> StabilityWorld:
         return self
@@ -156,12 +188,18 @@ class StabilityWorld:
         self.close()
 
 
-def check_stability(plan: AssemblyPlan, params: PhysicsParams = PHYSICS) -> StabilityResult:
-    """The whole plan at once: does every block stay where it was planned?"""
+def check_stability(
+    plan: AssemblyPlan, params: PhysicsParams = PHYSICS, *, max_seconds: float | None = None
+) -> StabilityResult:
+    """The whole plan at once: does every block stay where it was planned?
+
+    Args:
+        max_seconds: settle at most this long (``params.settle_seconds`` when None).
+    """
     with StabilityWorld(params) as world:
         for block in plan.blocks:
             world.add(block)
-        return world.settle(stop_when_unstable=False)
+        return world.settle(stop_when_unstable=False, max_seconds=max_seconds)
 
 
 def check_stable_in_order(
@@ -182,6 +220,8 @@ def check_stable_in_order(
     if n > MAX_PREFIX_CHECK_BLOCKS:
         return None
     last = n - 1 if skip_full else n
+    if proven is not None and all(proven[:last]):
+        return True  # nothing left to simulate
     with StabilityWorld(params) as world:
         for k, block in enumerate(plan.blocks[:last]):
             world.add(block)

@@ -28,7 +28,7 @@ class SettleOutcome:
     stopped: bool  # ``stop`` returned True
 
 
-def _turn_angle(a: Sequence[float], b: Sequence[float]) -> float:
+def turn_angle(a: Sequence[float], b: Sequence[float]) -> float:
     """Angle (rad) between two unit quaternions (xyzw)."""
     dot = abs(sum(x * y for x, y in zip(a, b, strict=True)))
     return 2.0 * math.acos(min(1.0, dot))
@@ -39,7 +39,7 @@ def drift_within(
 ) -> bool:
     """Did every body move at most ``drift_mm`` and turn at most ``drift_rad``?"""
     for (p0, q0), (p1, q1) in zip(before, after, strict=True):
-        if 1000.0 * math.dist(p0, p1) > drift_mm or _turn_angle(q0, q1) > drift_rad:
+        if 1000.0 * math.dist(p0, p1) > drift_mm or turn_angle(q0, q1) > drift_rad:
             return False
     return True
 

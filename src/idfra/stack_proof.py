@@ -1,0 +1,124 @@
+"""A proof of equilibrium without the LP, for stacks where every block has one support.
+
+When each block of a prefix rests on exactly one surface (the table or one block below it)
+and no side faces touch, the contacts form a tree and the rigid-block statics has a
+closed form: the contact under a block carries the weight of everything it holds, so
+equilibrium exists iff the centre of mass of every block and all it carries lies over the
+convex hull of that contact (pure normal forces at the hull's vertices then balance every
+block, and they lie inside every friction cone). The proof is only sufficient: a prefix it
+cannot prove (a bridge, a side contact, a block past its edge) goes to the LP.
+
+``margin`` is how far inside its hull the least-inside centre of mass lies (mm): how far
+the structure is from tipping at its weakest joint.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from shapely.geometry import MultiPoint, Point
+
+from idfra.config import PHYSICS, STACK_PROOF_TOL_MM, PhysicsParams
+from idfra.plan import AssemblyPlan
+from idfra.statics import (
+    GROUND_BODY,
+    Contact,
+    EquilibriumResult,
+    RigidBlock,
+    plan_contacts,
+    prefix_equilibria,
+)
+
+
+@dataclass(frozen=True)
+class StackProof:
+    """Per prefix (entry k: blocks 0..k), the proven margin (mm), or None where no proof."""
+
+    margins_mm: list[float | None]
+
+    @property
+    def all_proven(self) -> bool:
+        return all(m is not None for m in self.margins_mm)
+
+    @property
+    def least_margin_mm(self) -> float | None:
+        """The smallest margin over every prefix; None unless every prefix is proven."""
+        if not self.all_proven or not self.margins_mm:
+            return None
+        return min(m for m in self.margins_mm if m is not None)
+
+
+def _supports(contacts: list[Contact], n: int) -> list[Contact | None] | None:
+    """The one bottom contact of every block (None: unsupported); None if not a tree."""
+    supports: list[Contact | None] = [None] * n
+    for contact in contacts:
+        if abs(float(contact.normal[2]) - 1.0) > 1e-9:
+            return None  # side faces touch: forces may be shared sideways
+        if supports[contact.body] is not None:
+            return None  # two supports: statically indeterminate
+        supports[contact.body] = contact
+    return supports
+
+
+def _hull_margin_mm(contact: Contact, com_xy: np.ndarray) -> float:
+    """Signed distance (mm) of a point inside the contact's hull (negative: outside)."""
+    hull = MultiPoint([tuple(p[:2]) for p in contact.points_m]).convex_hull
+    point = Point(float(com_xy[0]), float(com_xy[1]))
+    if hull.geom_type != "Polygon":
+        return -1000.0 * float(hull.distance(point))  # a degenerate contact holds nothing
+    distance = 1000.0 * float(hull.exterior.distance(point))
+    return distance if hull.contains(point) else -distance
+
+
+def _prefix_margin(
+    blocks: list[RigidBlock], supports: list[Contact | None], k: int
+) -> float | None:
+    """The margin of blocks 0..k-1, or None if they are not a proven tree."""
+    parent = []
+    for i in range(k):
+        support = supports[i]
+        if support is None or support.other >= k:
+            return None  # its support is not built yet: only the LP can judge it
+        parent.append(support.other)
+    depth = [0] * k
+    for i in range(k):
+        j, steps = i, 0
+        while parent[j] != GROUND_BODY:
+            j = parent[j]
+            steps += 1
+            if steps > k:
+                return None  # a cycle of supports: not a stack
+        depth[i] = steps
+    mass = np.array([b.mass_kg for b in blocks[:k]])
+    moment = np.array([b.mass_kg * b.com_m[:2] for b in blocks[:k]])
+    margin = float("inf")
+    for i in sorted(range(k), key=lambda i: -depth[i]):  # children before their supports
+        support = supports[i]
+        assert support is not None
+        margin = min(margin, _hull_margin_mm(support, moment[i] / mass[i]))
+        if parent[i] != GROUND_BODY:
+            mass[parent[i]] += mass[i]
+            moment[parent[i]] += moment[i]
+    return margin if margin > STACK_PROOF_TOL_MM else None
+
+
+def prove_stack(plan: AssemblyPlan, params: PhysicsParams = PHYSICS) -> StackProof:
+    """Prove every prefix of the build order that is a stack standing inside its supports."""
+    blocks, contacts = plan_contacts(plan, params)
+    supports = _supports(contacts, len(blocks))
+    if supports is None:
+        return StackProof([None] * len(blocks))
+    return StackProof([_prefix_margin(blocks, supports, k) for k in range(1, len(blocks) + 1)])
+
+
+def prefix_statics(
+    plan: AssemblyPlan, params: PhysicsParams = PHYSICS
+) -> tuple[list[EquilibriumResult], StackProof]:
+    """Equilibrium of every prefix: proven in closed form where the whole plan is a proven
+    stack, else by the LP (``statics.prefix_equilibria``); and the proof."""
+    proof = prove_stack(plan, params)
+    if not proof.all_proven:
+        return prefix_equilibria(plan, params), proof
+    n = len(proof.margins_mm)
+    return [EquilibriumResult(True, [], [0.0] * (k + 1)) for k in range(n)], proof

@@ -1,0 +1,71 @@
+import pytest
+
+from idfra.statics import prefix_equilibria
+from idfra.stack_proof import prefix_statics, prove_stack
+from tests.plans import cuboid, cylinder, plan
+
+POST = (25, 25, 50)
+CUBE = (25, 25, 25)
+
+
+def test_a_cube_on_a_post_is_proven_with_its_distance_to_the_edge():
+    # the cube's centre 5 mm out: 7.5 mm from the post's edge; the post carries both,
+    # their centre of mass 5/3 mm out, 10.83 mm inside the post's footprint on the table
+    proof = prove_stack(plan(cuboid(0, 0, 25, POST), cuboid(5, 0, 62.5, CUBE)))
+    assert proof.margins_mm == [pytest.approx(12.5), pytest.approx(7.5)]
+    assert proof.least_margin_mm == pytest.approx(7.5)
+    assert proof.all_proven
+
+
+def test_the_carried_weight_counts_on_the_lower_joint():
+    # two cubes each 8 mm further out: the top one alone is 4.5 mm inside the middle, but the
+    # middle carries it, their centre of mass 12 mm out: 0.5 mm inside the bottom's edge
+    proof = prove_stack(
+        plan(cuboid(0, 0, 12.5, CUBE), cuboid(8, 0, 37.5, CUBE), cuboid(16, 0, 62.5, CUBE))
+    )
+    assert proof.margins_mm[2] == pytest.approx(0.5)
+    assert proof.margins_mm[1] == pytest.approx(4.5)
+
+
+def test_a_block_past_its_edge_is_not_proven():
+    proof = prove_stack(plan(cuboid(0, 0, 25, POST), cuboid(13, 0, 62.5, CUBE)))
+    assert proof.margins_mm[0] == pytest.approx(12.5)
+    assert proof.margins_mm[1] is None
+    assert not proof.all_proven and proof.least_margin_mm is None
+
+
+def test_a_block_built_before_its_support_is_proven_only_once_the_support_is_there():
+    proof = prove_stack(plan(cuboid(0, 0, 62.5, CUBE), cuboid(0, 0, 25, POST)))
+    assert proof.margins_mm[0] is None
+    assert proof.margins_mm[1] == pytest.approx(12.5)
+
+
+def test_bridges_and_side_contacts_are_left_to_the_lp():
+    bridge = plan(
+        cuboid(-30, 0, 25, POST), cuboid(30, 0, 25, POST), cuboid(0, 0, 62.5, (100, 25, 25))
+    )
+    assert prove_stack(bridge).margins_mm == [None, None, None]
+    side_by_side = plan(cuboid(0, 0, 12.5, CUBE), cuboid(25, 0, 12.5, CUBE))
+    assert prove_stack(side_by_side).margins_mm == [None, None]
+
+
+def test_a_cylinder_is_measured_against_its_disc_and_what_it_stands_on():
+    # on the table: the disc's polygon, its inscribed radius 20 cos(pi / 64); on a cube 3 mm
+    # off centre: the cube's whole top lies under the disc, 9.5 mm from the near edge
+    alone = prove_stack(plan(cylinder(3, 0, 20, 20, 40)))
+    assert alone.margins_mm[0] == pytest.approx(19.976, abs=1e-3)
+    on_cube = prove_stack(plan(cuboid(0, 0, 12.5, CUBE), cylinder(3, 0, 45, 20, 40)))
+    assert on_cube.margins_mm[1] == pytest.approx(9.5)
+
+
+@pytest.mark.parametrize("offset", [0.0, 6.0, 12.0, 12.4, 12.6, 13.0, 20.0])
+def test_the_proof_and_the_lp_give_the_same_verdicts(offset):
+    blocks = plan(
+        cuboid(0, 0, 25, POST),
+        cuboid(offset, 0, 62.5, CUBE),
+        cuboid(offset / 2, 0, 87.5, CUBE),
+    )
+    lp = [p.equilibrium for p in prefix_equilibria(blocks)]
+    statics, proof = prefix_statics(blocks)
+    assert [p.equilibrium for p in statics] == lp
+    assert proof.all_proven == all(lp)
