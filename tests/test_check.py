@@ -91,8 +91,9 @@ def test_statics_alone_reports_the_unbalanced_block():
 
 
 def test_ok_needs_both_checks_when_they_disagree():
-    # statics: forces exist (each shift inside the edge); simulation: the tower creeps over
-    tower = _offset_tower(4.4)
+    # statics: forces exist (0.25 mm inside the edge); the simulation, which tips such towers
+    # up to 0.3 mm early, sees it creep over
+    tower = _offset_tower(4.9)
     printed = load_blockset("printed")
     statics = check_plan(tower, printed, stability="statics").report
     both = check_plan(tower, printed, stability="both").report

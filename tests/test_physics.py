@@ -1,7 +1,11 @@
+import pytest
+
 from idfra.blocks import load_blockset
 from idfra.check import check_plan
-from idfra.physics import check_stability, check_stable_in_order
-from tests.plans import cuboid, plan
+from idfra.config import PHYSICS
+from idfra.physics import StabilityWorld, check_stability, check_stable_in_order
+from idfra.sim.world import World
+from tests.plans import cuboid, cylinder, plan
 
 CUBE = (25, 25, 25)
 
@@ -53,3 +57,58 @@ def test_prefixes_proven_by_statics_are_not_simulated():
     assert check_stable_in_order(blocks, skip_full=False) is False
     assert check_stable_in_order(blocks, skip_full=False, proven=[True] * 4) is True
     assert check_stable_in_order(blocks, skip_full=False, proven=[True, False, True, True]) is False
+
+
+# --- the contact model, calibrated against rigid statics ---------------------------------
+def _tower(shift_mm: float):
+    return plan(*[cuboid(i * shift_mm, 0, 25 + 50 * i, (25, 25, 50)) for i in range(5)])
+
+
+def test_a_five_column_tower_tips_within_a_third_of_a_millimetre_of_rigid_statics():
+    # rigid statics: the four columns above the first have their centre 2 shifts out, so the
+    # tower tips at a 5.0 mm shift (PyBullet's default contacts tipped it at 4.4 mm)
+    assert check_stability(_tower(4.75)).stable
+    assert not check_stability(_tower(5.25)).stable
+
+
+def test_overhangs_tip_where_their_centre_of_mass_passes_the_edge():
+    post = (25, 25, 50)
+    for top in (CUBE, (50, 25, 25)):  # a cube and a slab on a post, 12.5 mm to its edge
+        assert check_stability(plan(cuboid(0, 0, 25, post), cuboid(12.25, 0, 62.5, top))).stable
+        assert not check_stability(plan(cuboid(0, 0, 25, post), cuboid(12.75, 0, 62.5, top))).stable
+
+
+def test_a_cylinder_on_a_cube_tips_at_the_cubes_edge():
+    # a rounded contact edge (PyBullet's 1 mm margin) tipped it 1.25 mm early
+    on_cube = [cuboid(0, 0, 12.5, CUBE)]
+    assert check_stability(plan(*on_cube, cylinder(12.2, 0, 45, 20, 40))).stable
+    assert not check_stability(plan(*on_cube, cylinder(12.8, 0, 45, 20, 40))).stable
+
+
+def test_every_world_gets_the_calibrated_contact_model():
+    with StabilityWorld() as stability, World() as robot_world:
+        for client in (stability.client, robot_world.client):
+            engine = client.getPhysicsEngineParameters()
+            assert engine["numSolverIterations"] == PHYSICS.solver_iterations
+            assert engine["fixedTimeStep"] == PHYSICS.dt
+        block = stability.add(plan(cuboid(0, 0, 12.5, CUBE)).blocks[0])
+        for client, body in (
+            (stability.client, block),
+            (stability.client, stability.ground),
+            (robot_world.client, robot_world.table),
+        ):
+            info = client.getDynamicsInfo(body, -1)
+            assert info[5] == PHYSICS.restitution
+            assert info[-1] == pytest.approx(PHYSICS.collision_margin_m)
+
+
+def test_a_pooled_world_starts_empty_and_simulates_as_a_fresh_one():
+    tower = _tower(4.0)
+    with StabilityWorld() as world:
+        client = world.client.id
+    first = check_stability(tower)
+    with StabilityWorld() as world:
+        assert world.client.id == client  # reused, not connected anew
+        assert world.client.getNumBodies() == 1  # the ground only: the pool reset it
+    again = check_stability(tower)
+    assert again.drifts == first.drifts and again.sim_seconds == first.sim_seconds

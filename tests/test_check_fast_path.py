@@ -1,0 +1,82 @@
+"""``check_plan`` (both) takes shortcuts: a closed-form proof of stacks, a brief simulation
+for plans proven far from tipping. Its verdicts must be those of the full checks."""
+
+import pytest
+
+from idfra.blocks import load_blockset
+from idfra.check import check_plan
+from idfra.config import PROVEN_MARGIN_MM
+from idfra.geometry import resolve_heights
+from idfra.physics import check_stability, check_stable_in_order
+from idfra.stack_proof import prove_stack
+from idfra.statics import prefix_equilibria
+from tests.plans import cuboid, cylinder, plan
+
+PRINTED = load_blockset("printed")
+
+
+def _tower(n: int, shift_mm: float, height: float = 50.0):
+    """n 25 mm wide blocks, each ``shift_mm`` further out: the joint above the first carries
+    n - 1 blocks whose centre is n / 2 shifts out, 12.5 - n s / 2 from its edge."""
+    return plan(
+        *[cuboid(i * shift_mm, 0, height / 2 + height * i, (25, 25, height)) for i in range(n)]
+    )
+
+
+PLANS = {
+    # far inside, just above and just below the margin of the brief simulation
+    "tower5 s=1": _tower(5, 1.0),
+    "tower5 margin 2.25": _tower(5, 4.1),
+    "tower5 margin 1.75": _tower(5, 4.3),
+    # near the boundary on both sides: the full simulation decides
+    "tower5 margin 0.25": _tower(5, 4.9),
+    "tower5 past it": _tower(5, 5.2),
+    "tower10 margin 2.05": _tower(10, 2.09, height=25.0),
+    "cylinder on cube, 2.5 from the edge": plan(
+        cuboid(0, 0, 12.5, (25, 25, 25)), cylinder(10.0, 0, 45, 20, 40)
+    ),
+    "cylinder on cube, 0.3 from the edge": plan(
+        cuboid(0, 0, 12.5, (25, 25, 25)), cylinder(12.2, 0, 45, 20, 40)
+    ),
+    "cantilever, stands only when complete": plan(
+        cuboid(0, 0, 25, (25, 25, 50)),
+        cuboid(20, 0, 62.5, (100, 25, 25)),
+        cuboid(-15, 0, 87.5, (25, 25, 25)),
+        cuboid(-15, 0, 112.5, (25, 25, 25)),
+    ),
+}
+
+
+@pytest.mark.parametrize("name", list(PLANS))
+def test_the_fast_check_gives_the_full_checks_verdicts(name):
+    blocks = resolve_heights(PLANS[name])
+    report = check_plan(blocks, PRINTED, stability="both").report
+    lp = prefix_equilibria(blocks)
+    full = check_stability(blocks)
+    assert report.equilibrium is lp[-1].equilibrium
+    assert report.equilibrium_in_order is all(p.equilibrium for p in lp)
+    assert report.stable is full.stable
+    in_order = full.stable and check_stable_in_order(blocks, proven=[p.equilibrium for p in lp])
+    assert report.stable_in_order is in_order
+    assert not any(b.errors for b in report.blocks)
+    allocated = not report.missing_blocks
+    assert report.ok is (full.stable and lp[-1].equilibrium and allocated)
+
+
+def test_the_plans_straddle_the_brief_simulations_margin():
+    margins = {name: prove_stack(resolve_heights(p)).least_margin_mm for name, p in PLANS.items()}
+    assert margins["tower5 margin 2.25"] == pytest.approx(2.25)
+    assert margins["tower5 margin 1.75"] == pytest.approx(1.75)
+    assert margins["tower5 margin 0.25"] == pytest.approx(0.25)
+    assert margins["tower5 past it"] is None
+    assert margins["tower10 margin 2.05"] == pytest.approx(2.05)
+    assert margins["cantilever, stands only when complete"] is None  # a prefix tips
+    above = [n for n, m in margins.items() if m is not None and m >= PROVEN_MARGIN_MM]
+    assert len(above) == 4
+
+
+def test_a_brief_run_is_what_a_proven_plan_reports():
+    # the drifts come from the brief run: a tower proven far from tipping has barely moved
+    report = check_plan(_tower(5, 1.0), PRINTED, stability="both").report
+    assert report.ok and report.stable_in_order
+    assert report.max_displacement_mm is not None and report.max_displacement_mm < 0.1
