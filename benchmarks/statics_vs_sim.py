@@ -8,7 +8,11 @@ equilibrium (``idfra.statics``) and by the simulation (``idfra.physics``); the s
 how often they agree, per family, and writes an image of every disagreement (planned pose
 left, after settling right) to ``--out``.
 
+``--contact pybullet`` simulates with PyBullet's default contact model instead of the
+calibrated one (``PhysicsParams``), to compare.
+
 Run: .venv/bin/python benchmarks/statics_vs_sim.py [--per-family 40] [--out DIR]
+     [--contact calibrated|pybullet]
 """
 
 from __future__ import annotations
@@ -16,12 +20,14 @@ from __future__ import annotations
 import argparse
 import math
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from PIL import Image, ImageDraw
 
+from idfra.config import PHYSICS
 from idfra.geometry import resolve_heights
 from idfra.physics import check_stability
 from idfra.plan import AssemblyPlan, parse_plan
@@ -29,6 +35,10 @@ from idfra.render import render_plan, save_png
 from idfra.statics import check_equilibrium
 
 Block = dict[str, Any]
+# PyBullet's own contact model: 1 mm collision margin, 50 solver iterations, contact ERP 0.2
+PYBULLET_DEFAULTS = replace(
+    PHYSICS, collision_margin_m=0.001, solver_iterations=50, contact_erp=0.2
+)
 Family = Callable[[np.random.Generator], tuple[list[Block], float]]
 
 
@@ -148,7 +158,9 @@ def main() -> None:
     parser.add_argument("--per-family", type=int, default=40)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", type=Path, default=Path("benchmarks/output/statics_vs_sim"))
+    parser.add_argument("--contact", choices=["calibrated", "pybullet"], default="calibrated")
     args = parser.parse_args()
+    params = PHYSICS if args.contact == "calibrated" else PYBULLET_DEFAULTS
     args.out.mkdir(parents=True, exist_ok=True)
     rng = np.random.default_rng(args.seed)
     total = agree = 0
@@ -159,7 +171,7 @@ def main() -> None:
             blocks, parameter = family(rng)
             plan = resolve_heights(parse_plan(blocks, source=name))
             statics = check_equilibrium(plan).equilibrium
-            sim = check_stability(plan).stable
+            sim = check_stability(plan, params).stable
             key = (
                 ("both stable" if sim else "statics only")
                 if statics
