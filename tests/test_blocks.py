@@ -123,3 +123,16 @@ def test_not_json_is_a_block_set_error(tmp_path):
 def test_unknown_name_lists_bundled_sets():
     with pytest.raises(BlockSetError, match="giraffe"):
         load_blockset("no-such-set")
+
+
+def test_a_block_type_below_1_mm_is_refused_and_1_mm_is_kept(tmp_path):
+    entry = {"dimensions": {"x": 1, "y": 0.5, "z": 1}, "shape": "cuboid", "number_available": 1}
+    path = write(tmp_path, {"thin": entry})
+    with pytest.raises(BlockSetError) as err:
+        load_blockset(path)
+    assert str(err.value) == (
+        f"{path}: block type 'thin': field 'dimensions.y': must be at least 1 mm and at most "
+        "1000 mm, got 0.5"
+    )
+    entry["dimensions"]["y"] = 1
+    assert load_blockset(write(tmp_path, {"thin": entry})).types[0].extents_mm == (1.0, 1.0, 1.0)

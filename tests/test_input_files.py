@@ -96,7 +96,7 @@ def test_values_outside_physical_bounds_or_of_the_wrong_type_name_the_field(patc
 
 @pytest.mark.parametrize(
     ("dims", "position"),
-    [((1000, 1000, 1000), (0, 0, 500)), ((0.001, 25, 25), (-10_000, 10_000, 10_000))],
+    [((1000, 1000, 1000), (0, 0, 500)), ((1.0, 25, 25), (-10_000, 10_000, 10_000))],
 )
 def test_the_bounds_themselves_are_accepted(dims, position):
     block = cuboid(*position, dims)

@@ -7,7 +7,13 @@ import codecs
 import pytest
 
 from idfra.errors import InputError, PlanError
-from idfra.jsonfile import MAX_JSON_DEPTH, MAX_NUMBER_DIGITS, read_json_file
+from idfra.jsonfile import (
+    MAX_JSON_DEPTH,
+    MAX_NUMBER_DIGITS,
+    parse_toml_text,
+    read_json_file,
+    read_toml_file,
+)
 
 
 def _file(tmp_path, data: bytes):
@@ -42,3 +48,26 @@ def test_the_error_class_is_the_callers(tmp_path):
         read_json_file(_file(tmp_path, b"{"), error=PlanError)
     with pytest.raises(PlanError, match="cannot read"):
         read_json_file(tmp_path / "missing.json", error=PlanError)
+
+
+def test_toml_numbers_up_to_the_digit_limit_are_read_and_longer_ones_refused():
+    digits = MAX_NUMBER_DIGITS
+    assert parse_toml_text("a = " + "9" * digits, source="c.toml") == {"a": int("9" * digits)}
+    with pytest.raises(
+        InputError, match=f"^c.toml: a number with {digits + 1} digits is too long$"
+    ):
+        parse_toml_text("a = " + "9" * (digits + 1), source="c.toml")
+
+
+def test_toml_nesting_python_cannot_follow_is_one_error(tmp_path):
+    path = tmp_path / "c.toml"
+    path.write_bytes(b"a = " + b"[" * 3000 + b"]" * 3000)
+    with pytest.raises(PlanError, match=r"c\.toml: not valid TOML \(nested too deeply\)$"):
+        read_toml_file(path, error=PlanError)
+    path.write_text("a = [[[1]]]\n")
+    assert read_toml_file(path) == {"a": [[[1]]]}
+
+
+def test_a_nul_byte_is_refused_as_utf16_without_a_bom(tmp_path):
+    with pytest.raises(InputError, match="a NUL byte at offset 1, so not UTF-8 text"):
+        read_json_file(_file(tmp_path, "[1]".encode("utf-16-le")))

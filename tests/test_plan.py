@@ -81,3 +81,31 @@ def test_an_alpha_beyond_255_is_refused_even_with_a_0_to_1_colour() -> None:
     block["color"] = [0.0, 0.0, 0.0, 300.0]
     with pytest.raises(PlanError, match=r"block 0: field 'color': .*0\.\.1"):
         parse_plan([block], source="plan.json")
+
+
+@pytest.mark.parametrize("tiny", [5e-324, 1e-300, 1e-4, 0.5, 0.999])
+def test_a_dimension_below_1_mm_is_refused_naming_the_bound(tiny: float) -> None:
+    block = cuboid(0, 0, None, (25, tiny, 25))
+    with pytest.raises(PlanError) as err:
+        parse_plan([block], source="p.json")
+    assert str(err.value) == (
+        "p.json: block 0: field 'dimensions.y': a dimension must be at least 1 mm and at most "
+        f"1000 mm, got {tiny!r}"
+    )
+
+
+@pytest.mark.parametrize("edge", [1.0, 1000.0])
+def test_dimensions_at_the_bounds_are_kept(edge: float) -> None:
+    plan = parse_plan([cuboid(0, 0, None, (edge, edge, edge))], source="p")
+    assert plan.blocks[0].extents_mm == (edge, edge, edge)
+    cylinder = {"shape": "cylinder", "dimensions": {"radius": edge, "height": edge},
+                "position": {"x": 0, "y": 0}}  # fmt: skip
+    assert parse_plan([cylinder], source="p").blocks[0].dimensions.radius == edge
+
+
+def test_the_schema_states_the_dimension_bounds() -> None:
+    dimensions = plan_json_schema()["$defs"]["Dimensions"]["properties"]
+    assert sorted(dimensions) == ["height", "radius", "x", "y", "z"]
+    for prop in dimensions.values():
+        assert (prop["minimum"], prop["maximum"]) == (1.0, 1000.0)
+        assert prop["description"].startswith("millimetres, from 1 ")

@@ -16,7 +16,12 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from idfra.config import MAX_BLOCK_DIMENSION_MM, MAX_BLOCKS_PER_TYPE, PHYSICS
+from idfra.config import (
+    MAX_BLOCK_DIMENSION_MM,
+    MAX_BLOCKS_PER_TYPE,
+    MIN_BLOCK_DIMENSION_MM,
+    PHYSICS,
+)
 from idfra.errors import BlockSetError, shown
 from idfra.jsonfile import read_json_file
 
@@ -140,9 +145,10 @@ def _positive_number(value: Any, where: str) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise BlockSetError(f"{where}: expected a number, got {shown(value)}")
     number = float(value)
-    if not math.isfinite(number) or not 0 < number <= MAX_BLOCK_DIMENSION_MM:
+    if not math.isfinite(number) or not MIN_BLOCK_DIMENSION_MM <= number <= MAX_BLOCK_DIMENSION_MM:
         raise BlockSetError(
-            f"{where}: must be more than 0 and at most {MAX_BLOCK_DIMENSION_MM:g} mm, got {value!r}"
+            f"{where}: must be at least {MIN_BLOCK_DIMENSION_MM:g} mm and at most "
+            f"{MAX_BLOCK_DIMENSION_MM:g} mm, got {value!r}"
         )
     return number
 

@@ -43,8 +43,12 @@ class _Validated:
                 raise ParameterError(f"{name}.{field.name}: expected > 0, got {value}")
 
 
-# --- physical bounds of plans and block sets (larger values are input errors) -----
-MAX_BLOCK_DIMENSION_MM = 1000.0  # a block extent, radius or height: 0 < d <= this
+# --- physical bounds of plans and block sets (values outside are input errors) -----
+# A block extent, radius or height lies in [MIN, MAX]. Below 1 mm nothing is a block a
+# suction cup can hold or a printer can make, and the statics' contact forces (areas of
+# d², lever arms of d) fall below the equilibrium LP's numerical tolerances.
+MIN_BLOCK_DIMENSION_MM = 1.0
+MAX_BLOCK_DIMENSION_MM = 1000.0
 MAX_POSITION_MM = 10000.0  # |x|, |y|, |z| of a block centre in the plan frame
 MAX_BLOCKS_PER_TYPE = 10000  # number_available of one block type
 
@@ -354,6 +358,9 @@ RECOGNITION_TRIALS = 5
 RECOGNITION_TEMPERATURE = 0.0
 RECOGNITION_IMAGE_DETAIL: ImageDetail = "high"  # as the authors' script asked
 FEASIBILITY_BUILDS = 10  # builds per plan, the paper's Table II
+
+# --- experiment spec ---------------------------------------------------------------
+SPEC_SEED_LIMIT = 2**32  # 0 <= seed < this: the 32-bit seeds numpy and PyBullet take
 
 # --- lessons -------------------------------------------------------------------
 LESSONS_ENV = "IDFRA_LESSONS"  # the lessons database, when set

@@ -1,14 +1,19 @@
-"""Reading a JSON file that a user hands us: any bytes give a value or one clear error.
+"""Reading a JSON or TOML file that a user hands us: any bytes give a value or one clear error.
 
-Text is UTF-8 (an optional UTF-8 BOM is dropped); a UTF-16 or UTF-32 BOM, other bytes that
-are not UTF-8, nesting deeper than `MAX_JSON_DEPTH` and numbers longer than
-`MAX_NUMBER_DIGITS` are refused with a message naming the file and the problem.
+Text is UTF-8 (an optional UTF-8 BOM is dropped); a UTF-16 or UTF-32 BOM, a NUL byte (as
+UTF-16 without a BOM has), other bytes that are not UTF-8, nesting deeper than
+`MAX_JSON_DEPTH` and numbers longer than `MAX_NUMBER_DIGITS` are refused with a message
+naming the file and the problem. TOML is held to the same limits: its nesting (which
+`tomllib` follows by recursion) and its integer literals (which Python refuses beyond 4,300
+digits with a ValueError) end in the same error.
 """
 
 from __future__ import annotations
 
 import codecs
 import json
+import re
+import tomllib
 from pathlib import Path
 from typing import Any
 
@@ -29,6 +34,11 @@ def decode_text(data: bytes, *, source: str, error: type[InputError] = InputErro
     for bom, name in _WIDE_BOMS:
         if data.startswith(bom):
             raise error(f"{source}: the file is {name} text; save it as UTF-8")
+    nul = data.find(b"\x00")
+    if nul >= 0:  # neither JSON nor TOML text may hold one; UTF-16 without a BOM is full of them
+        raise error(
+            f"{source}: a NUL byte at offset {nul}, so not UTF-8 text (UTF-16 without a BOM?)"
+        )
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
@@ -61,6 +71,44 @@ def read_json_file(path: Path, *, error: type[InputError] = InputError) -> Any:
         raise error(f"{source}: cannot read ({exc.strerror or exc})") from None
     text = decode_text(data, source=source, error=error)
     return parse_json_text(text, source=source, error=error)
+
+
+def parse_toml_text(
+    text: str, *, source: str, error: type[InputError] = InputError
+) -> dict[str, Any]:
+    """The TOML document in `text`, or `error` naming the problem (one line)."""
+    longest = max((len(m.group()) for m in _DIGIT_RUN.finditer(text)), default=0)
+    if longest > MAX_NUMBER_DIGITS:
+        raise error(f"{source}: a number with {longest} digits is too long")
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise error(f"{source}: not valid TOML ({_one_line(str(exc))})") from None
+    except RecursionError:
+        raise error(f"{source}: not valid TOML (nested too deeply)") from None
+    except ValueError as exc:  # a literal Python will not convert (the digit scan cannot miss one)
+        raise error(f"{source}: not valid TOML ({_one_line(str(exc))})") from None
+
+
+def read_toml_file(path: Path, *, error: type[InputError] = InputError) -> dict[str, Any]:
+    """Read and decode the TOML file `path`; every failure is `error` naming the file."""
+    source = str(path)
+    try:
+        data = Path(path).read_bytes()
+    except OSError as exc:
+        raise error(f"{source}: cannot read ({exc.strerror or exc})") from None
+    return parse_toml_text(
+        decode_text(data, source=source, error=error), source=source, error=error
+    )
+
+
+# digits with TOML's underscores between them (``1_000``); a run inside a string counts too,
+# which only refuses strings no spec or config file has
+_DIGIT_RUN = re.compile(r"[0-9][0-9_]*")
+
+
+def _one_line(text: str) -> str:
+    return " ".join(text.split())
 
 
 class _NumberTooLong(ValueError):

@@ -16,7 +16,7 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from idfra.blocks import Shape
-from idfra.config import MAX_BLOCK_DIMENSION_MM, MAX_POSITION_MM
+from idfra.config import MAX_BLOCK_DIMENSION_MM, MAX_POSITION_MM, MIN_BLOCK_DIMENSION_MM
 from idfra.errors import PlanError, shown
 from idfra.jsonfile import read_json_file
 
@@ -34,6 +34,16 @@ def _not_boolean(value: Any, what: str) -> Any:
     return value
 
 
+_DIMENSION_FIELD: Any = Field(
+    default=None,
+    description=(
+        f"millimetres, from {MIN_BLOCK_DIMENSION_MM:g} (the smallest block a cup can hold "
+        f"and the statics can solve) to {MAX_BLOCK_DIMENSION_MM:g}"
+    ),
+    json_schema_extra={"minimum": MIN_BLOCK_DIMENSION_MM, "maximum": MAX_BLOCK_DIMENSION_MM},
+)
+
+
 class Dimensions(BaseModel):
     """A block's extents as the plan asks for them (after its yaw, before nothing else).
 
@@ -42,11 +52,11 @@ class Dimensions(BaseModel):
 
     model_config = ConfigDict(extra="ignore")
 
-    x: float | None = None
-    y: float | None = None
-    z: float | None = None
-    radius: float | None = None
-    height: float | None = None
+    x: float | None = _DIMENSION_FIELD
+    y: float | None = _DIMENSION_FIELD
+    z: float | None = _DIMENSION_FIELD
+    radius: float | None = _DIMENSION_FIELD
+    height: float | None = _DIMENSION_FIELD
 
     @field_validator("x", "y", "z", "radius", "height", mode="before")
     @classmethod
@@ -59,10 +69,10 @@ class Dimensions(BaseModel):
         if value is None:
             return None
         _finite(value, "a dimension")
-        if not 0 < value <= MAX_BLOCK_DIMENSION_MM:
+        if not MIN_BLOCK_DIMENSION_MM <= value <= MAX_BLOCK_DIMENSION_MM:
             raise ValueError(
-                f"a dimension must be more than 0 and at most {MAX_BLOCK_DIMENSION_MM:g} mm, "
-                f"got {value!r}"
+                f"a dimension must be at least {MIN_BLOCK_DIMENSION_MM:g} mm and at most "
+                f"{MAX_BLOCK_DIMENSION_MM:g} mm, got {value!r}"
             )
         return value
 

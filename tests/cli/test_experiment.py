@@ -74,6 +74,13 @@ def test_init_prints_valid_specs():
         ("runs = 2", "runs = 0", "runs: Input should be greater than or equal to 1"),
         ('agent = "offline"', 'agent = "llm"', 'agent: "llm" needs a model server'),
         ("runs = 2", "runz = 2", "runz: unknown key"),
+        ("runs = 2", "runs = 2\nseed = -1", "seed: must be at least 0 and below 2**32, got -1"),
+        (
+            'agent = "offline"',
+            'agent = "llm"\nbase_url = "file:///etc/passwd"',
+            "base_url: must be an http:// or https:// URL, got 'file:///etc/passwd'",
+        ),
+        ("trials = 1", 'trials = 1\n[iterations]\njudge = "manual:gone.csv"', "gone.csv (No such"),
     ],
 )
 def test_bad_spec_exits_2_with_one_line_naming_the_key(tmp_path, replace, by, expected):
@@ -95,6 +102,61 @@ def test_dry_run_lists_the_tasks_and_the_estimate_and_starts_nothing(tmp_path):
     ]  # fmt: skip
     assert len(plan["tasks"]) == 8 and plan["estimate"]["calls"] == 0
     assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("data", "words"),
+    [
+        (b"runs = " + b"[" * 5000 + b"]" * 5000, "not valid TOML (nested too deeply)"),
+        (b"seed = " + b"7" * 5000, "a number with 5000 digits is too long"),
+        (b'name = "caf\xe9"', "not UTF-8 text"),
+    ],
+)
+def test_a_damaged_spec_file_exits_2_with_one_line_naming_it(tmp_path, data, words):
+    spec = tmp_path / "exp.toml"
+    spec.write_bytes(data)
+    line = one_error_line(idfra("experiment", "run", str(spec), "--out", str(tmp_path / "o")))
+    assert line.startswith(f"error: {spec}: ") and words in line
+
+
+def test_dry_run_of_an_llm_spec_estimates_without_a_key(tmp_path):
+    from idfra.experiment import estimate, load_spec
+
+    spec = write_spec(tmp_path, OFFLINE.replace('agent = "offline"', 'agent = "llm"'))
+    out = tmp_path / "exp"
+    done = idfra("experiment", "run", str(spec), "--out", str(out), "--dry-run", "--json")
+    assert done.returncode == 0, done.stderr
+    expected = estimate(load_spec(spec), evaluator=False).to_json()
+    assert json.loads(done.stdout)["estimate"] == expected and expected["calls"] > 0
+    assert not out.exists()
+    text = idfra("experiment", "run", str(spec), "--out", str(out), "--dry-run")
+    assert text.returncode == 0 and "Table I: not assessed" in text.stdout
+    refused = idfra("experiment", "run", str(spec), "--out", str(out))  # a real run needs one
+    assert 'agent: "llm" needs a model server' in one_error_line(refused)
+
+
+def test_evaluate_works_from_any_directory_with_a_spec_of_relative_paths(tmp_path, monkeypatch):
+    from idfra.experiment import load_spec
+    from idfra.experiment.record import spec_json
+    from tests.experiment.helpers import experiment_dir
+
+    folder = tmp_path / "specs"
+    folder.mkdir()
+    (folder / "small.json").write_text(json.dumps(SMALL_SET))
+    rows = ["target,run,i,j,winner", "tower,0,0,1,1"]
+    (folder / "verdicts.csv").write_text("\n".join(rows) + "\n")
+    (folder / "exp.toml").write_text(
+        'targets = [{target = "tower", blocks = "small.json"}]\nruns = 1\nagent = "offline"\n'
+        '[recognition]\nn = [5]\n[iterations]\njudge = "manual:verdicts.csv"\n'
+    )
+    monkeypatch.chdir(tmp_path)
+    spec = spec_json(load_spec(Path("specs/exp.toml")))
+    experiment_dir(tmp_path / "exp", spec, [(0, True, True), (0, True, True)])
+    (tmp_path / "elsewhere").mkdir()
+    monkeypatch.chdir(tmp_path / "elsewhere")
+    done = idfra("experiment", "evaluate", "../exp", "--json")
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout)["fig5"] == {"iterations": [1], "mean": [1.0], "std": [0.0]}
 
 
 def experiment_process(*args: str) -> list[str]:

@@ -19,7 +19,12 @@ from typing import Any
 from hypothesis import HealthCheck, settings
 from hypothesis import strategies as st
 
-from idfra.config import MAX_BLOCK_DIMENSION_MM, MAX_BLOCKS_PER_TYPE, MAX_POSITION_MM
+from idfra.config import (
+    MAX_BLOCK_DIMENSION_MM,
+    MAX_BLOCKS_PER_TYPE,
+    MAX_POSITION_MM,
+    MIN_BLOCK_DIMENSION_MM,
+)
 
 SUITE_EXAMPLES = 300  # per property in `make test`; benchmarks/fuzz.py sets the variable below
 EXAMPLES_ENV = "IDFRA_FUZZ_EXAMPLES"
@@ -34,7 +39,9 @@ FUZZ = settings(
 )
 
 # --- valid values ---------------------------------------------------------------------------
-dimension = st.floats(min_value=0.5, max_value=MAX_BLOCK_DIMENSION_MM, allow_nan=False)
+dimension = st.floats(
+    min_value=MIN_BLOCK_DIMENSION_MM, max_value=MAX_BLOCK_DIMENSION_MM, allow_nan=False
+)
 coordinate = st.floats(min_value=-MAX_POSITION_MM, max_value=MAX_POSITION_MM, allow_nan=False)
 yaw = st.floats(allow_nan=False, allow_infinity=False)
 unit = st.floats(min_value=0.0, max_value=1.0)
@@ -44,6 +51,8 @@ small_int = st.integers(min_value=1, max_value=400)
 WRONG_TYPES = st.sampled_from([None, True, False, "", "twelve", [], [1], {}, {"x": 1}])
 OUT_OF_BOUNDS_DIMENSION = st.one_of(
     st.sampled_from([0, -1, -0.0, 1e308, -1e308, MAX_BLOCK_DIMENSION_MM * 1.001]),
+    st.sampled_from([5e-324, 1e-300, 1e-4, 0.5, MIN_BLOCK_DIMENSION_MM * 0.999]),
+    st.floats(min_value=0.0, max_value=MIN_BLOCK_DIMENSION_MM, exclude_max=True),
     st.floats(min_value=MAX_BLOCK_DIMENSION_MM * 1.001, max_value=1e308),
     st.floats(max_value=0.0, allow_nan=False, allow_infinity=False),
 )

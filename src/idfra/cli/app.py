@@ -126,20 +126,9 @@ def load_option_defaults(path: Path, group: Any) -> dict[str, dict[str, Any]]:
 
     Precedence (DESIGN §7): built-in defaults <- this file <- environment <- command line.
     """
-    import tomllib
+    from idfra.jsonfile import read_toml_file
 
-    from idfra.jsonfile import decode_text
-
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read the config file ({exc.strerror})") from None
-    try:
-        data = tomllib.loads(decode_text(raw, source=str(path)))
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"{path}: not valid TOML ({exc})") from None
-    except RecursionError:
-        raise InputError(f"{path}: not valid TOML (nested too deeply)") from None
+    data = read_toml_file(path)
     defaults: dict[str, dict[str, Any]] = {}
     for section, values in data.items():
         command = group.commands.get(section) if hasattr(group, "commands") else None

@@ -65,7 +65,6 @@ def run_command(
 
     say = say_unless(json_out)
     spec = load_spec(spec_path)
-    check_model_access(spec)
     check_address(address)
     tasks = plan_tasks(spec)
     found = estimate(spec, evaluator=evaluator_configured(spec))
@@ -92,7 +91,8 @@ def run_command(
             typer.echo(line)
         if not evaluator_configured(spec):
             typer.echo("Table I: not assessed (no model server for the evaluator)")
-        return
+        return  # it starts nothing, so it needs no model server
+    check_model_access(spec)
     for line in describe(found):
         say(line)
     record = run_experiment(
@@ -119,8 +119,10 @@ def evaluate_command(directory: DirArgument, json_out: JsonOption = False) -> No
     """Write DIR/results/ from an experiment directory's completed tasks."""
     from idfra.experiment import evaluate_experiment, load_record
     from idfra.experiment.limiter import FileSlots
+    from idfra.experiment.spec import check_verdicts_file
 
     spec = load_record(directory).parsed_spec(str(directory))
+    check_verdicts_file(spec)
     summary = evaluate_experiment(
         directory,
         request_slot=FileSlots(directory / ".request-slots", spec.max_concurrent_requests).slot,

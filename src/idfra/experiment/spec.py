@@ -1,22 +1,33 @@
 """The experiment spec: one TOML file that says what the paper's §IV compares.
 
 A pydantic model: an unknown key or a bad value is an `InputError` that names the key
-(``spec.toml: bloxnet.candidates: ...``), raised before any task starts.
+(``spec.toml: bloxnet.candidates: ...``), raised before any task starts. The file is read
+as the JSON inputs are (`idfra.jsonfile`: UTF-8 only, bounded nesting and digits). Relative
+paths in it (a target's ``blocks`` file, a ``manual:`` verdicts file) are read from the
+spec's folder and kept absolute, so the experiment directory's copy of the spec means the
+same from any working directory.
 """
 
 from __future__ import annotations
 
 import os
-import tomllib
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    ValidationInfo,
+    field_validator,
+    model_validator,
+)
 
 from idfra.config import BLOXNET_MAX_CANDIDATES as MAX_CANDIDATES
 from idfra.config import BLOXNET_MAX_CORRECTIONS as MAX_CORRECTIONS
-from idfra.config import DEFAULT_ITERATIONS, DEFAULT_MODEL
+from idfra.config import DEFAULT_ITERATIONS, DEFAULT_MODEL, SPEC_SEED_LIMIT
 from idfra.errors import ConfigError, InputError
 
 Method = Literal["idfra", "bloxnet"]
@@ -51,6 +62,21 @@ PAPER_CANDIDATES = 10  # Blox-Net's designs per prompt (its Fig. 3b)
 DEFAULT_MAX_CONCURRENT_REQUESTS = 4
 JUDGES = ("rules", "vlm")
 MANUAL_JUDGE_PREFIX = "manual:"
+BASE_KEY = "base"  # the validation context's folder that relative paths are read from
+
+
+def _base(info: ValidationInfo) -> Path | None:
+    context = info.context
+    return context.get(BASE_KEY) if isinstance(context, dict) else None
+
+
+def _http_url(value: str | None) -> str | None:
+    from idfra.llm.secrets import redact_url
+    from idfra.llm.server import is_http_url
+
+    if value is None or is_http_url(value):
+        return value
+    raise ValueError(f"must be an http:// or https:// URL, got {redact_url(value)!r}")
 
 
 def target_key(name: str) -> str:
@@ -76,6 +102,19 @@ class TargetEntry(_Section):
             raise ValueError("must not be empty")
         return value
 
+    @field_validator("blocks")
+    @classmethod
+    def _file_beside_the_spec(cls, value: str, info: ValidationInfo) -> str:
+        base = _base(info)
+        if base is None:
+            return value
+        beside = base / value
+        if beside.is_file():
+            return str(beside.resolve())
+        if Path(value).is_absolute() or Path(value).suffix or len(Path(value).parts) > 1:
+            raise ValueError(f"no block set file {value!r} (relative paths are read from {base})")
+        return value  # a bundled set's name
+
 
 class IdfraSettings(_Section):
     iterations: int = Field(default=DEFAULT_ITERATIONS, ge=1, le=100)
@@ -92,6 +131,11 @@ class RecognitionSettings(_Section):
     trials: int = Field(default=PAPER_RECOGNITION_TRIALS, ge=1, le=100)
     model: str | None = None  # the evaluator; the designer's model when not given
     base_url: str | None = None  # the evaluator's server; the designer's when not given
+
+    @field_validator("base_url")
+    @classmethod
+    def _http(cls, value: str | None) -> str | None:
+        return _http_url(value)
 
     @field_validator("n")
     @classmethod
@@ -116,10 +160,14 @@ class IterationsSettings(_Section):
 
     @field_validator("judge")
     @classmethod
-    def _known_judge(cls, value: str) -> str:
+    def _known_judge(cls, value: str, info: ValidationInfo) -> str:
         if value in JUDGES:
             return value
-        if value.startswith(MANUAL_JUDGE_PREFIX) and value[len(MANUAL_JUDGE_PREFIX) :].strip():
+        file = value[len(MANUAL_JUDGE_PREFIX) :].strip()
+        if value.startswith(MANUAL_JUDGE_PREFIX) and file:
+            base = _base(info)
+            if base is not None and not Path(file).is_absolute():
+                return f"{MANUAL_JUDGE_PREFIX}{(base / file).resolve()}"
             return value
         raise ValueError(f'must be "rules", "vlm" or "manual:FILE.csv", got {value!r}')
 
@@ -137,7 +185,7 @@ class ExperimentSpec(_Section):
     targets: Literal["paper"] | list[str | TargetEntry] = "paper"
     methods: list[Method] = Field(default_factory=lambda: list(METHODS), min_length=1)
     runs: int = Field(default=PAPER_RUNS, ge=1, le=100)
-    seed: int = 0
+    seed: int = 0  # 0 <= seed < SPEC_SEED_LIMIT
     agent: Literal["llm", "offline"] = "llm"
     model: str = DEFAULT_MODEL
     base_url: str | None = None
@@ -148,6 +196,18 @@ class ExperimentSpec(_Section):
     recognition: RecognitionSettings = RecognitionSettings()
     feasibility: FeasibilitySettings = FeasibilitySettings()
     iterations: IterationsSettings = IterationsSettings()
+
+    @field_validator("seed")
+    @classmethod
+    def _seed_range(cls, value: int) -> int:
+        if not 0 <= value < SPEC_SEED_LIMIT:
+            raise ValueError(f"must be at least 0 and below 2**32, got {value}")
+        return value
+
+    @field_validator("base_url")
+    @classmethod
+    def _http(cls, value: str | None) -> str | None:
+        return _http_url(value)
 
     @field_validator("methods")
     @classmethod
@@ -253,10 +313,17 @@ def _key_of(location: tuple[int | str, ...]) -> str:
     return key or "(top level)"
 
 
-def parse_spec(data: Mapping[str, Any], *, source: str = "spec") -> ExperimentSpec:
-    """A spec from parsed TOML; errors name ``source`` and the key."""
+def parse_spec(
+    data: Mapping[str, Any], *, source: str = "spec", base: Path | None = None
+) -> ExperimentSpec:
+    """A spec from parsed TOML; errors name ``source`` and the key.
+
+    Args:
+        base: The folder relative paths are read from (the spec file's); None: as given.
+    """
+    context = {BASE_KEY: Path(base).resolve()} if base is not None else None
     try:
-        return ExperimentSpec.model_validate(dict(data))
+        return ExperimentSpec.model_validate(dict(data), context=context)
     except InputError as exc:
         raise InputError(f"{source}: {exc}") from None
     except ValidationError as exc:
@@ -275,24 +342,31 @@ def _most_specific(exc: ValidationError) -> Any:
 
 
 def load_spec(path: Path) -> ExperimentSpec:
-    """Read and validate a spec file. A ``manual:FILE`` judge is resolved beside the spec.
+    """Read and validate a spec file; relative paths in it are read from its folder.
 
     Raises:
-        InputError: unreadable, not TOML, an unknown key or a bad value (naming the key).
+        InputError: unreadable, not UTF-8 TOML, an unknown key or a bad value (naming the
+            key), or a ``manual:`` verdicts file that is missing or lacks its columns.
     """
-    try:
-        data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read the spec ({exc.strerror})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"{path}: not valid TOML ({exc})") from None
-    spec = parse_spec(data, source=str(path))
-    manual = spec.iterations.manual_file
-    if manual is not None and not manual.is_absolute():
-        resolved = (Path(path).parent / manual).resolve()
-        judge = f"{MANUAL_JUDGE_PREFIX}{resolved}"
-        spec = spec.model_copy(update={"iterations": IterationsSettings(judge=judge)})
+    from idfra.jsonfile import read_toml_file
+
+    data = read_toml_file(Path(path))
+    spec = parse_spec(data, source=str(path), base=Path(path).parent)
+    check_verdicts_file(spec)
     return spec
+
+
+def check_verdicts_file(spec: ExperimentSpec) -> None:
+    """A ``manual:`` judge's file exists and holds well-formed verdicts (before any task).
+
+    Raises:
+        InputError: naming ``iterations.judge`` or the file (and its line).
+    """
+    from idfra.experiment.results.fig5 import ManualJudge
+
+    manual = spec.iterations.manual_file
+    if manual is not None:
+        ManualJudge(manual)
 
 
 def check_model_access(spec: ExperimentSpec, env: Mapping[str, str] | None = None) -> None:
@@ -330,10 +404,9 @@ def check_list_lengths(spec: ExperimentSpec) -> None:
     """
     from idfra.evaluation.distractors import distractor_pool
 
-    entries = spec.target_entries()
+    pools = [(entry, len(distractor_pool(entry.target))) for entry in spec.target_entries()]
     for index, n in enumerate(spec.recognition.n):
-        for entry in entries:
-            available = len(distractor_pool(entry.target))
+        for entry, available in pools:
             if n - 1 > available:
                 raise InputError(
                     f"recognition.n[{index}]: N = {n} needs {n - 1} distractors but the pool "

@@ -58,7 +58,7 @@ def server_address(
         ConfigError: neither a key nor a base URL, or a URL that is not http(s).
     """
     url = (base_url or env.get("OPENAI_BASE_URL", "")).strip() or None
-    if url is not None and _scheme(url) not in ("http", "https"):
+    if url is not None and not is_http_url(url):
         raise ConfigError(f"base URL must start with http:// or https://, got {redact_url(url)!r}")
     key = (api_key or env.get("OPENAI_API_KEY", "")).strip()
     if not key:
@@ -69,6 +69,11 @@ def server_address(
             )
         key = LLM_LOCAL_API_KEY
     return url, key
+
+
+def is_http_url(url: str) -> bool:
+    """Whether `url` is an http:// or https:// address (the only servers a client talks to)."""
+    return _scheme(url) in ("http", "https")
 
 
 def _scheme(url: str) -> str:

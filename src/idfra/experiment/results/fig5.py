@@ -21,6 +21,7 @@ import numpy as np
 
 from idfra.errors import InputError
 from idfra.experiment.spec import target_key
+from idfra.jsonfile import decode_text
 from idfra.storage import write_bytes_atomic
 
 CSV_FILE = "fig5.csv"
@@ -62,9 +63,10 @@ class ManualJudge:
         self.path = path
         self.verdicts: dict[tuple[str, int, int, int], str] = {}
         try:
-            text = path.read_text(encoding="utf-8")
+            data = path.read_bytes()
         except OSError as exc:
             raise InputError(f"iterations.judge: cannot read {path} ({exc.strerror})") from None
+        text = decode_text(data, source=str(path))
         reader = csv.DictReader(io.StringIO(text))
         needed = {"target", "run", "i", "j", "winner"}
         if not reader.fieldnames or not needed <= set(reader.fieldnames):
