@@ -218,16 +218,37 @@ class MotionLimits:
 MOTION_LIMITS = MotionLimits()
 
 
+# --- URScript export: the tool's limits -------------------------------------------
+# The UR5e's joints turn at most 180 °/s each (UR5e technical specifications, "joint
+# ranges and speeds"; UR5E_JOINT_SPEED_RAD_S above). Its tool speed is bounded by the
+# simulation's TCP_SPEED_LIMIT_M_S (half the datasheet's "typical TCP speed" of 1 m/s), and
+# its tool acceleration here by twice URScript's movel default (1.2 m/s², URScript manual).
+UR5E_TCP_ACCEL_LIMIT_M_S2 = 2.4
+
+
 @dataclass(frozen=True)
 class ExportParams(_Validated):
-    """A URScript program for a real UR5e: how its moves are given and the cup switched."""
+    """A URScript program for a real UR5e: how its moves are given and the cup switched.
 
-    NON_NEGATIVE: ClassVar[frozenset[str]] = frozenset({"suction_output", "settle_after_switch_s"})
+    Transits are blended ``movej`` through joint waypoints; straight descents and ascents
+    ``movel``; each descent that ends in a touch (a pick, a placement) a guarded ``movel``
+    that stops on tool contact and goes at most ``guard_overshoot_m`` past the expected
+    contact.
+    """
+
+    NON_NEGATIVE: ClassVar[frozenset[str]] = frozenset(
+        {"suction_output", "settle_after_switch_s", "blend_radius_m"}
+    )
 
     joint_accel_rad_s2: float = 1.4  # movej's a (URScript's default), within the limits
     joint_speed_rad_s: float = 1.05  # movej's v (URScript's default), within the limits
+    linear_accel_m_s2: float = 1.2  # movel's a (URScript's default)
+    linear_speed_m_s: float = 0.25  # movel's v (URScript's default)
+    contact_speed_m_s: float = 0.05  # a guarded descent's v: slow, so a touch stops it at once
+    blend_radius_m: float = 0.01  # movej's r between transit waypoints (0 at a transit's end)
+    guard_overshoot_m: float = 0.015  # a guarded descent's limit below the expected contact
     suction_output: int = 0  # the tool digital output that switches the vacuum
-    max_step_rad: float = 0.15  # a straight move is given as movej points this close
+    max_step_rad: float = 0.15  # a transit is given as movej points this close
     settle_after_switch_s: float = 0.3  # sleep after switching the vacuum
 
 

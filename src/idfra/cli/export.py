@@ -29,11 +29,20 @@ def urscript_command(
     suction_output: Annotated[
         int, typer.Option("--suction-output", min=0, help="Tool digital output of the vacuum")
     ] = 0,
+    verify: Annotated[
+        bool,
+        typer.Option(
+            "--verify",
+            help="Parse the written program and replay it on the simulated UR5e and cup "
+            "from the same layout; exit 1 if a block ends off its planned pose",
+        ),
+    ] = False,
     json_out: JsonOption = False,
 ) -> None:
     """Simulate the build, then write the same motion plan as a URScript program.
 
-    Exit 0 when written; 1 when the simulated build failed (no program is written).
+    Exit 0 when written (and, with --verify, replayed with every block in place); 1 when the
+    simulated build failed (no program is written) or the replay left a block off its pose.
     """
     from dataclasses import replace
 
@@ -60,17 +69,36 @@ def urscript_command(
     waypoints = program_json(program)
     waypoints_path = out.with_suffix(".json")
     write_bytes_atomic(waypoints_path, (json.dumps(waypoints, indent=1) + "\n").encode())
-    moves = sum(1 for s in waypoints["steps"] if s["type"] == "movej")
+    counts = {
+        kind: sum(1 for s in waypoints["steps"] if s["type"] == kind)
+        for kind in ("movej", "movel", "guarded")
+    }
+    summary = f"{counts['movej']} movej, {counts['movel']} movel, {counts['guarded']} guarded"
+    replayed = None
+    if verify:
+        from idfra.export.replay import verify_script
+
+        if not json_out:
+            stderr.print(f"wrote {out} ({summary}); replaying it in simulation")
+        replayed = verify_script(
+            out, plan, block_set, seed=seed, layout=poses, suction_output=suction_output
+        )
     if json_out:
         print_json(
             {
                 "script": str(out),
                 "waypoints": str(waypoints_path),
-                "movej": moves,
+                **counts,
                 "blocks": waypoints["blocks"],
                 "steps": waypoints["steps"],
                 "robot_seconds": result.robot_seconds,
+                **({} if replayed is None else {"verify": replayed.to_json()}),
             }
         )
+    elif replayed is None:
+        stderr.print(f"wrote {out} ({summary}) and {waypoints_path}")
     else:
-        stderr.print(f"wrote {out} ({moves} movej) and {waypoints_path}")
+        for line in replayed.lines():
+            typer.echo(line)
+    if replayed is not None and not replayed.success:
+        raise typer.Exit(1)
