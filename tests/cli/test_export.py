@@ -57,3 +57,26 @@ def test_layout_without_a_block_of_the_plan_is_exit_2(tmp_path: Path):
         or "no pose for 25x25x25-cuboid_1" in done.stderr.strip().splitlines()[-1]
     )
     assert "Traceback" not in done.stderr
+
+
+def test_verify_replays_the_written_program_and_reports_every_block(tmp_path: Path):
+    plan = tmp_path / "plan.json"
+    plan.write_text(json.dumps(PLAN))
+    script = tmp_path / "build.script"
+    args = ("export", "urscript", str(plan), "--blocks", "printed", "--out", str(script))
+    done = _idfra(*args, "--verify", "--json")
+    assert done.returncode == 0, done.stderr
+    result = json.loads(done.stdout)
+    verify = result["verify"]
+    assert verify["success"] is True and verify["problems"] == []
+    assert [b["instance"] for b in verify["blocks"]] == ["25x25x50-cuboid_1", "25x25x25-cuboid_1"]
+    assert all(b["ok"] and b["error_mm"] < 10 for b in verify["blocks"])
+    assert verify["moves"]["guarded_movel"] == result["guarded"] == 4
+    assert (
+        result["movel"] == verify["moves"]["movel"] and result["movej"] == verify["moves"]["movej"]
+    )
+    text = _idfra(*args, "--verify")
+    assert text.returncode == 0, text.stderr
+    lines = text.stdout.strip().splitlines()
+    assert len(lines) == 3 and lines[0].startswith("block 0 25x25x50-cuboid_1: ")
+    assert lines[-1] == "verified: 2 of 2 blocks within 10 mm and 0.1 rad of the plan"

@@ -221,7 +221,8 @@ def program_from_log(
             steps.append(ProgramStep("movel", tip=end_tip, speed_m_s=params.linear_speed_m_s))
         else:
             points = thin(record.joints, params.max_step_rad)
-            radii = blend_radii(points, params.blend_radius_m)
+            # the first blend also keeps within the segment from where the arm is
+            radii = blend_radii([path[0], *points], params.blend_radius_m)[1:]
             steps.extend(
                 ProgramStep("movej", joints=q, blend_m=r)
                 for q, r in zip(points, radii, strict=True)

@@ -88,7 +88,7 @@ class ReplayResult:
     def lines(self) -> list[str]:
         """A line per block, the failed motions, and the verdict."""
         out = [
-            f"block {b.index} {b.instance} '{b.name}': {b.error_mm:.2f} mm, "
+            f"block {b.index} {b.instance}{f' {b.name!r}' if b.name else ''}: {b.error_mm:.2f} mm, "
             f"{b.orientation_error_rad:.4f} rad {'ok' if b.ok else 'OFF'}"
             for b in self.blocks
         ]
