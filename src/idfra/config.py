@@ -43,8 +43,12 @@ class _Validated:
                 raise ParameterError(f"{name}.{field.name}: expected > 0, got {value}")
 
 
-# --- physical bounds of plans and block sets (larger values are input errors) -----
-MAX_BLOCK_DIMENSION_MM = 1000.0  # a block extent, radius or height: 0 < d <= this
+# --- physical bounds of plans and block sets (values outside are input errors) -----
+# A block extent, radius or height lies in [MIN, MAX]. Below 1 mm nothing is a block a
+# suction cup can hold or a printer can make, and the statics' contact forces (areas of
+# d², lever arms of d) fall below the equilibrium LP's numerical tolerances.
+MIN_BLOCK_DIMENSION_MM = 1.0
+MAX_BLOCK_DIMENSION_MM = 1000.0
 MAX_POSITION_MM = 10000.0  # |x|, |y|, |z| of a block centre in the plan frame
 MAX_BLOCKS_PER_TYPE = 10000  # number_available of one block type
 
@@ -243,16 +247,37 @@ class MotionLimits:
 MOTION_LIMITS = MotionLimits()
 
 
+# --- URScript export: the tool's limits -------------------------------------------
+# The UR5e's joints turn at most 180 °/s each (UR5e technical specifications, "joint
+# ranges and speeds"; UR5E_JOINT_SPEED_RAD_S above). Its tool speed is bounded by the
+# simulation's TCP_SPEED_LIMIT_M_S (half the datasheet's "typical TCP speed" of 1 m/s), and
+# its tool acceleration here by twice URScript's movel default (1.2 m/s², URScript manual).
+UR5E_TCP_ACCEL_LIMIT_M_S2 = 2.4
+
+
 @dataclass(frozen=True)
 class ExportParams(_Validated):
-    """A URScript program for a real UR5e: how its moves are given and the cup switched."""
+    """A URScript program for a real UR5e: how its moves are given and the cup switched.
 
-    NON_NEGATIVE: ClassVar[frozenset[str]] = frozenset({"suction_output", "settle_after_switch_s"})
+    Transits are blended ``movej`` through joint waypoints; straight descents and ascents
+    ``movel``; each descent that ends in a touch (a pick, a placement) a guarded ``movel``
+    that stops on tool contact and goes at most ``guard_overshoot_m`` past the expected
+    contact.
+    """
+
+    NON_NEGATIVE: ClassVar[frozenset[str]] = frozenset(
+        {"suction_output", "settle_after_switch_s", "blend_radius_m"}
+    )
 
     joint_accel_rad_s2: float = 1.4  # movej's a (URScript's default), within the limits
     joint_speed_rad_s: float = 1.05  # movej's v (URScript's default), within the limits
+    linear_accel_m_s2: float = 1.2  # movel's a (URScript's default)
+    linear_speed_m_s: float = 0.25  # movel's v (URScript's default)
+    contact_speed_m_s: float = 0.05  # a guarded descent's v: slow, so a touch stops it at once
+    blend_radius_m: float = 0.01  # movej's r between transit waypoints (0 at a transit's end)
+    guard_overshoot_m: float = 0.015  # a guarded descent's limit below the expected contact
     suction_output: int = 0  # the tool digital output that switches the vacuum
-    max_step_rad: float = 0.15  # a straight move is given as movej points this close
+    max_step_rad: float = 0.15  # a transit is given as movej points this close
     settle_after_switch_s: float = 0.3  # sleep after switching the vacuum
 
 
@@ -383,6 +408,9 @@ RECOGNITION_TRIALS = 5
 RECOGNITION_TEMPERATURE = 0.0
 RECOGNITION_IMAGE_DETAIL: ImageDetail = "high"  # as the authors' script asked
 FEASIBILITY_BUILDS = 10  # builds per plan, the paper's Table II
+
+# --- experiment spec ---------------------------------------------------------------
+SPEC_SEED_LIMIT = 2**32  # 0 <= seed < this: the 32-bit seeds numpy and PyBullet take
 
 # --- lessons -------------------------------------------------------------------
 LESSONS_ENV = "IDFRA_LESSONS"  # the lessons database, when set
