@@ -19,11 +19,12 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.statics_vs_sim import PYBULLET_DEFAULTS, Block, box, disc  # noqa: E402
-from idfra.config import PHYSICS, PhysicsParams  # noqa: E402
-from idfra.geometry import resolve_heights  # noqa: E402
-from idfra.physics import check_stability  # noqa: E402
-from idfra.plan import parse_plan  # noqa: E402
+from benchmarks.statics_vs_sim import PYBULLET_DEFAULTS, Block, box, disc
+
+from idfra.config import PHYSICS, PhysicsParams
+from idfra.geometry import resolve_heights
+from idfra.physics import check_stability
+from idfra.plan import parse_plan
 
 
 def tower5(shift: float) -> list[Block]:
