@@ -85,21 +85,24 @@ def test_a_cylinder_on_a_cube_tips_at_the_cubes_edge():
     assert not check_stability(plan(*on_cube, cylinder(12.8, 0, 45, 20, 40))).stable
 
 
-def test_every_world_gets_the_calibrated_contact_model():
-    with StabilityWorld() as stability, World() as robot_world:
-        for client in (stability.client, robot_world.client):
-            engine = client.getPhysicsEngineParameters()
-            assert engine["numSolverIterations"] == PHYSICS.solver_iterations
-            assert engine["fixedTimeStep"] == PHYSICS.dt
+def test_the_stability_world_gets_the_calibrated_contact_model():
+    with StabilityWorld() as stability:
+        engine = stability.client.getPhysicsEngineParameters()
+        assert engine["numSolverIterations"] == PHYSICS.solver_iterations
+        assert engine["fixedTimeStep"] == PHYSICS.dt
         block = stability.add(plan(cuboid(0, 0, 12.5, CUBE)).blocks[0])
-        for client, body in (
-            (stability.client, block),
-            (stability.client, stability.ground),
-            (robot_world.client, robot_world.table),
-        ):
-            info = client.getDynamicsInfo(body, -1)
+        for body in (block, stability.ground):
+            info = stability.client.getDynamicsInfo(body, -1)
             assert info[5] == PHYSICS.restitution
             assert info[-1] == pytest.approx(PHYSICS.collision_margin_m)
+
+
+def test_the_robot_world_keeps_pybullets_contact_model():
+    with World() as robot_world:
+        engine = robot_world.client.getPhysicsEngineParameters()
+        assert engine["numSolverIterations"] == 50
+        info = robot_world.client.getDynamicsInfo(robot_world.table, -1)
+        assert info[-1] == pytest.approx(0.001)
 
 
 def test_a_pooled_world_starts_empty_and_simulates_as_a_fresh_one():

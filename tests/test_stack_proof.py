@@ -1,7 +1,7 @@
 import pytest
 
-from idfra.statics import prefix_equilibria
 from idfra.stack_proof import prefix_statics, prove_stack
+from idfra.statics import prefix_equilibria
 from tests.plans import cuboid, cylinder, plan
 
 POST = (25, 25, 50)

@@ -24,11 +24,15 @@ def create_block_body(
     orientation: Sequence[float],
     params: PhysicsParams,
     rgba: Sequence[float] | None = None,
+    *,
+    calibrated: bool = True,
 ) -> int:
     """A block body at a pose (m, xyzw quaternion); with a visual shape when ``rgba`` is given.
 
     Args:
         extents_m: the block's own x, y, z extents (a cylinder's x is its diameter).
+        calibrated: give it the calibrated contact surface (``sim.contact``); the robot
+            world keeps PyBullet's own, which its grasp and turn motions are tuned to.
     """
     ex, ey, ez = extents_m
     collision: dict[str, Any]
@@ -62,5 +66,6 @@ def create_block_body(
         activationState=pybullet.ACTIVATION_STATE_ENABLE_SLEEPING,
         sleepThreshold=params.sleep_speed,
     )
-    configure_surface(client, body, params)
+    if calibrated:
+        configure_surface(client, body, params)
     return body

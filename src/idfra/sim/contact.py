@@ -2,8 +2,9 @@
 
 PyBullet's defaults round every edge and leave a stack's contact forces unconverged, so a
 simulated tower tips before its centre of mass leaves the support (``PhysicsParams``
-gives each setting and its physical reason). The stability check and the robot world
-both apply this model, so a plan is judged by the same contacts the robot builds on.
+gives each setting and its physical reason). The stability check (``physics``) and renders
+apply it; the robot world (``sim.world``) still runs on PyBullet's own contacts, which its
+grasp, turn and place motions are tuned to.
 """
 
 from __future__ import annotations
