@@ -4,7 +4,7 @@ For each family of plans with a known rigid tipping boundary (a 5-column tower, 
 stair, a cube and a slab on a post, a deck on one pier, a cylinder on a cube, a
 counterweighted cantilever), bisects the parameter at which the simulation (``idfra.physics``)
 first calls the plan unstable and prints it beside the rigid value, for PyBullet's default
-contact model (1 mm collision margin, 50 solver iterations, contact ERP 0.2) and for the
+contact model (1 mm collision margin, 50 solver iterations) and for the
 calibrated one (``PhysicsParams``).
 
 Run: .venv/bin/python benchmarks/sim_calibration.py [--steps 9]

@@ -35,10 +35,8 @@ from idfra.render import render_plan, save_png
 from idfra.statics import check_equilibrium
 
 Block = dict[str, Any]
-# PyBullet's own contact model: 1 mm collision margin, 50 solver iterations, contact ERP 0.2
-PYBULLET_DEFAULTS = replace(
-    PHYSICS, collision_margin_m=0.001, solver_iterations=50, contact_erp=0.2
-)
+# PyBullet's own contact model: 1 mm collision margin, 50 solver iterations
+PYBULLET_DEFAULTS = replace(PHYSICS, collision_margin_m=0.001, solver_iterations=50)
 Family = Callable[[np.random.Generator], tuple[list[Block], float]]
 
 

@@ -116,11 +116,9 @@ class PhysicsParams(_Validated):
     # the sequential-impulse solver's passes per step: a stack of n blocks passes its load
     # down one contact per pass, and with PyBullet's 50 an off-centre 5-high tower's edge
     # contacts stay under-loaded, so it leans and tips 0.6 mm early; 200 converges
+    # (the contact ERP, sub-steps and a shorter time step were tried too: within 0.05 mm of
+    # this, or no better than these iterations at twice the cost, so PyBullet's are kept)
     solver_iterations: int = 200
-    # share of a contact's penetration corrected per step: PyBullet's 0.2 lets the loaded
-    # edge of a staggered stack sink more than the other, a lean that grows into a topple;
-    # 0.8 removes it within a few steps without making contacts bounce
-    contact_erp: float = 0.8
     # wood and PLA blocks set down gently do not bounce: perfectly inelastic impacts
     restitution: float = 0.0
 

@@ -17,10 +17,7 @@ def configure_solver(client: BulletClient, params: PhysicsParams) -> None:
     """Gravity, time step and the contact solver of a fresh world."""
     client.setGravity(0.0, 0.0, params.gravity)
     client.setTimeStep(params.dt)
-    client.setPhysicsEngineParameter(
-        numSolverIterations=params.solver_iterations,
-        contactERP=params.contact_erp,
-    )
+    client.setPhysicsEngineParameter(numSolverIterations=params.solver_iterations)
 
 
 def configure_surface(client: BulletClient, body: int, params: PhysicsParams) -> None:
