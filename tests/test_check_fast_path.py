@@ -5,7 +5,7 @@ import pytest
 
 from idfra.blocks import load_blockset
 from idfra.check import check_plan
-from idfra.config import PROVEN_MARGIN_MM
+from idfra.config import PROVEN_MARGIN_MM, PROVEN_SETTLE_SECONDS
 from idfra.geometry import resolve_heights
 from idfra.physics import check_stability, check_stable_in_order
 from idfra.stack_proof import prove_stack
@@ -76,7 +76,15 @@ def test_the_plans_straddle_the_brief_simulations_margin():
 
 
 def test_a_brief_run_is_what_a_proven_plan_reports():
-    # the drifts come from the brief run: a tower proven far from tipping has barely moved
-    report = check_plan(_tower(5, 1.0), PRINTED, stability="both").report
+    # a tower proven far from tipping: its drifts are the brief run's, not the full one's
+    tower = resolve_heights(_tower(5, 1.0))
+    report = check_plan(tower, PRINTED, stability="both").report
+    brief = check_stability(tower, max_seconds=PROVEN_SETTLE_SECONDS)
+    full = check_stability(tower)
     assert report.ok and report.stable_in_order
-    assert report.max_displacement_mm is not None and report.max_displacement_mm < 0.1
+    assert brief.sim_seconds == pytest.approx(PROVEN_SETTLE_SECONDS, abs=0.01)
+    assert full.sim_seconds > 4 * brief.sim_seconds
+    assert report.max_displacement_mm == round(brief.max_displacement_mm, 3)
+    assert [b.displacement_mm for b in report.blocks] == [
+        round(d.displacement_mm, 3) for d in brief.drifts
+    ]
