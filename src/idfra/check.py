@@ -23,6 +23,7 @@ from idfra.physics import (
     check_stable_in_order,
 )
 from idfra.plan import AssemblyPlan
+from idfra.robustness import FailingJoint, Robustness, assess
 from idfra.statics import EquilibriumResult, check_equilibrium, prefix_equilibria
 
 
@@ -53,6 +54,9 @@ class BlockCheck(BaseModel):
     displacement_mm: float | None
     rotation_change_rad: float | None
     balanced: bool | None = None  # statics: contact forces can hold this block
+    # statics margins: the structure built up to this block (``idfra.margins``)
+    tilt_margin_deg: float | None = None
+    placement_margin_mm: float | None = None
 
 
 class CheckReport(BaseModel):
@@ -64,6 +68,10 @@ class CheckReport(BaseModel):
     equilibrium: bool | None = None
     unbalanced_blocks: list[int] = Field(default_factory=list)
     equilibrium_in_order: bool | None = None
+    tilt_margin_deg: float | None = None  # the whole plan; <= 0: no equilibrium
+    placement_margin_mm: float | None = None  # the least over the blocks
+    failing_contacts: list[FailingJoint] = Field(default_factory=list)
+    failure: list[str] = Field(default_factory=list)  # the joints that open, in words
     missing_blocks: list[str]
     blocks: list[BlockCheck]
 
@@ -95,17 +103,24 @@ def _in_order(
     return check_stable_in_order(resolved, proven=proven)
 
 
+def _entry(values: list[float], index: int) -> float | None:
+    return values[index] if index < len(values) else None
+
+
 def check_plan(
     plan: AssemblyPlan,
     blockset: BlockSet,
     *,
     physics: bool = True,
     stability: Stability | str = Stability.BOTH,
+    margins: bool = False,
 ) -> PlanCheck:
     """Allocate, analyse geometry and (unless ``physics`` is off) judge stability.
 
     Args:
         stability: ``sim``, ``statics`` or ``both``; ``ok`` needs every check it names.
+        margins: with statics, also the tilt and placement margins (``idfra.robustness``);
+            the joints that open are named whenever statics finds no equilibrium.
     """
     mode = Stability(stability)
     resolved = resolve_heights(plan)
@@ -115,6 +130,7 @@ def check_plan(
     prefixes: list[EquilibriumResult] | None = None
     whole: EquilibriumResult | None = None
     in_order: bool | None = None
+    robust = Robustness()
     if physics and resolved.blocks:
         if mode.solves_statics:
             if len(resolved.blocks) <= MAX_PREFIX_CHECK_BLOCKS:
@@ -122,9 +138,13 @@ def check_plan(
                 whole = prefixes[-1]
             else:  # as the simulation: very large plans are judged whole only
                 whole = check_equilibrium(resolved)
+            standing = [p.equilibrium for p in prefixes] if prefixes is not None else None
+            robust = assess(resolved, standing, whole.equilibrium, margins=margins)
         if mode.simulates:
             result = check_stability(resolved)
         in_order = _in_order(resolved, result, prefixes, mode)
+    # the blocks that move where the lowest joints open; the LP's residual if none opens
+    unbalanced = robust.moving or (list(whole.unbalanced) if whole else [])
     blocks = []
     for block, alloc, geo in zip(resolved.blocks, allocation.blocks, geometry, strict=True):
         drift = result.drifts[alloc.index] if result else None
@@ -139,7 +159,9 @@ def check_plan(
                 warnings=geo.warnings,
                 displacement_mm=round(drift.displacement_mm, 3) if drift else None,
                 rotation_change_rad=round(drift.rotation_change_rad, 5) if drift else None,
-                balanced=None if whole is None else alloc.index not in whole.unbalanced,
+                balanced=None if whole is None else alloc.index not in unbalanced,
+                tilt_margin_deg=_entry(robust.prefix_tilt_margin_deg, alloc.index),
+                placement_margin_mm=_entry(robust.placement_margin_mm, alloc.index),
             )
         )
     stable = result.stable if result else None
@@ -163,7 +185,11 @@ def check_plan(
         missing_blocks=allocation.missing_blocks,
         blocks=blocks,
         equilibrium=equilibrium,
-        unbalanced_blocks=list(whole.unbalanced) if whole else [],
+        unbalanced_blocks=unbalanced,
         equilibrium_in_order=all(p.equilibrium for p in prefixes) if prefixes else None,
+        tilt_margin_deg=robust.tilt_margin_deg,
+        placement_margin_mm=robust.least_placement_margin_mm,
+        failing_contacts=robust.failing_contacts,
+        failure=robust.failure,
     )
     return PlanCheck(report=report, details={g.index: g.details for g in geometry}, plan=resolved)

@@ -64,6 +64,29 @@ SIDE_CONTACT_TOL_MM = 0.5
 MIN_SIDE_CONTACT_MM = 1.0
 FRICTION_CONE_FACETS = 8  # edges of the pyramid inscribed in each Coulomb cone
 STATICS_RESIDUAL_TOL = 1e-6  # a block whose normalised force + moment residual exceeds this
+# --- stability margins (statics: how far from failure, and where) -------------
+# Tilt margin: the table is tilted in at least this many horizontal directions (evenly spaced
+# from +x; 16 keeps the worst direction within 11.25° of the true one).
+TILT_DIRECTIONS = 16
+# The horizontal load factor λ = tan θ is searched in [0, this]; ground friction alone bounds
+# it by μ (0.25 with PHYSICS), so the bound only keeps the LP bounded.
+TILT_LOAD_FACTOR_CAP = 1.0
+NO_EQUILIBRIUM_TILT_DEG = -90.0  # tilt margin of a structure that no tilt can hold
+# Placement margin: one block alone is displaced in these many horizontal directions, up to
+# this distance, by bisection to this resolution (0.1 mm × 2^8 = 25.6 mm: 1 probe at the
+# bound + 8 halvings; beyond a block's half-width more room changes no design decision).
+PLACEMENT_DIRECTIONS = 8
+PLACEMENT_MARGIN_CAP_MM = 25.6
+PLACEMENT_MARGIN_RESOLUTION_MM = 0.1
+# Margin and joint LPs leave a block unbalanced only at this cost per unit of normalised
+# residual: far above what a tilt (λ <= 1) or a tension (1 per newton over the structure's
+# weight) costs, so a residual remains only where no load factor or contact can hold a block.
+STATICS_RESIDUAL_PENALTY = 1000.0
+# The joint that opens: the equilibrium LP may pull (tension) at a contact point; a joint opens
+# when its tension exceeds this share of the structure's weight (LP noise is ~1e-7 of it).
+OPENING_TENSION_FRACTION = 1e-4
+# The robot's placement error the Selector compares margins with (mm), unless a run says.
+DEFAULT_PLACEMENT_ERROR_MM = 2.0
 # Reachable build area: the part of the table the spawn ring leaves free (DESIGN §4:
 # spawns avoid the central 55 % of x in [-200, 200], y in [-200, 200] mm around the centre).
 BUILD_AREA_HALF_MM = 110.0

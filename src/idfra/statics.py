@@ -23,7 +23,7 @@ squeezes); it says whether equilibrium *can* exist, not which forces the simulat
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -97,18 +97,36 @@ def cone_edges(normal: np.ndarray, friction: float, facets: int) -> np.ndarray:
     return normal + friction * (np.outer(np.cos(angles), t1) + np.outer(np.sin(angles), t2))
 
 
-def _wrench_matrix(
-    blocks: Sequence[RigidBlock], contacts: Sequence[Contact], facets: int
-) -> tuple[csc_matrix, np.ndarray]:
-    """Wrench per unit force of every cone edge at every contact point, on every block:
-    (6 n, columns) in block-major rows (force xyz, moment xyz), and each column's contact."""
+@dataclass(frozen=True)
+class WrenchTriplets:
+    """A wrench matrix in coordinate form: entry (rows[k], cols[k]) is vals[k]."""
+
+    rows: np.ndarray
+    cols: np.ndarray
+    vals: np.ndarray
+    owner: np.ndarray  # per column: the index of its contact
+    shape: tuple[int, int]
+
+    def matrix(self) -> csc_matrix:
+        return coo_matrix((self.vals, (self.rows, self.cols)), shape=self.shape).tocsc()
+
+
+def wrench_triplets(
+    blocks: Sequence[RigidBlock],
+    contacts: Sequence[Contact],
+    directions: Callable[[Contact], np.ndarray],
+) -> WrenchTriplets:
+    """Wrench per unit force along each of ``directions(contact)`` (d, 3) at every contact
+    point, on every block: (6 n, columns) in block-major rows (force xyz, moment xyz), and
+    each column's contact. Columns run point-major: point 0's directions, then point 1's."""
     rows: list[np.ndarray] = []
     cols: list[np.ndarray] = []
     vals: list[np.ndarray] = []
     owner: list[np.ndarray] = []
     column = 0
     for index, contact in enumerate(contacts):
-        edges = cone_edges(contact.normal, contact.friction, facets)  # (f, 3)
+        edges = directions(contact)  # (f, 3)
+        facets = len(edges)
         k = len(contact.points_m)
         width = k * facets
         c = column + np.arange(width)
@@ -124,13 +142,50 @@ def _wrench_matrix(
             vals.append(wrench.ravel())
         owner.append(np.full(width, index))
         column += width
-    shape = (6 * len(blocks), column)
-    if not vals:
-        return csc_matrix(shape), np.zeros(0, dtype=int)
-    matrix = coo_matrix(
-        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=shape
-    ).tocsc()
-    return matrix, np.concatenate(owner)
+    empty = np.zeros(0, dtype=int)
+    return WrenchTriplets(
+        rows=np.concatenate(rows) if rows else empty,
+        cols=np.concatenate(cols) if cols else empty,
+        vals=np.concatenate(vals) if vals else np.zeros(0),
+        owner=np.concatenate(owner) if owner else empty,
+        shape=(6 * len(blocks), column),
+    )
+
+
+def point_wrenches(
+    blocks: Sequence[RigidBlock],
+    contacts: Sequence[Contact],
+    directions: Callable[[Contact], np.ndarray],
+) -> tuple[csc_matrix, np.ndarray]:
+    """``wrench_triplets`` as a sparse matrix, and each column's contact."""
+    triplets = wrench_triplets(blocks, contacts, directions)
+    return triplets.matrix(), triplets.owner
+
+
+def _wrench_matrix(
+    blocks: Sequence[RigidBlock], contacts: Sequence[Contact], facets: int
+) -> tuple[csc_matrix, np.ndarray]:
+    """Wrenches of every friction-cone edge at every contact point (``point_wrenches``)."""
+    return point_wrenches(
+        blocks, contacts, lambda contact: cone_edges(contact.normal, contact.friction, facets)
+    )
+
+
+def equation_scale(blocks: Sequence[RigidBlock]) -> np.ndarray:
+    """Per equation row (6 per block): forces by the block's weight per unit gravity, moments
+    by weight times size, so that every block's residual is relative to its own load."""
+    masses = np.array([b.mass_kg for b in blocks])
+    sizes = np.array([b.size_m for b in blocks])
+    return np.column_stack(
+        [np.repeat(masses[:, None], 3, 1), np.repeat((masses * sizes)[:, None], 3, 1)]
+    ).ravel()
+
+
+def gravity_load(blocks: Sequence[RigidBlock], gravity: float) -> np.ndarray:
+    """The weights as block-major wrenches about each centre of mass: (0, 0, m g, 0, 0, 0)."""
+    load = np.zeros(6 * len(blocks))
+    load[6 * np.arange(len(blocks)) + 2] = np.array([b.mass_kg for b in blocks]) * gravity
+    return load
 
 
 def _least_residual(
@@ -138,16 +193,9 @@ def _least_residual(
 ) -> EquilibriumResult:
     n = len(blocks)
     m = 6 * n
-    masses = np.array([b.mass_kg for b in blocks])
-    weights = masses * abs(gravity)
-    sizes = np.array([b.size_m for b in blocks])
-    # row scale per block equation: forces by weight, moments by weight × size
-    scale = np.column_stack(
-        [np.repeat(weights[:, None], 3, 1), np.repeat((weights * sizes)[:, None], 3, 1)]
-    ).ravel()
+    scale = equation_scale(blocks) * abs(gravity)
     # contact forces must cancel gravity, (0, 0, m g) at each centre of mass
-    load = np.zeros(m)
-    load[6 * np.arange(n) + 2] = masses * gravity
+    load = gravity_load(blocks, gravity)
     columns = wrenches.shape[1]
     a_eq: np.ndarray | csc_matrix
     if m * (columns + 2 * m) <= DENSE_LP_ENTRIES:
@@ -252,39 +300,74 @@ def _side_contact(
     return Contact(i, j, np.asarray(points) / 1000.0, normal, friction)
 
 
+@dataclass(frozen=True)
+class PlanFrames:
+    """What the contact search needs of every block of a plan (footprints and heights in mm)."""
+
+    blocks: list[RigidBlock]
+    prints: list[Polygon]
+    bottoms: np.ndarray
+    tops: np.ndarray
+    centres: np.ndarray  # (n, 2) mm
+    curved: list[bool]
+    friction: float  # μ of every contact: the product of the two bodies' lateral frictions
+
+
+def plan_frames(plan: AssemblyPlan, params: PhysicsParams = PHYSICS) -> PlanFrames:
+    """The frames of a plan whose heights are resolved."""
+    blocks, prints, bottoms, tops = _block_frames(plan, params)
+    return PlanFrames(
+        blocks=blocks,
+        prints=prints,
+        bottoms=bottoms,
+        tops=tops,
+        centres=np.array([[b.position.x, b.position.y] for b in plan.blocks]),
+        curved=[b.shape is Shape.CYLINDER for b in plan.blocks],
+        friction=params.lateral_friction * params.lateral_friction,
+    )
+
+
+def ground_contact(frames: PlanFrames, i: int) -> Contact | None:
+    """Block ``i``'s bottom face on the table, if it rests there."""
+    if abs(frames.bottoms[i]) > CONTACT_TOL_MM:
+        return None
+    points = _polygon_points(frames.prints[i], 0.0)
+    return Contact(i, GROUND_BODY, points, np.array([0.0, 0.0, 1.0]), frames.friction)
+
+
+def pair_contacts(frames: PlanFrames, i: int, j: int) -> list[Contact]:
+    """Where blocks ``i`` and ``j`` touch: one rests on the other, or their sides meet."""
+    prints, bottoms, tops = frames.prints, frames.bottoms, frames.tops
+    overlap = prints[i].intersection(prints[j])
+    if overlap.area > MIN_CONTACT_AREA_MM2 and overlap.geom_type == "Polygon":
+        contacts = []
+        for upper, lower in ((i, j), (j, i)):
+            if abs(bottoms[upper] - tops[lower]) <= CONTACT_TOL_MM:
+                z = (bottoms[upper] + tops[lower]) / 2.0
+                points = _polygon_points(overlap, z)
+                up = np.array([0.0, 0.0, 1.0])
+                contacts.append(Contact(upper, lower, points, up, frames.friction))
+        return contacts
+    low, high = max(bottoms[i], bottoms[j]), min(tops[i], tops[j])
+    if high - low <= CONTACT_TOL_MM or overlap.area > MIN_CONTACT_AREA_MM2:
+        return []
+    curved = frames.curved[i] or frames.curved[j]
+    side = _side_contact(i, j, prints, frames.centres, (low, high), curved, frames.friction)
+    return [] if side is None else [side]
+
+
 def plan_contacts(
     plan: AssemblyPlan, params: PhysicsParams = PHYSICS
 ) -> tuple[list[RigidBlock], list[Contact]]:
     """Blocks and contacts of a plan whose heights are resolved (plan frame; metres)."""
-    blocks, prints, bottoms, tops = _block_frames(plan, params)
-    mu = params.lateral_friction * params.lateral_friction
-    up = np.array([0.0, 0.0, 1.0])
-    contacts: list[Contact] = []
-    for i in range(len(blocks)):
-        if abs(bottoms[i]) <= CONTACT_TOL_MM:
-            contacts.append(Contact(i, GROUND_BODY, _polygon_points(prints[i], 0.0), up, mu))
-    centres = np.array([[b.position.x, b.position.y] for b in plan.blocks])
-    curved = [b.shape is Shape.CYLINDER for b in plan.blocks]
-    tree = STRtree([p.buffer(SIDE_CONTACT_TOL_MM) for p in prints])
-    for i in range(len(blocks)):
-        for j in (int(k) for k in tree.query(prints[i].buffer(SIDE_CONTACT_TOL_MM))):
-            if j <= i:
-                continue
-            overlap = prints[i].intersection(prints[j])
-            if overlap.area > MIN_CONTACT_AREA_MM2 and overlap.geom_type == "Polygon":
-                for upper, lower in ((i, j), (j, i)):
-                    if abs(bottoms[upper] - tops[lower]) <= CONTACT_TOL_MM:
-                        z = (bottoms[upper] + tops[lower]) / 2.0
-                        points = _polygon_points(overlap, z)
-                        contacts.append(Contact(upper, lower, points, up, mu))
-                continue
-            low, high = max(bottoms[i], bottoms[j]), min(tops[i], tops[j])
-            if high - low <= CONTACT_TOL_MM or overlap.area > MIN_CONTACT_AREA_MM2:
-                continue
-            side = _side_contact(i, j, prints, centres, (low, high), curved[i] or curved[j], mu)
-            if side is not None:
-                contacts.append(side)
-    return blocks, contacts
+    frames = plan_frames(plan, params)
+    contacts = [c for i in range(len(frames.blocks)) if (c := ground_contact(frames, i))]
+    tree = STRtree([p.buffer(SIDE_CONTACT_TOL_MM) for p in frames.prints])
+    for i in range(len(frames.blocks)):
+        for j in (int(k) for k in tree.query(frames.prints[i].buffer(SIDE_CONTACT_TOL_MM))):
+            if j > i:
+                contacts.extend(pair_contacts(frames, i, j))
+    return frames.blocks, contacts
 
 
 def check_equilibrium(plan: AssemblyPlan, params: PhysicsParams = PHYSICS) -> EquilibriumResult:

@@ -37,7 +37,7 @@ def check_command(
 
     plan = load_plan(plan_path)
     block_set = load_blockset(blocks)
-    result = check_plan(plan, block_set, stability=stability.value)
+    result = check_plan(plan, block_set, stability=stability.value, margins=True)
     report = result.report
     if json_out:
         print_json(report.json_object())
@@ -48,7 +48,17 @@ def check_command(
 
 def _print_check(result: Any) -> None:
     report = result.report
-    table = Table("#", "name", "instance", "supports", "moved mm", "balanced", "problems")
+    table = Table(
+        "#",
+        "name",
+        "instance",
+        "supports",
+        "moved mm",
+        "balanced",
+        "tilt °",
+        "margin mm",
+        "problems",
+    )
     for block in report.blocks:
         problems = "; ".join(result.details.get(block.index, [])) or "-"
         supports = ", ".join(str(s) for s in block.supports) or "-"
@@ -61,6 +71,8 @@ def _print_check(result: Any) -> None:
             supports,
             moved,
             balanced,
+            _number(block.tilt_margin_deg),
+            _number(block.placement_margin_mm),
             problems,
         )
     stdout.print(table)
@@ -75,4 +87,15 @@ def _print_check(result: Any) -> None:
         f"{report.equilibrium_in_order}   unbalanced blocks: "
         f"{', '.join(map(str, report.unbalanced_blocks)) or '-'}"
     )
+    if report.tilt_margin_deg is not None:
+        stdout.print(
+            f"tilt margin: {_number(report.tilt_margin_deg)}°   least placement margin: "
+            f"{_number(report.placement_margin_mm)} mm"
+        )
+    for line in report.failure:
+        stdout.print(f"fails: {line}")
     stdout.print(verdict(report.ok, "OK", "NOT OK"))
+
+
+def _number(value: float | None) -> str:
+    return "-" if value is None else f"{value:.1f}"
