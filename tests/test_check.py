@@ -98,3 +98,35 @@ def test_ok_needs_both_checks_when_they_disagree():
     both = check_plan(tower, printed, stability="both").report
     assert statics.equilibrium is True and statics.ok is True
     assert both.equilibrium is True and both.stable is False and both.ok is False
+
+
+def _staggered_tower(step_mm: float):
+    return plan(*[cuboid(k * step_mm, 0, None, CUBE) for k in range(4)])
+
+
+def test_a_tower_past_its_lowest_joint_names_the_blocks_it_carries():
+    # blocks 1-3 together overhang block 0; the LP residual alone would blame block 3
+    report = check_plan(_staggered_tower(6.5), GIRAFFE, stability="statics").report
+    assert report.equilibrium is False
+    assert [(j.upper, j.lower) for j in report.failing_contacts] == [(1, 0)]
+    assert report.unbalanced_blocks == [1, 2, 3]
+    assert [b.balanced for b in report.blocks] == [True, False, False, False]
+    assert report.failure == ["blocks 1\u20133 tip off block 0 towards +x"]
+    assert report.tilt_margin_deg is None and report.placement_margin_mm is None  # not asked
+
+
+def test_margins_are_reported_per_block_and_for_the_plan_when_asked():
+    report = check_plan(_staggered_tower(3.05), GIRAFFE, stability="statics", margins=True).report
+    assert report.equilibrium is True and report.failing_contacts == [] and report.failure == []
+    # block k is 3.05 past the one below: 12.5 - 3.05 = 9.45 mm to that edge (9.4 on the grid)
+    assert [b.placement_margin_mm for b in report.blocks] == [25.6, 9.4, 9.4, 9.4]
+    assert report.placement_margin_mm == 9.4
+    tilts = [b.tilt_margin_deg for b in report.blocks]
+    assert tilts[-1] == report.tilt_margin_deg
+    assert len(tilts) == 4 and all(t is not None and t > 0 for t in tilts)
+
+
+def test_the_simulation_alone_reports_no_margins_or_joints():
+    report = check_plan(_staggered_tower(6.5), GIRAFFE, stability="sim", margins=True).report
+    assert report.tilt_margin_deg is None and report.failing_contacts == []
+    assert report.unbalanced_blocks == []

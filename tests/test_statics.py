@@ -46,7 +46,7 @@ def test_cylinder_on_a_cube_tips_once_its_centre_passes_the_edge():
     assert not check_equilibrium(outside).equilibrium
 
 
-def _block_on_ramp(slope_rad: float, friction: float) -> bool:
+def _block_on_ramp(slope_rad: float, friction: float, facets: int) -> bool:
     """A 1 kg block on a plane tilted about y: stable iff tan(slope) <= friction."""
     normal = np.array([-math.sin(slope_rad), 0.0, math.cos(slope_rad)])
     tangent = np.array([math.cos(slope_rad), 0.0, math.sin(slope_rad)])
@@ -54,15 +54,22 @@ def _block_on_ramp(slope_rad: float, friction: float) -> bool:
     com = 0.01 * normal
     corners = [0.01 * (sx * tangent + sy * side) for sx in (-1, 1) for sy in (-1, 1)]
     contact = Contact(0, GROUND_BODY, np.asarray(corners), normal, friction)
-    return solve_equilibrium([RigidBlock(1.0, com, 0.02)], [contact]).equilibrium
+    return solve_equilibrium([RigidBlock(1.0, com, 0.02)], [contact], facets=facets).equilibrium
 
 
-@pytest.mark.parametrize("facets", [8])
-def test_friction_limited_block_on_a_ramp_slides_past_atan_mu(facets):
+@pytest.mark.parametrize(
+    ("facets", "kept"),
+    [(6, math.cos(math.pi / 6)), (8, 1.0), (10, math.cos(math.pi / 10)), (16, 1.0)],
+)
+def test_friction_limited_block_on_a_ramp_slides_at_the_inscribed_cone(facets, kept):
+    """Friction must act uphill, at 270° from the first pyramid edge (``_tangents``). With 8
+    or 16 facets an edge lies there (kept: all of μ); with 6 or 10 it lies midway between
+    two edges, where the inscribed pyramid keeps cos(π/facets) of μ. The block holds just
+    below the limit and slides just above it."""
     mu = 0.25
-    # the inscribed cone keeps at least cos(pi/facets) of the friction in any direction
-    assert _block_on_ramp(math.atan(0.95 * math.cos(math.pi / facets) * mu), mu)
-    assert not _block_on_ramp(math.atan(1.05 * mu), mu)
+    limit = kept * mu
+    assert _block_on_ramp(math.atan(0.999 * limit), mu, facets)
+    assert not _block_on_ramp(math.atan(1.001 * limit), mu, facets)
 
 
 def _lean(lateral_friction: float) -> bool:

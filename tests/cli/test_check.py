@@ -26,8 +26,14 @@ def test_check_json_is_one_object_with_the_contract_keys():
         "equilibrium",
         "unbalanced_blocks",
         "equilibrium_in_order",
+        "tilt_margin_deg",
+        "placement_margin_mm",
+        "failing_contacts",
+        "failure",
     }
     assert report["ok"] and report["stable"] and report["stable_in_order"]
+    assert report["failing_contacts"] == [] and report["failure"] == []
+    assert report["tilt_margin_deg"] > 0 and report["placement_margin_mm"] > 0
     assert report["equilibrium"] and report["unbalanced_blocks"] == []
     assert set(report["blocks"][0]) == {
         "index",
@@ -40,6 +46,8 @@ def test_check_json_is_one_object_with_the_contract_keys():
         "displacement_mm",
         "rotation_change_rad",
         "balanced",
+        "tilt_margin_deg",
+        "placement_margin_mm",
     }
     assert set(report["blocks"][4]["supports"]) == {0, 1, 2, 3}  # the body on four legs
 
@@ -111,3 +119,33 @@ def test_check_stability_option_chooses_the_judges(tmp_path):
         "statics": (0, None, True),
         "both": (1, False, True),
     }
+
+
+def _staggered_tower(tmp_path: Path, step_mm: float) -> Path:
+    plan = tmp_path / "tower.json"
+    plan.write_text(json.dumps([cuboid(k * step_mm, 0, None, (25, 25, 25)) for k in range(4)]))
+    return plan
+
+
+def test_check_names_the_joint_that_opens_and_the_blocks_it_carries(tmp_path):
+    tower = _staggered_tower(tmp_path, 6.5)
+    args = ("check", str(tower), "--blocks", "giraffe", "--stability", "statics")
+    result = idfra(*args)
+    assert result.returncode == 1
+    assert "fails: blocks 1\u20133 tip off block 0 towards +x" in result.stdout
+    assert "unbalanced blocks: 1, 2, 3" in result.stdout
+    report = json.loads(idfra(*args, "--json").stdout)
+    assert [(j["upper"], j["lower"]) for j in report["failing_contacts"]] == [(1, 0)]
+    assert report["failing_contacts"][0]["tension_n"] > 0
+    assert report["unbalanced_blocks"] == [1, 2, 3]
+    assert report["placement_margin_mm"] == 0.0  # the structure up to block 3 does not stand
+    assert [b["placement_margin_mm"] for b in report["blocks"]] == [25.6, 6.0, 5.5, 0.0]
+    assert report["tilt_margin_deg"] < 0
+
+
+def test_check_prints_the_margins_of_a_standing_plan(tmp_path):
+    tower = _staggered_tower(tmp_path, 3.05)
+    result = idfra("check", str(tower), "--blocks", "giraffe", "--stability", "statics")
+    assert result.returncode == 0, result.stderr
+    assert "least placement margin: 9.4 mm" in result.stdout
+    assert "fails:" not in result.stdout
