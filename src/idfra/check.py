@@ -193,3 +193,31 @@ def check_plan(
         failure=robust.failure,
     )
     return PlanCheck(report=report, details={g.index: g.details for g in geometry}, plan=resolved)
+
+
+def with_margins(checked: PlanCheck) -> PlanCheck:
+    """``checked`` with the tilt and placement margins added (a check that solved statics
+    without them; any other is returned as it is)."""
+    report = checked.report
+    if report.equilibrium is None or report.tilt_margin_deg is not None:
+        return checked
+    resolved = checked.plan
+    standing = None
+    if len(resolved.blocks) <= MAX_PREFIX_CHECK_BLOCKS:
+        standing = [p.equilibrium for p in prefix_equilibria(resolved)]
+    robust = assess(resolved, standing, report.equilibrium, margins=True)
+    blocks = [
+        block.model_copy(
+            update={
+                "tilt_margin_deg": _entry(robust.prefix_tilt_margin_deg, block.index),
+                "placement_margin_mm": _entry(robust.placement_margin_mm, block.index),
+            }
+        )
+        for block in report.blocks
+    ]
+    update = {
+        "blocks": blocks,
+        "tilt_margin_deg": robust.tilt_margin_deg,
+        "placement_margin_mm": robust.least_placement_margin_mm,
+    }
+    return checked.model_copy(update={"report": report.model_copy(update=update)})

@@ -42,8 +42,11 @@ class Robustness:
         return min(self.placement_margin_mm) if self.placement_margin_mm else None
 
 
-def joint_failure(plan: AssemblyPlan) -> tuple[list[FailingJoint], list[str], list[int]]:
-    """The joints that open in ``plan`` (heights resolved), in words, and the blocks that move."""
+def joint_failure(
+    plan: AssemblyPlan, noun: str = "block", offset: int = 0
+) -> tuple[list[FailingJoint], list[str], list[int]]:
+    """The joints that open in ``plan`` (heights resolved), in words (blocks named ``noun``
+    and their index plus ``offset``), and the blocks that move."""
     blocks, contacts = plan_contacts(plan)
     analysis = analyse_joints(blocks, contacts)
     joints = [
@@ -54,7 +57,7 @@ def joint_failure(plan: AssemblyPlan) -> tuple[list[FailingJoint], list[str], li
         )
         for f in analysis.failing
     ]
-    return joints, describe(analysis), analysis.moving
+    return joints, describe(analysis, noun, offset), analysis.moving
 
 
 def assess(

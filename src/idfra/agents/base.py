@@ -15,6 +15,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from idfra.blocks import BlockSet
 from idfra.check import CheckReport
+from idfra.config import DEFAULT_PLACEMENT_ERROR_MM
 from idfra.outcome import BlockOutcome, Event, Keyframe
 from idfra.plan import AssemblyPlan
 
@@ -85,6 +86,8 @@ class Context:
     target: str
     blockset: BlockSet
     work_dir: Path | None = None  # where an agent may write images it needs (renders)
+    # how far the robot may misplace a block (mm): smaller placement margins are fragile
+    placement_error_mm: float = DEFAULT_PLACEMENT_ERROR_MM
 
 
 @dataclass(frozen=True)

@@ -20,7 +20,14 @@ from idfra.cli.app import (
     say_unless,
     stderr,
 )
-from idfra.config import DEFAULT_ITERATIONS, JUDGE_MAX_KEYFRAMES, LLM_IMAGE_DETAIL, ImageDetail
+from idfra.config import (
+    DEFAULT_ITERATIONS,
+    DEFAULT_PLACEMENT_ERROR_MM,
+    JUDGE_MAX_KEYFRAMES,
+    LLM_IMAGE_DETAIL,
+    PLACEMENT_MARGIN_CAP_MM,
+    ImageDetail,
+)
 
 
 @app.command("run")
@@ -81,6 +88,16 @@ def run_command(
         ),
     ] = None,
     lessons: LessonsOption = None,
+    placement_error_mm: Annotated[
+        float,
+        typer.Option(
+            "--placement-error-mm",
+            min=0.0,
+            max=PLACEMENT_MARGIN_CAP_MM,
+            help="How far the robot may misplace a block: designs whose placement margin is "
+            "smaller rank by margin first",
+        ),
+    ] = DEFAULT_PLACEMENT_ERROR_MM,
     no_lessons: Annotated[
         bool, typer.Option("--no-lessons", help="Neither read nor write lessons")
     ] = False,
@@ -146,6 +163,7 @@ def run_command(
             initial_plan=str(initial_plan) if initial_plan else None,
             patience=patience,
             lessons=chosen_lessons,
+            placement_error_mm=placement_error_mm,
         )
         if out is not None and (out / "config.json").exists():
             raise InputError(f"{out}: already holds a run; use --resume {out}")

@@ -93,7 +93,12 @@ class Loop:
         self.progress = progress or Progress()
         self.fallback_designer = fallback_designer
         self.blockset = load_blockset(config.blockset)
-        self.ctx = Context(target=config.target, blockset=self.blockset, work_dir=store.root)
+        self.ctx = Context(
+            target=config.target,
+            blockset=self.blockset,
+            work_dir=store.root,
+            placement_error_mm=config.placement_error_mm,
+        )
         self.timings: dict[str, float] = {"agents": 0.0, "build": 0.0, "render": 0.0}
 
     def run(self, records: list[IterationRecord] | None = None) -> dict[str, Any]:
@@ -208,7 +213,7 @@ class Loop:
         plan = resolve_heights(plan)
         if plan.target is None:
             plan = plan.model_copy(update={"target": self.config.target})
-        check = check_plan(plan, self.blockset).report
+        check = check_plan(plan, self.blockset, margins=True).report
         folder = self.store.iteration_dir(index)
         self.progress.say(
             f"iteration {index + 1}/{total}: building {len(plan.blocks)} blocks with the robot"

@@ -7,7 +7,13 @@ from typing import TYPE_CHECKING
 
 from pydantic import BaseModel, field_validator
 
-from idfra.config import DEFAULT_ITERATIONS, JUDGE_MAX_KEYFRAMES, LLM_IMAGE_DETAIL, ImageDetail
+from idfra.config import (
+    DEFAULT_ITERATIONS,
+    DEFAULT_PLACEMENT_ERROR_MM,
+    JUDGE_MAX_KEYFRAMES,
+    LLM_IMAGE_DETAIL,
+    ImageDetail,
+)
 from idfra.llm.secrets import redact_url
 
 if TYPE_CHECKING:
@@ -35,6 +41,7 @@ class RunConfig(BaseModel):
     initial_plan: str | None = None
     patience: int | None = None  # None: the agent's default (PATIENCE_DEFAULTS); 0: off
     lessons: str | None = None  # the lessons database; None: no lessons
+    placement_error_mm: float = DEFAULT_PLACEMENT_ERROR_MM  # the robot's (Selector, Replanner)
 
     @property
     def effective_patience(self) -> int:

@@ -6,8 +6,11 @@ Against a real Chat Completions server on 127.0.0.1, with scripted answers.
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
+from idfra.agents.base import IterationRecord
 from idfra.agents.llm import LLMJudge, llm_agents
+from idfra.blocks import load_blockset
 from tests.agents.llm.builders import (
     SEMANTIC,
     built,
@@ -73,3 +76,40 @@ def test_judge_without_build_facts_is_image_only(fake_openai, client, ctx):
     assert "Measured facts" not in text and "Moved or fell" not in text
     assert "25x25x25-cuboid_7" in text
     assert len(image_urls(fake_openai.requests[0])) == 10
+
+
+def _checked_record(offset_mm: float) -> IterationRecord:
+    from idfra.check import check_plan
+    from idfra.plan import parse_plan
+    from tests.plans import cuboid
+
+    blocks = [cuboid(k * offset_mm, 0, None, (25, 25, 25), name=f"c{k}") for k in range(4)]
+    plan = parse_plan({"blocks": blocks}, source="t")
+    check = check_plan(plan, load_blockset("giraffe"), stability="statics", margins=True)
+    return IterationRecord(index=0, plan=plan, check=check.report, build=None)
+
+
+def test_judge_is_told_which_joint_opens(fake_openai, client, ctx):
+    fake_openai.push('{"resemblance": "a tower", "suggestions": []}')
+    llm_agents(client).judge.judge(ctx, _checked_record(6.5))
+    text = texts(fake_openai.requests[0])
+    assert (
+        "Statics of the plan (rigid blocks with friction): it cannot stand: "
+        "steps 2\u20134 tip off step 1 towards +x." in text
+    )
+
+
+def test_judge_is_told_the_margins_against_the_placement_error(fake_openai, client, ctx):
+    fake_openai.push('{"resemblance": "a tower", "suggestions": []}', '{"suggestions": []}')
+    record = _checked_record(3.05)
+    tilt = record.check.tilt_margin_deg
+    llm_agents(client).judge.judge(ctx, record)
+    fragile = replace(ctx, placement_error_mm=12.0)
+    llm_agents(client).judge.judge(fragile, record)
+    first, second = (texts(r) for r in fake_openai.requests)
+    expected = (
+        f"it can stand; it holds on a table tilted up to {tilt:.1f}°; the most sensitive "
+        "placement is step 2: misplaced by 9.4 mm it falls, "
+    )
+    assert expected + "more than the robot's placement error of 2 mm." in first
+    assert expected + "less than the robot's placement error of 12 mm." in second

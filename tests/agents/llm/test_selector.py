@@ -80,3 +80,36 @@ def test_selector_without_complete_plans_picks_the_fewest_missing(fake_openai, c
     assert selection.iteration == 0
     assert "fewest" in selection.reason
     assert fake_openai.requests == []
+
+
+def _with_margin(rec, margin_mm: float):
+    rec.check = rec.check.model_copy(update={"placement_margin_mm": margin_mm})
+    return rec
+
+
+def test_selector_drops_stable_plans_whose_margin_is_below_the_placement_error(
+    fake_openai, client, ctx
+):
+    plan = parse_plan(giraffe(True), source="t")
+    history = [
+        _with_margin(record(0, plan), 1.5),
+        _with_margin(record(1, plan), 6.0),
+        _with_margin(record(2, plan), 0.5),
+    ]
+    selection = llm_agents(client).selector.select(ctx, history)  # error: 2 mm by default
+    assert selection.iteration == 1
+    assert fake_openai.requests == []
+    assert "iterations 0, 2 have smaller placement margins" in selection.reason
+
+
+def test_selector_asks_the_model_when_every_margin_covers_the_error(
+    fake_openai, client, ctx, tmp_path
+):
+    plan = parse_plan(giraffe(True), source="t")
+    history = [
+        _with_margin(record(i, plan, render=png(tmp_path / f"m{i}.png", 50 * i)), m)
+        for i, m in enumerate([2.5, 9.0])
+    ]
+    fake_openai.push('{"winner": "B"}', '{"winner": "A"}')  # both orders pick iteration 1
+    selection = llm_agents(client).selector.select(ctx, history)
+    assert selection.iteration == 1 and len(fake_openai.requests) == 2

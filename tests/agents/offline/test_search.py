@@ -47,3 +47,39 @@ def test_a_move_repeating_a_twice_seen_failure_is_not_tried(tmp_path: Path) -> N
     fresh = OfflineReplanner(lessons=LessonStore(tmp_path / "empty.sqlite"))
     fresh.replan(ctx, [record])
     assert fresh.extras_for(1)["skipped_by_lessons"] == 0
+
+
+def test_a_buildable_move_whose_margin_is_below_the_error_waits_for_a_sturdier_one(
+    tmp_path: Path,
+) -> None:
+    from idfra.agents.base import Context, IterationRecord
+    from idfra.agents.offline.search import DesignSearch
+    from idfra.agents.offline.shapes import shape_spec_for
+    from idfra.blocks import load_blockset
+    from idfra.check import check_plan, with_margins
+    from tests.agents.offline.test_moves import minimal
+
+    giraffe = load_blockset("giraffe")
+    spec = shape_spec_for("giraffe")
+    assert spec is not None
+    plan = minimal()
+    record = IterationRecord(
+        0, plan, check_plan(plan, giraffe).report, PerfectRobot().build(
+            plan, giraffe, seed=0, out_dir=tmp_path / "b", gif=False)
+    )  # fmt: skip
+    lenient = DesignSearch()
+    taken = lenient.run(
+        Context("giraffe", giraffe, tmp_path, placement_error_mm=0.0), [record], spec
+    )
+    assert taken.move is not None and not any("fragile" in line for line in lenient.log)
+    strict = DesignSearch()
+    error = 25.6  # no block of a giraffe can be misplaced that far: every move is fragile
+    found = strict.run(
+        Context("giraffe", giraffe, tmp_path, placement_error_mm=error), [record], spec
+    )
+    fragile = [line for line in strict.log if line.startswith("fragile")]
+    assert found.move is not None and len(fragile) == found.checked - found.rejected
+    margin = with_margins(check_plan(found.plan, giraffe)).report.placement_margin_mm
+    best = max(float(line.split("(")[1].split(" mm")[0]) for line in fragile)
+    assert margin == best
+    assert strict.log[-1].endswith(f"placement margin {best:.1f} mm")

@@ -20,11 +20,20 @@ from idfra.agents.base import BuildSummary, Context, Feedback, IterationRecord
 from idfra.agents.llm.history import compact_block, missing_with_steps, number
 from idfra.agents.llm.prompts import available_blocks_json, render_prompt
 from idfra.agents.llm.schemas import FeedbackAnswer
-from idfra.config import JUDGE_MAX_KEYFRAMES, PLACE_TOL_MM, PLACE_TOL_RAD, TEMPERATURES, ImageDetail
+from idfra.config import (
+    DEFAULT_PLACEMENT_ERROR_MM,
+    JUDGE_MAX_KEYFRAMES,
+    PLACE_TOL_MM,
+    PLACE_TOL_RAD,
+    TEMPERATURES,
+    ImageDetail,
+)
+from idfra.geometry import resolve_heights
 from idfra.llm import LLMClient, image_part, system_message, text_part
 from idfra.llm.messages import Message
 from idfra.outcome import Event, Keyframe
 from idfra.plan import AssemblyPlan
+from idfra.robustness import joint_failure
 
 DEFAULT_MAX_KEYFRAMES = JUDGE_MAX_KEYFRAMES
 MAX_EVENTS = 20  # events quoted to the Judge; a long build's tail is summarised by count
@@ -78,7 +87,35 @@ def semantic_names(plan: AssemblyPlan) -> dict[str, int]:
     return names
 
 
-def build_facts_text(record: IterationRecord) -> str:
+def statics_facts(record: IterationRecord, placement_error_mm: float) -> list[str]:
+    """What rigid-block statics says of the plan: its margins, or the joints that open."""
+    check = record.check
+    if check.equilibrium is None:
+        return []
+    if not check.equilibrium:
+        _, words, _ = joint_failure(resolve_heights(record.plan), "step", 1)
+        told = "; ".join(words) if words else "no equilibrium exists"
+        return [f"- Statics of the plan (rigid blocks with friction): it cannot stand: {told}."]
+    line = "- Statics of the plan (rigid blocks with friction): it can stand"
+    if check.tilt_margin_deg is not None:
+        line += f"; it holds on a table tilted up to {check.tilt_margin_deg:.1f}°"
+    margins = [
+        (b.placement_margin_mm, b.index) for b in check.blocks if b.placement_margin_mm is not None
+    ]
+    if margins:
+        margin, index = min(margins)
+        fragile = "less than" if margin < placement_error_mm else "more than"
+        line += (
+            f"; the most sensitive placement is step {index + 1}: misplaced by "
+            f"{number(margin)} mm it falls, {fragile} the robot's placement error of "
+            f"{placement_error_mm:g} mm"
+        )
+    return [line + "."]
+
+
+def build_facts_text(
+    record: IterationRecord, placement_error_mm: float = DEFAULT_PLACEMENT_ERROR_MM
+) -> str:
     """What the simulator measured, as short lines, with no semantic names."""
     lines: list[str] = []
     build = record.build
@@ -125,6 +162,7 @@ def build_facts_text(record: IterationRecord) -> str:
         if moved:
             line += f"; steps {', '.join(moved)} moved more than {PLACE_TOL_MM:g} mm"
         lines.append(line + ".")
+    lines += statics_facts(record, placement_error_mm)
     return _scrub_text("\n".join(lines), semantic_names(record.plan))
 
 
@@ -168,7 +206,9 @@ class LLMJudge:
             plan_json=_plan_lines(record.plan),
             missing=missing_with_steps(record.plan, ctx.blockset),
             image_summary=_image_summary(len(placements), len(shown), len(finals)),
-            build_facts=build_facts_text(record) if self.build_facts else "",
+            build_facts=build_facts_text(record, ctx.placement_error_mm)
+            if self.build_facts
+            else "",
         )
         content: list[dict[str, Any]] = [text_part(text)]
         for label, frame in images:

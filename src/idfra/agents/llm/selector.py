@@ -1,6 +1,8 @@
 """The Selector (paper §III-B, Selector module): the final design among all iterations.
 
-Plans with missing blocks are out; a stable plan beats an unstable one without a model call;
+Plans with missing blocks are out; a stable plan beats an unstable one without a model call,
+and so does a stable plan whose placement margin covers the robot's placement error
+(``Context.placement_error_mm``) one whose margin does not (below it, the larger margin wins);
 among equals a pairwise knockout on the two renders (each plan spawned under gravity), asked
 in both orders (A/B swapped) against position bias. Two answers that disagree are a tie, and
 a tie goes to the later iteration (designs generally improve). Bracket: rounds over the
@@ -68,6 +70,8 @@ class LLMSelector:
         if stable and len(stable) < len(complete):
             beaten = [r.index for r in complete if not is_stable(r)]
             notes.append(f"iterations {_listed(beaten)} unstable, out without a model call")
+        if len(stable) > 1:
+            candidates = _most_robust(stable, ctx.placement_error_mm, notes)
         if len(candidates) == 1:
             notes.append(f"iteration {candidates[0].index} is the only candidate left")
             return Selection(iteration=candidates[0].index, reason="; ".join(notes))
@@ -151,6 +155,23 @@ class LLMSelector:
             winner = max(a, b)
             reason = f"the two orders disagreed: a tie, the later iteration {winner} wins"
         return {"iterations": [a, b], "answers": answers, "winner": winner, "reason": reason}
+
+
+def _most_robust(
+    records: list[IterationRecord], error_mm: float, notes: list[str]
+) -> list[IterationRecord]:
+    """The records whose placement margin, capped at the robot's error, is the largest."""
+    capped = {r.index: min(max(r.check.placement_margin_mm or 0.0, 0.0), error_mm) for r in records}
+    best = max(capped.values())
+    kept = [r for r in records if capped[r.index] == best]
+    if len(kept) < len(records):
+        fragile = [r.index for r in records if capped[r.index] < best]
+        notes.append(
+            f"iterations {_listed(fragile)} have smaller placement margins than "
+            f"{min(best, error_mm):.1f} mm (robot placement error {error_mm:g} mm), "
+            "out without a model call"
+        )
+    return kept
 
 
 def _listed(indices: list[int]) -> str:

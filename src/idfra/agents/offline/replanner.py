@@ -6,11 +6,13 @@ Paper §III-C re-plans from the Judge's feedback. Without a model:
   substitute unavailable blocks (or drop them), re-seat floating blocks on their
   supports, move overhanging or toppled blocks back over their supports, separate blocks
   that touch or interpenetrate, lower what is too tall, drop what cannot be built. Every
-  candidate is checked with ``check_plan`` and ranked by the physical score.
+  candidate is checked with ``check_plan`` and ranked by the physical score (among plans
+  that stand, larger placement margins first, up to the robot's placement error).
 - when it stood everywhere, the Replanner searches the design moves (``moves``): add a
   part from unused blocks, swap, resize, move along a support, change variant. The
   candidates that raise the shape score are checked (geometry, then physics in build
-  order) best first, and the first buildable one is taken. A move whose changed blocks
+  order) best first, and the first buildable one whose placement margin covers the robot's
+  placement error is taken (else the buildable one of largest margin). A move whose changed blocks
   repeat a placement the lessons saw fail twice or more is not tried.
 
 The result never scores worse than the plan it started from (which is returned unchanged
@@ -55,7 +57,7 @@ from idfra.agents.offline.score import PhysicalScore, score_check, score_record
 from idfra.agents.offline.search import DesignSearch, plan_key, plan_shape
 from idfra.agents.offline.shapes import shape_spec_for
 from idfra.blocks import BlockSet
-from idfra.check import CheckReport, check_plan
+from idfra.check import CheckReport, check_plan, with_margins
 from idfra.geometry import FLOATING, OUT_OF_WORKSPACE, OVERLAP, resolve_heights
 from idfra.lessons import LessonStore
 from idfra.plan import AssemblyPlan
@@ -167,7 +169,8 @@ class OfflineReplanner:
     def _repair(self, ctx: Context, history: list[IterationRecord]) -> AssemblyPlan:
         last = history[-1]
         blockset = ctx.blockset
-        start_score = score_record(last, predict=True)
+        error = ctx.placement_error_mm
+        start_score = score_record(last, predict=True, placement_error_mm=error)
         self.log = [f"start: {start_score.describe()}"]
         issues = _issues_of(last, blockset)
         current = resolve_heights(last.plan)
@@ -191,8 +194,11 @@ class OfflineReplanner:
                     continue
                 if not plan.blocks or _same(plan, current):
                     continue
-                report = check_plan(plan, blockset).report
-                score = score_check(report)
+                checked = check_plan(plan, blockset)
+                if checked.report.ok and checked.report.stable_in_order:
+                    checked = with_margins(checked)  # margins rank only plans that stand
+                report = checked.report
+                score = score_check(report, placement_error_mm=error)
                 if round_best is None or score > round_best.score:
                     round_best = Candidate(label, plan, report, score)
             if round_best is None or round_best.score <= current_score:

@@ -3,7 +3,9 @@
 When the latest build stood, the search scores the design moves (``moves``) by the shape
 score of the plan they give, rules out those that repeat a placement the lessons saw fail
 twice or that the geometry check refuses, checks the best few with physics in build order,
-and takes the first buildable one. A candidate the check rejects becomes a lesson.
+and takes the first buildable one whose placement margin covers the robot's placement error
+(``Context.placement_error_mm``), else the buildable one of largest margin. A candidate the
+check rejects becomes a lesson.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from idfra.agents.offline.moves import (
     swap_block,
 )
 from idfra.blocks import BlockSet
-from idfra.check import CheckReport, check_plan
+from idfra.check import CheckReport, check_plan, with_margins
 from idfra.geometry import resolve_heights
 from idfra.lessons import LessonStore, observe, placements
 from idfra.plan import AssemblyPlan
@@ -153,19 +155,44 @@ class DesignSearch:
                 scored.append((gain, -order, move))
                 seen.add(plan_key(move.plan))
             scored.sort(key=lambda item: (item[0], item[1]), reverse=True)
+            fragile: tuple[float, float, Move] | None = None  # buildable, margin below the error
             for gain, _, move in scored[:MAX_SEARCH_CHECKS]:
                 tried += 1
-                report = check_plan(move.plan, blockset).report
+                checked = check_plan(move.plan, blockset)
+                report = checked.report
                 if report.ok and report.stable_in_order:
-                    self.log.append(f"{move.label}: shape score +{gain:.3f}")
-                    plan = move.plan.model_copy(update={"target": last.plan.target or ctx.target})
-                    return Found(plan, move, tried, rejected, skipped)
+                    margin = with_margins(checked).report.placement_margin_mm
+                    if margin is None or margin >= ctx.placement_error_mm:
+                        return self._found(
+                            ctx, last, move, gain, margin, (tried, rejected, skipped)
+                        )
+                    self.log.append(f"fragile ({margin:.1f} mm margin): {move.label}")
+                    if fragile is None or margin > fragile[1]:
+                        fragile = (gain, margin, move)
+                    continue
                 self._rejected.add(plan_key(move.plan))
                 rejected += 1
                 self.log.append(f"rejected by the check: {move.label}")
                 self._learn(ctx, last.index + 1, move, report)
+            if fragile is not None:
+                gain, margin, move = fragile
+                return self._found(ctx, last, move, gain, margin, (tried, rejected, skipped))
         self.log.append("no move improves the shape and stays buildable: kept unchanged")
         return Found(last.plan, None, tried, rejected, skipped)
+
+    def _found(
+        self,
+        ctx: Context,
+        last: IterationRecord,
+        move: Move,
+        gain: float,
+        margin: float | None,
+        counts: tuple[int, int, int],
+    ) -> Found:
+        note = "" if margin is None else f", placement margin {margin:.1f} mm"
+        self.log.append(f"{move.label}: shape score +{gain:.3f}{note}")
+        plan = move.plan.model_copy(update={"target": last.plan.target or ctx.target})
+        return Found(plan, move, *counts)
 
     def _learn(self, ctx: Context, index: int, move: Move, report: CheckReport) -> None:
         """A candidate the check found unstable: its moved blocks' drifts are lessons."""

@@ -1,9 +1,11 @@
 """The offline Selector: physical order first, then the shape score (paper §III-E).
 
 Plans with missing blocks lose to any plan without; then a stable plan beats an unstable
-one, a plan the robot built beats one it did not; among those equal so far the higher
-shape score (from the build as it stands) wins, then more blocks, then the later
-iteration. The ranking is recorded as the ``bracket``.
+one, a plan the robot built beats one it did not, a plan whose placement margin is larger
+beats one whose margin is below the robot's placement error (``Context.placement_error_mm``;
+margins beyond it are equal); among those equal so far the higher shape score (from the
+build as it stands) wins, then more blocks, then the later iteration. The ranking is
+recorded as the ``bracket``.
 """
 
 from __future__ import annotations
@@ -15,9 +17,19 @@ from idfra.agents.offline.score import PhysicalScore, score_record
 from idfra.agents.offline.shapes import record_shape
 
 
-def _rank_key(item: tuple[PhysicalScore, float, int]) -> tuple[bool, bool, bool, float, int, int]:
+def _rank_key(
+    item: tuple[PhysicalScore, float, int],
+) -> tuple[bool, bool, bool, float, float, int, int]:
     score, shape, index = item
-    return (score.no_missing, score.stable, score.robot_success, shape, score.blocks_used, index)
+    return (
+        score.no_missing,
+        score.stable,
+        score.robot_success,
+        score.margin_mm,
+        shape,
+        score.blocks_used,
+        index,
+    )
 
 
 class OfflineSelector:
@@ -29,7 +41,8 @@ class OfflineSelector:
         scored = []
         for record in history:
             shape = record_shape(ctx.target, record)
-            scored.append((score_record(record), shape.score if shape else 0.0, record.index))
+            score = score_record(record, placement_error_mm=ctx.placement_error_mm)
+            scored.append((score, shape.score if shape else 0.0, record.index))
         ranking = sorted(scored, key=_rank_key, reverse=True)
         best_score, best_shape, best_index = ranking[0]
         bracket = [
