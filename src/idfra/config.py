@@ -87,6 +87,9 @@ STATICS_RESIDUAL_PENALTY = 1000.0
 OPENING_TENSION_FRACTION = 1e-4
 # The robot's placement error the Selector compares margins with (mm), unless a run says.
 DEFAULT_PLACEMENT_ERROR_MM = 2.0
+# No margin LP may run longer (s): the largest, 60 blocks by 16 directions, solves in well under
+# a second; past this something is wrong, and the LP fails with an error instead of hanging.
+LP_TIME_LIMIT_S = 30.0
 # Reachable build area: the part of the table the spawn ring leaves free (DESIGN §4:
 # spawns avoid the central 55 % of x in [-200, 200], y in [-200, 200] mm around the centre).
 BUILD_AREA_HALF_MM = 110.0

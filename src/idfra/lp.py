@@ -12,6 +12,7 @@ import numpy as np
 from scipy.optimize._highspy import _core  # type: ignore[import-not-found]  # no stubs
 from scipy.sparse import csc_matrix
 
+from idfra.config import LP_TIME_LIMIT_S
 from idfra.errors import SimulationError
 
 
@@ -48,6 +49,7 @@ def minimise(
     options = _core.HighsOptions()
     options.output_flag = False
     options.presolve = "off"  # costs more than it saves on problems this small
+    options.time_limit = LP_TIME_LIMIT_S
     highs.passOptions(options)
     if highs.passModel(lp) == _core.HighsStatus.kError:
         raise SimulationError(f"the {what} LP could not be set up")

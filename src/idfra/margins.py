@@ -16,7 +16,8 @@ per block), so that a whole margin costs a bounded handful of solves:
   up to ``PLACEMENT_MARGIN_CAP_MM``, all blocks and directions in one LP per probe. A
   displacement into a neighbour is blocked by it (the block would rest against it), so it
   counts as standing; the search assumes that a block that stands at some displacement in a
-  direction stands at every smaller one.
+  direction stands at every smaller one. A block that rests on the table alone and touches
+  no earlier block can go anywhere on the table: its margin is the cap, with no LP.
 """
 
 from __future__ import annotations
@@ -311,6 +312,15 @@ class _PlacementProbe:
         # the blocks before ``i`` hold each other as planned, whatever ``i`` does
         self.earlier = [system.columns(needs <= i, 6 * (i + 1)) for i in range(len(frames.blocks))]
 
+    def free_standing(self, i: int) -> bool:
+        """Block ``i`` rests on the table and touches no earlier block."""
+        if ground_contact(self.frames, i) is None:
+            return False
+        reach = self.frames.prints[i].buffer(SIDE_CONTACT_TOL_MM)
+        return not any(
+            pair_contacts(self.frames, i, int(j)) for j in self.tree.query(reach) if int(j) < i
+        )
+
     def equations(self, i: int, shift_mm: np.ndarray) -> Equations | None:
         moved = _displaced(self.frames, i, shift_mm)
         reach = moved.prints[i].buffer(SIDE_CONTACT_TOL_MM)
@@ -363,7 +373,7 @@ def placement_margins(
     probe = _PlacementProbe(frames, facets, params.gravity)
     angles = directions_deg(directions)
     units = _unit(angles)
-    active = [i for i in range(len(frames.blocks)) if standing[i]]
+    active = [i for i in range(len(frames.blocks)) if standing[i] and not probe.free_standing(i)]
     low = dict.fromkeys(active, 0.0)
     high = dict.fromkeys(active, cap_mm)
     failing = {i: list(range(directions)) for i in active}
@@ -398,7 +408,7 @@ def placement_margins(
     for i in range(len(frames.blocks)):
         if not standing[i]:
             margins.append(PlacementMargin(0.0, None))
-        elif i not in failing:
+        elif i not in failing:  # free-standing, or no direction fails up to the cap
             margins.append(PlacementMargin(cap_mm, None))
         else:
             steps = math.floor(low[i] / resolution_mm + 1e-9)

@@ -57,7 +57,7 @@ from idfra.agents.offline.score import PhysicalScore, score_check, score_record
 from idfra.agents.offline.search import DesignSearch, plan_key, plan_shape
 from idfra.agents.offline.shapes import shape_spec_for
 from idfra.blocks import BlockSet
-from idfra.check import CheckReport, check_plan, with_margins
+from idfra.check import CheckReport, PlanCheck, check_plan, with_margins
 from idfra.geometry import FLOATING, OUT_OF_WORKSPACE, OVERLAP, resolve_heights
 from idfra.lessons import LessonStore
 from idfra.plan import AssemblyPlan
@@ -66,6 +66,9 @@ from idfra.plan import AssemblyPlan
 MAX_ROUNDS = 3
 # at most this many candidates are checked per round
 MAX_CANDIDATES_PER_ROUND = 24
+# of a round's candidates that tie for the best score, at most this many get their (costly)
+# placement margins measured to break the tie
+MAX_MARGIN_CHECKS_PER_ROUND = 4
 ROBOT_KINDS = {MOVED, FELL, EVENT}
 
 
@@ -178,6 +181,7 @@ class OfflineReplanner:
         current_score = start_score
         best: Candidate | None = None
         for round_ in range(MAX_ROUNDS):
+            margin_checks = 0
             escalate = {
                 i.index
                 for i in issues
@@ -187,6 +191,7 @@ class OfflineReplanner:
             }
             tried = self._candidates(current, issues, blockset, escalate)
             round_best: Candidate | None = None
+            checked_plans: list[tuple[str, AssemblyPlan, PlanCheck, PhysicalScore]] = []
             for label, make in tried[:MAX_CANDIDATES_PER_ROUND]:
                 try:
                     plan = make()
@@ -195,8 +200,14 @@ class OfflineReplanner:
                 if not plan.blocks or _same(plan, current):
                     continue
                 checked = check_plan(plan, blockset)
-                if checked.report.ok and checked.report.stable_in_order:
-                    checked = with_margins(checked)  # margins rank only plans that stand
+                checked_plans.append((label, plan, checked, score_check(checked.report)))
+            if checked_plans:
+                top = max(score for *_, score in checked_plans)
+            for label, plan, checked, score in checked_plans:
+                stands = checked.report.ok and checked.report.stable_in_order
+                if score == top and stands and margin_checks < MAX_MARGIN_CHECKS_PER_ROUND:
+                    margin_checks += 1  # margins rank only the best plans that stand
+                    checked = with_margins(checked)
                 report = checked.report
                 score = score_check(report, placement_error_mm=error)
                 if round_best is None or score > round_best.score:
