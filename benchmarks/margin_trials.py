@@ -57,7 +57,9 @@ def shifted(plan: AssemblyPlan, index: int, direction_deg: float, shift_mm: floa
     return plan.model_copy(update={"blocks": blocks})
 
 
-def variants(plan: AssemblyPlan, blockset: BlockSet) -> list[tuple[float, AssemblyPlan, float, float]]:
+def variants(
+    plan: AssemblyPlan, blockset: BlockSet
+) -> list[tuple[float, AssemblyPlan, float, float]]:
     """(shift, plan, least placement margin, tilt margin) of every variant that stands."""
     resolved = resolve_heights(plan)
     standing = [p.equilibrium for p in prefix_equilibria(resolved)]
@@ -90,7 +92,9 @@ def main() -> None:
     designer = offline_agents().designer
     options = BuildOptions(pose_noise_mm=args.pose_noise_mm)
     print(f"pose noise {args.pose_noise_mm:g} mm (sd), {args.trials} trials per design")
-    print("| target | moved mm | placement margin mm | tilt margin ° | successes | blocks correct |")
+    print(
+        "| target | moved mm | placement margin mm | tilt margin ° | successes | blocks correct |"
+    )
     print("|---|---|---|---|---|---|")
     for target, setname in TARGETS:
         if target not in args.targets:
