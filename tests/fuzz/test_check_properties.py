@@ -62,3 +62,20 @@ def test_every_accepted_plan_is_checked_by_the_statics(plan):
 @given(accepted_plan())
 def test_every_accepted_plan_is_checked_by_the_default_check(plan):
     _assert_checked(plan, check_plan(plan, BLOCKS))
+
+
+MARGIN_FUZZ = settings(fz.FUZZ, max_examples=max(1, fz.FUZZ.max_examples // 20))
+
+
+@MARGIN_FUZZ
+@given(accepted_plan())
+def test_every_accepted_plan_gets_its_margins_and_failing_joints(plan):
+    result = check_plan(plan, BLOCKS, stability="statics", margins=True)
+    _assert_checked(plan, result)
+    report = result.report
+    if plan.blocks:
+        assert report.tilt_margin_deg is not None
+        assert (report.tilt_margin_deg > 0) <= bool(report.equilibrium)  # > 0 only if it stands
+        margins = [b.placement_margin_mm for b in report.blocks]
+        assert all(m is not None and m >= 0 for m in margins)
+        assert report.equilibrium or report.failing_contacts or report.unbalanced_blocks
