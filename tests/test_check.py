@@ -130,3 +130,16 @@ def test_the_simulation_alone_reports_no_margins_or_joints():
     report = check_plan(_staggered_tower(6.5), GIRAFFE, stability="sim", margins=True).report
     assert report.tilt_margin_deg is None and report.failing_contacts == []
     assert report.unbalanced_blocks == []
+
+
+def test_margins_can_be_added_to_a_check_afterwards():
+    from idfra.check import with_margins
+
+    checked = check_plan(_staggered_tower(3.05), GIRAFFE, stability="statics")
+    placement_only = with_margins(checked, tilt=False).report
+    assert placement_only.placement_margin_mm == 9.4 and placement_only.tilt_margin_deg is None
+    full = with_margins(checked).report
+    direct = check_plan(_staggered_tower(3.05), GIRAFFE, stability="statics", margins=True)
+    assert full == direct.report
+    geometry_only = check_plan(_staggered_tower(3.05), GIRAFFE, physics=False)
+    assert with_margins(geometry_only) is geometry_only  # no statics: nothing to add

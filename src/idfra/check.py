@@ -195,17 +195,17 @@ def check_plan(
     return PlanCheck(report=report, details={g.index: g.details for g in geometry}, plan=resolved)
 
 
-def with_margins(checked: PlanCheck) -> PlanCheck:
-    """``checked`` with the tilt and placement margins added (a check that solved statics
-    without them; any other is returned as it is)."""
+def with_margins(checked: PlanCheck, *, tilt: bool = True) -> PlanCheck:
+    """``checked`` with the placement (and, with ``tilt``, the tilt) margins added: a check
+    that solved statics without them; any other is returned as it is."""
     report = checked.report
-    if report.equilibrium is None or report.tilt_margin_deg is not None:
+    if report.equilibrium is None or report.placement_margin_mm is not None:
         return checked
     resolved = checked.plan
     standing = None
     if len(resolved.blocks) <= MAX_PREFIX_CHECK_BLOCKS:
         standing = [p.equilibrium for p in prefix_equilibria(resolved)]
-    robust = assess(resolved, standing, report.equilibrium, margins=True)
+    robust = assess(resolved, standing, report.equilibrium, margins=True, tilt=tilt)
     blocks = [
         block.model_copy(
             update={

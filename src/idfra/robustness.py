@@ -66,10 +66,12 @@ def assess(
     standing: bool,
     *,
     margins: bool = True,
+    tilt: bool = True,
 ) -> Robustness:
     """Margins (``margins``) and, when the plan does not stand, the joints that open.
 
     Args:
+        tilt: with ``margins``, the tilt margins too (else the placement margins only).
         prefix_standing: per prefix of the build order, in equilibrium or not; None for plans
             judged whole only (no prefix or placement margins then).
         standing: the whole plan is in equilibrium.
@@ -80,11 +82,12 @@ def assess(
     if not margins:
         return found
     if prefix_standing is not None:
-        prefix = tilt_margins(plan, prefix_standing)
-        found.prefix_tilt_margin_deg = [round(m.degrees, 3) for m in prefix]
-        found.tilt_margin_deg = found.prefix_tilt_margin_deg[-1]
+        if tilt:
+            prefix = tilt_margins(plan, prefix_standing)
+            found.prefix_tilt_margin_deg = [round(m.degrees, 3) for m in prefix]
+            found.tilt_margin_deg = found.prefix_tilt_margin_deg[-1]
         found.placement_margin_mm = [m.mm for m in placement_margins(plan, prefix_standing)]
-    else:
+    elif tilt:
         blocks, contacts = plan_contacts(plan)
         system, _ = margin_equations(blocks, contacts)
         found.tilt_margin_deg = round(tilt_margin(system, standing).degrees, 3)

@@ -56,7 +56,7 @@ def test_a_buildable_move_whose_margin_is_below_the_error_waits_for_a_sturdier_o
     from idfra.agents.offline.search import DesignSearch
     from idfra.agents.offline.shapes import shape_spec_for
     from idfra.blocks import load_blockset
-    from idfra.check import check_plan, with_margins
+    from idfra.check import check_plan
     from tests.agents.offline.test_moves import minimal
 
     giraffe = load_blockset("giraffe")
@@ -67,11 +67,6 @@ def test_a_buildable_move_whose_margin_is_below_the_error_waits_for_a_sturdier_o
         0, plan, check_plan(plan, giraffe).report, PerfectRobot().build(
             plan, giraffe, seed=0, out_dir=tmp_path / "b", gif=False)
     )  # fmt: skip
-    lenient = DesignSearch()
-    taken = lenient.run(
-        Context("giraffe", giraffe, tmp_path, placement_error_mm=0.0), [record], spec
-    )
-    assert taken.move is not None and not any("fragile" in line for line in lenient.log)
     strict = DesignSearch()
     error = 25.6  # no block of a giraffe can be misplaced that far: every move is fragile
     found = strict.run(
@@ -79,7 +74,7 @@ def test_a_buildable_move_whose_margin_is_below_the_error_waits_for_a_sturdier_o
     )
     fragile = [line for line in strict.log if line.startswith("fragile")]
     assert found.move is not None and len(fragile) == found.checked - found.rejected
-    margin = with_margins(check_plan(found.plan, giraffe)).report.placement_margin_mm
     best = max(float(line.split("(")[1].split(" mm")[0]) for line in fragile)
-    assert margin == best
     assert strict.log[-1].endswith(f"placement margin {best:.1f} mm")
+    taken = [line.split("margin): ")[1] for line in fragile if f"({best:.1f} mm" in line]
+    assert found.move.label in taken

@@ -207,7 +207,7 @@ class OfflineReplanner:
                 stands = checked.report.ok and checked.report.stable_in_order
                 if score == top and stands and margin_checks < MAX_MARGIN_CHECKS_PER_ROUND:
                     margin_checks += 1  # margins rank only the best plans that stand
-                    checked = with_margins(checked)
+                    checked = with_margins(checked, tilt=False)
                 report = checked.report
                 score = score_check(report, placement_error_mm=error)
                 if round_best is None or score > round_best.score:

@@ -161,7 +161,7 @@ class DesignSearch:
                 checked = check_plan(move.plan, blockset)
                 report = checked.report
                 if report.ok and report.stable_in_order:
-                    margin = with_margins(checked).report.placement_margin_mm
+                    margin = with_margins(checked, tilt=False).report.placement_margin_mm
                     if margin is None or margin >= ctx.placement_error_mm:
                         return self._found(
                             ctx, last, move, gain, margin, (tried, rejected, skipped)
