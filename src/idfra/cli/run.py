@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
@@ -21,6 +21,9 @@ from idfra.cli.app import (
     stderr,
 )
 from idfra.config import DEFAULT_ITERATIONS, JUDGE_MAX_KEYFRAMES, LLM_IMAGE_DETAIL, ImageDetail
+
+if TYPE_CHECKING:
+    from idfra.pipeline import RunStore
 
 
 @app.command("run")
@@ -97,6 +100,7 @@ def run_command(
         RunStore,
         resume_records,
     )
+    from idfra.pipeline.run_files import iteration_folder
     from idfra.storage import create_new_dir, default_run_dir
 
     say = say_unless(json_out)
@@ -196,12 +200,12 @@ def run_command(
         stderr.print(f"run directory: {store.root}", highlight=False)
         if summary.get("stop"):
             stderr.print(f"stopped: {summary['stop']['reason']}", highlight=False)
-        chosen = store.iteration_dir(selected).relative_to(store.root)
+        chosen = iteration_folder(selected)
         stderr.print(
-            f"final plan: {store.root / 'final_plan.json'} (iteration {selected + 1}, {chosen})",
+            f"final plan: {store.root / 'final_plan.json'} (iteration {selected}, {chosen})",
             highlight=False,
         )
-        shape = _shape_score(store.iteration_dir(selected))
+        shape = _shape_score(store, selected)
         if shape is not None:
             stderr.print(f"shape score: {shape:.3f} (a rule-based proxy)", highlight=False)
         gif_path = store.iteration_dir(selected) / "execution.gif"
@@ -214,14 +218,17 @@ def run_command(
     raise typer.Exit(0 if good else 1)
 
 
-def _shape_score(folder: Path) -> float | None:
+def _shape_score(store: RunStore, index: int) -> float | None:
     """The shape score the Judge wrote for an iteration, when it wrote one."""
-    import json
+    from idfra.agents.base import Feedback
+    from idfra.errors import InputError
+    from idfra.pipeline.run_files import iteration_folder
 
     try:
-        value = json.loads((folder / "feedback.json").read_text(encoding="utf-8"))["shape_score"]
-    except (OSError, ValueError, KeyError, TypeError):
+        feedback = store.read_model(Feedback, f"{iteration_folder(index)}/feedback.json", "")
+    except InputError:
         return None
+    value = (feedback.model_extra or {}).get("shape_score") if feedback else None
     return float(value) if isinstance(value, int | float) else None
 
 

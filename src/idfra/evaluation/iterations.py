@@ -7,13 +7,22 @@ the recognition figures per iteration are added by the caller when asked.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
-from pydantic import BaseModel, ValidationError
+from pydantic import BaseModel
 
+from idfra.agents.base import Feedback
+from idfra.baseline.run_files import BloxNetStore
 from idfra.errors import InputError
+from idfra.pipeline.run_files import (
+    COMPLETE_MARKER,
+    RENDER_FILE,
+    SUMMARY_FILE,
+    IterationMeta,
+    RunStore,
+    iteration_folder,
+)
 
 RESEMBLANCE_CHARS = 80  # of the Judge's resemblance text in the table
 
@@ -41,66 +50,60 @@ class IterationsReport(BaseModel):
     iterations: list[IterationRow]
 
 
-def read_run(run_dir: Path) -> dict[str, Any]:
-    """A run directory's run.json (DESIGN §6)."""
-    path = run_dir / "run.json"
-    if not path.is_file() and (run_dir / "bloxnet.json").is_file():
-        raise InputError(
-            f"{run_dir}: a Blox-Net run has candidates, not iterations (evaluate recognition "
-            "and feasibility take it)"
-        )
-    if not path.is_file():
-        raise InputError(f"{run_dir}: not an idfra run directory (no run.json)")
-    summary = _read_json(path)
-    if not isinstance(summary, dict) or not isinstance(summary.get("iterations", []), list):
-        raise InputError(f"{path}: not a run summary (expected an object with iterations)")
-    return summary
+def run_store(run_dir: Path) -> RunStore:
+    """The store of an IDfRA run directory (bad input for anything else)."""
+    store = RunStore(run_dir)
+    if store.files.find(SUMMARY_FILE) is None:
+        if BloxNetStore(run_dir).is_bloxnet_dir():
+            raise InputError(
+                f"{run_dir}: a Blox-Net run has candidates, not iterations (evaluate "
+                "recognition and feasibility take it)"
+            )
+        raise InputError(f"{run_dir}: not an idfra run directory (no {SUMMARY_FILE})")
+    return store
 
 
 def iteration_render(run_dir: Path, index: int) -> Path:
     """An iteration's render.png (the design in its planned colours)."""
-    path = run_dir / "iterations" / f"{index:02d}" / "render.png"
-    if not path.is_file():
+    path = RunStore(run_dir).files.image(f"{iteration_folder(index)}/{RENDER_FILE}")
+    if path is None:
         raise InputError(f"{run_dir}: iteration {index} has no render.png")
     return path
 
 
 def iteration_rows(run_dir: Path) -> IterationsReport:
     """Every iteration recorded in run.json, with its plan, feedback and build facts."""
-    summary = read_run(run_dir)
-    selected = summary.get("selected_iteration")
+    store = run_store(run_dir)
+    summary = store.load_summary()
+    selected = summary.selected_iteration
     rows = []
-    for entry in summary.get("iterations", []):
-        if not isinstance(entry, dict) or not isinstance(entry.get("index"), int):
-            raise InputError(f"{run_dir / 'run.json'}: an iteration without an index")
-        index = entry["index"]
-        folder = run_dir / "iterations" / f"{index:02d}"
-        execution = entry.get("execution") or {}
-        meta = _optional_json(folder / "iteration.json") or {}
-        render = folder / "render.png"
-        try:
-            row = IterationRow(
-                index=index,
-                selected=index == selected,
-                blocks_used=_blocks_used(run_dir, entry.get("plan")),
-                missing_blocks=len(entry.get("missing_blocks") or []),
-                stable=entry.get("stable"),
-                blocks_correct=execution.get("blocks_correct"),
-                blocks_total=execution.get("blocks_total"),
-                success=execution.get("success"),
-                resemblance=_resemblance(run_dir, entry.get("feedback")),
-                failed=meta.get("failed") if isinstance(meta, dict) else None,
-                render=str(render) if render.is_file() else None,
+    for entry in summary.iterations:
+        folder = iteration_folder(entry.index)
+        meta = store.read_model(IterationMeta, f"{folder}/{COMPLETE_MARKER}", "an iteration record")
+        feedback = store.read_model(Feedback, entry.feedback, "a Judge's feedback")
+        plan = store.read_plan(entry.plan)
+        render = store.files.image(f"{folder}/{RENDER_FILE}")
+        execution = entry.execution
+        rows.append(
+            IterationRow(
+                index=entry.index,
+                selected=entry.index == selected,
+                blocks_used=None if plan is None else len(plan.blocks),
+                missing_blocks=len(entry.missing_blocks),
+                stable=entry.stable,
+                blocks_correct=execution.blocks_correct if execution else None,
+                blocks_total=execution.blocks_total if execution else None,
+                success=execution.success if execution else None,
+                resemblance=feedback.resemblance or None if feedback else None,
+                failed=meta.failed if meta else None,
+                render=str(render) if render else None,
             )
-        except ValidationError as exc:
-            problem = exc.errors()[0]["msg"]
-            raise InputError(f"{run_dir / 'run.json'}: iteration {index}: {problem}") from None
-        rows.append(row)
+        )
     return IterationsReport(
         run=str(run_dir),
-        target=summary.get("target"),
-        blockset=summary.get("blockset"),
-        selected_iteration=selected if isinstance(selected, int) else None,
+        target=summary.target,
+        blockset=summary.blockset,
+        selected_iteration=selected,
         iterations=rows,
     )
 
@@ -111,29 +114,3 @@ def truncate(text: str | None, limit: int = RESEMBLANCE_CHARS) -> str:
         return "-"
     line = " ".join(text.split())
     return line if len(line) <= limit else line[: limit - 1] + "…"
-
-
-def _blocks_used(run_dir: Path, plan_path: Any) -> int | None:
-    plan = _optional_json(run_dir / plan_path) if isinstance(plan_path, str) else None
-    if isinstance(plan, dict):
-        plan = plan.get("blocks")
-    return len(plan) if isinstance(plan, list) else None
-
-
-def _resemblance(run_dir: Path, feedback_path: Any) -> str | None:
-    if not isinstance(feedback_path, str):
-        return None
-    feedback = _optional_json(run_dir / feedback_path)
-    text = feedback.get("resemblance") if isinstance(feedback, dict) else None
-    return text if isinstance(text, str) else None
-
-
-def _optional_json(path: Path) -> Any:
-    return _read_json(path) if path.is_file() else None
-
-
-def _read_json(path: Path) -> Any:
-    try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise InputError(f"{path}: unreadable run file ({exc})") from None

@@ -1,15 +1,17 @@
 """The selected design of a run directory of either method: ``idfra run`` (run.json) or
-``idfra bloxnet`` (bloxnet.json). Every evaluation that takes runs reads them through here.
+``idfra bloxnet`` (bloxnet.json). Every evaluation that takes runs reads them through here,
+and this reads them through the run directories' stores (confined to each directory).
 """
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import Literal
 
+from idfra.baseline.run_files import BloxNetStore, candidate_folder
 from idfra.errors import InputError
+from idfra.pipeline.run_files import RENDER_FILE, RunStore, iteration_folder
 
 IDFRA_SUMMARY = "run.json"
 BLOXNET_SUMMARY = "bloxnet.json"
@@ -29,9 +31,9 @@ class SelectedDesign:
 
 def run_method(run_dir: Path) -> Literal["idfra", "bloxnet"] | None:
     """Which method wrote ``run_dir`` (None: neither)."""
-    if (run_dir / IDFRA_SUMMARY).is_file():
+    if RunStore(run_dir).files.find(IDFRA_SUMMARY):
         return "idfra"
-    if (run_dir / BLOXNET_SUMMARY).is_file():
+    if BloxNetStore(run_dir).is_bloxnet_dir():
         return "bloxnet"
     return None
 
@@ -40,7 +42,7 @@ def selected_design(run_dir: Path) -> SelectedDesign:
     """The selected design of a finished run of either method.
 
     Raises:
-        InputError: not a run directory, or the run has no selected design yet.
+        InputError: not a run directory, a damaged summary, or no selected design yet.
     """
     method = run_method(run_dir)
     if method is None:
@@ -48,39 +50,30 @@ def selected_design(run_dir: Path) -> SelectedDesign:
             f"{run_dir}: not an idfra run directory (no {IDFRA_SUMMARY} of idfra run, "
             f"no {BLOXNET_SUMMARY} of idfra bloxnet)"
         )
-    name = IDFRA_SUMMARY if method == "idfra" else BLOXNET_SUMMARY
-    summary = read_summary(run_dir / name)
-    final = summary.get("final_plan")
     if method == "idfra":
-        selected = summary.get("selected_iteration")
-        folder = run_dir / "iterations" / f"{selected:02d}" if isinstance(selected, int) else None
-        unit = "iteration"
+        store = RunStore(run_dir)
+        summary = store.load_summary()
+        selected, final = summary.selected_iteration, summary.final_plan
+        target, blockset = summary.target, summary.blockset
+        folder = None if selected is None else iteration_folder(selected)
+        files, unit = store.files, "iteration"
     else:
-        selected = summary.get("selected_candidate")
-        folder = run_dir / "candidates" / f"{selected:02d}" if isinstance(selected, int) else None
-        unit = "candidate"
-    if folder is None or not isinstance(final, str) or not (run_dir / final).is_file():
+        blox = BloxNetStore(run_dir)
+        bsummary = blox.load_summary()
+        selected, final = bsummary.selected_candidate, bsummary.final_plan
+        target, blockset = bsummary.target, bsummary.blockset
+        folder = None if selected is None else candidate_folder(selected)
+        files, unit = blox.files, "candidate"
+    plan_path = files.find(final)
+    if folder is None or plan_path is None:
         raise InputError(
             f"{run_dir}: the run has no selected {unit} or no final plan yet (unfinished run?)"
         )
-    render = folder / "render.png"
-    target = summary.get("target")
-    blockset = summary.get("blockset")
     return SelectedDesign(
         method=method,
         run_dir=run_dir,
-        target=target if isinstance(target, str) and target else None,
-        blockset=blockset if isinstance(blockset, str) else None,
-        plan_path=run_dir / final,
-        render=render if render.is_file() else None,
+        target=target or None,
+        blockset=blockset,
+        plan_path=plan_path,
+        render=files.image(f"{folder}/{RENDER_FILE}"),
     )
-
-
-def read_summary(path: Path) -> dict[str, Any]:
-    try:
-        value = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise InputError(f"{path}: unreadable run file ({exc})") from None
-    if not isinstance(value, dict):
-        raise InputError(f"{path}: not a run summary (expected an object)")
-    return value

@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ValidationError
+from pydantic import BaseModel
 
-from idfra.errors import InputError
 from idfra.experiment.spec import ExperimentSpec, parse_spec
 from idfra.experiment.tasks import Task
 from idfra.storage import write_json_atomic
@@ -78,19 +76,14 @@ def spec_json(spec: ExperimentSpec) -> dict[str, Any]:
 
 
 def load_record(root: Path) -> ExperimentRecord:
-    """An experiment directory's record.
+    """An experiment directory's record (read by its `ExperimentStore`).
 
     Raises:
         InputError: no experiment.json, or not one.
     """
-    path = Path(root) / RECORD_FILE
-    if not path.is_file():
-        raise InputError(f"{root}: not an experiment directory (no {RECORD_FILE})")
-    try:
-        return ExperimentRecord.model_validate(json.loads(path.read_text(encoding="utf-8")))
-    except (OSError, ValueError, ValidationError) as exc:
-        detail = exc.errors()[0]["msg"] if isinstance(exc, ValidationError) else str(exc)
-        raise InputError(f"{path}: not an experiment record ({detail})") from None
+    from idfra.experiment.store import ExperimentStore
+
+    return ExperimentStore(Path(root)).load_record()
 
 
 def save_record(root: Path, record: ExperimentRecord) -> None:

@@ -72,20 +72,25 @@ def plan_tasks(spec: ExperimentSpec) -> list[Task]:
 
 def is_complete(task: Task, root: Path) -> bool:
     """Whether the task's run directory holds a finished run (its summary and final plan)."""
-    import json
+    from idfra.baseline.run_files import BloxNetStore
+    from idfra.errors import InputError
+    from idfra.pipeline.run_files import RunStore
 
     folder = task.run_dir(root)
-    name = IDFRA_SUMMARY if task.method == "idfra" else BLOXNET_SUMMARY
-    path = folder / name
-    if not path.is_file() or not (folder / "final_plan.json").is_file():
-        return False
     try:
-        summary = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+        if task.method == "idfra":
+            store = RunStore(folder)
+            summary = store.read_summary()
+            chosen = None if summary is None else summary.selected_iteration
+            files = store.files
+        else:
+            blox = BloxNetStore(folder)
+            bsummary = blox.read_summary()
+            chosen = None if bsummary is None else bsummary.selected_candidate
+            files = blox.files
+    except InputError:
         return False
-    if task.method == "idfra":
-        return isinstance(summary.get("selected_iteration"), int)
-    return isinstance(summary.get("selected_candidate"), int)
+    return chosen is not None and files.find("final_plan.json") is not None
 
 
 @dataclass(frozen=True)

@@ -36,6 +36,12 @@ def iteration_seed(seed: int, index: int) -> int:
     return int(np.random.default_rng([seed, index]).integers(0, 2**31 - 1))
 
 
+def iteration_label(index: int, total: int) -> str:
+    """How the terminal names an iteration: its index, the one used in ``iterations/NN``,
+    ``run.json`` and the report (0 is the initial design), and how far along the run is."""
+    return f"iteration {index} ({index + 1} of {total})"
+
+
 @dataclass
 class Progress:
     """Where the loop reports what it is doing (stderr; silent under --json)."""
@@ -170,7 +176,7 @@ class Loop:
         line = "; ".join(part for part in (shape, how) if part)
         if line:
             total = self.config.iterations
-            self.progress.say(f"iteration {record.index + 1}/{total}: {line}")
+            self.progress.say(f"{iteration_label(record.index, total)}: {line}")
 
     def _timed(self, bucket: str, fn: Callable[[], Any]) -> Any:
         start = time.perf_counter()
@@ -203,16 +209,15 @@ class Loop:
 
     def _iteration(self, index: int, history: list[IterationRecord]) -> IterationRecord:
         total = self.config.iterations
-        self.progress.say(f"iteration {index + 1}/{total}: planning")
+        label = iteration_label(index, total)
+        self.progress.say(f"{label}: planning")
         plan, failed = self._next_plan(index, history)
         plan = resolve_heights(plan)
         if plan.target is None:
             plan = plan.model_copy(update={"target": self.config.target})
         check = check_plan(plan, self.blockset).report
         folder = self.store.iteration_dir(index)
-        self.progress.say(
-            f"iteration {index + 1}/{total}: building {len(plan.blocks)} blocks with the robot"
-        )
+        self.progress.say(f"{label}: building {len(plan.blocks)} blocks with the robot")
         build = self._timed(
             "build",
             lambda: self.builder.build(
@@ -232,7 +237,7 @@ class Loop:
         if index > 0 and callable(extras_for):
             record.extras.update(extras_for(index))  # e.g. the z snap's changes
         self.progress.say(
-            f"iteration {index + 1}/{total}: built {build.blocks_correct}/{build.blocks_total} "
+            f"{label}: built {build.blocks_correct}/{build.blocks_total} "
             f"correctly, missing {len(check.missing_blocks)}; judging"
         )
         try:

@@ -5,28 +5,38 @@
 folder, so a run directory can move), ``feedback.json`` and, written last to mark the
 iteration complete, ``iteration.json``. Every path stored in a run file goes through
 ``relative_path``.
+
+`RunStore` is the one reader of these files (the loop's resume, the report and the
+evaluation): every file is read confined to the run directory (`ConfinedDir`) and validated
+as its model, so a damaged or wrong-typed file is one `InputError` naming it.
 """
 
 from __future__ import annotations
 
 import warnings
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypeVar
 
-from pydantic import BaseModel, ValidationError
+from pydantic import BaseModel, Field, ValidationError
 
 from idfra.agents.base import BuildSummary, Feedback, IterationRecord, Selection
 from idfra.check import CheckReport
+from idfra.confined import ConfinedDir, first_problem
 from idfra.errors import InputError
 from idfra.jsonfile import read_json_file
 from idfra.outcome import ExecutionResult
 from idfra.pipeline.run_config import RunConfig
-from idfra.plan import parse_plan
+from idfra.plan import AssemblyPlan, parse_plan
 from idfra.storage import clear_dir, write_json_atomic
 
 COMPLETE_MARKER = "iteration.json"
 EXECUTION_FILE = "execution.json"
 SUMMARY_FILE = "run.json"
+CONFIG_FILE = "config.json"
+SELECTION_FILE = "selection.json"
+ITERATIONS_DIR = "iterations"
+RENDER_FILE = "render.png"
 
 
 class ExecutionCounts(BaseModel):
@@ -90,18 +100,57 @@ def _read_json(path: Path) -> Any:
 ModelT = TypeVar("ModelT", bound=BaseModel)
 
 
-def _read_model(model: type[ModelT], path: Path) -> ModelT:
-    """A run file validated as `model`; any problem is an `InputError` naming the file."""
-    try:
-        return model.model_validate(_read_json(path))
-    except ValidationError as exc:
-        raise InputError(f"{path}: {_first_problem(exc)}") from None
-
-
 def _first_problem(exc: ValidationError) -> str:
-    error = exc.errors()[0]
-    field = ".".join(str(part) for part in error["loc"]) or "(top level)"
-    return f"field '{field}': {error['msg']}"
+    return first_problem(exc)
+
+
+class IterationFigures(BaseModel):
+    """What an iteration cost: model usage and seconds per part (``iteration.json``)."""
+
+    model_config = {"extra": "allow"}
+
+    cost_usd: float = 0.0
+    seconds: dict[str, float] = Field(default_factory=dict)
+
+
+class IterationMeta(BaseModel):
+    """``iteration.json``: the marker of a complete iteration."""
+
+    index: int
+    failed: str | None = None
+    render: str | None = None  # relative to the run directory
+    extras: dict[str, Any] = Field(default_factory=dict)
+
+    def figures(self, source: str) -> IterationFigures:
+        from idfra.confined import validated
+
+        return validated(IterationFigures, self.extras.get("figures") or {}, f"{source} (figures)")
+
+
+class SelectionFile(BaseModel):
+    """``selection.json``: the Selector's choice, why, and its bracket."""
+
+    iteration: int
+    reason: str | None = None
+    bracket: list[dict[str, Any]] = Field(default_factory=list)
+
+
+@dataclass
+class StoredIteration:
+    """One complete iteration read back from its folder (paths relative to the run)."""
+
+    index: int
+    folder: str  # e.g. "iterations/03"
+    meta: IterationMeta
+    plan: AssemblyPlan
+    check: CheckReport
+    execution: ExecutionResult | None
+    feedback: Feedback | None
+    figures: IterationFigures
+
+    def file(self, name: str) -> str:
+        """A file of this iteration, relative to the run directory."""
+        return f"{self.folder}/{name}"
 
 
 # --- execution.json ----------------------------------------------------------------------
@@ -148,30 +197,113 @@ def load_build(folder: Path) -> BuildSummary | None:
 
 
 # --- the run directory -------------------------------------------------------------------
+def iteration_folder(index: int) -> str:
+    """An iteration's folder relative to the run directory: ``iterations/NN``."""
+    return f"{ITERATIONS_DIR}/{index:02d}"
+
+
 class RunStore:
-    """The run directory: atomic writes, and reading back completed iterations."""
+    """The run directory: atomic writes, and every read of its files (confined to it)."""
 
     def __init__(self, root: Path) -> None:
-        self.root = root
+        self.root = Path(root)
+        self.files = ConfinedDir(self.root)
 
     def iteration_dir(self, index: int) -> Path:
-        return self.root / "iterations" / f"{index:02d}"
+        return self.root / iteration_folder(index)
 
     def rel(self, path: Path | None) -> str | None:
         return None if path is None else relative_path(path, self.root)
 
     def save_config(self, config: RunConfig) -> None:
-        write_json_atomic(self.root / "config.json", config.model_dump(mode="json"))
+        write_json_atomic(self.root / CONFIG_FILE, config.model_dump(mode="json"))
+
+    # --- reading -----------------------------------------------------------------------
+    def is_run_dir(self) -> bool:
+        """Whether the directory holds an IDfRA run (its config or its summary)."""
+        return any(self.files.find(name) for name in (CONFIG_FILE, SUMMARY_FILE))
+
+    def read_model(self, model: type[ModelT], name: str | None, what: str) -> ModelT | None:
+        """The run file ``name`` (relative to the run) as ``model``, or None when absent;
+        ``what`` names the model in the message of a file of another shape."""
+        path = self.files.find(name)
+        if path is None:
+            return None
+        try:
+            return model.model_validate(read_json_file(path))
+        except ValidationError as exc:
+            raise InputError(f"{path}: not {what} ({first_problem(exc)})") from None
+
+    def read_plan(self, name: str | None) -> AssemblyPlan | None:
+        """A plan file of the run, or None when absent."""
+        path = self.files.find(name)
+        return None if path is None else parse_plan(read_json_file(path), source=str(path))
+
+    def read_config(self) -> RunConfig | None:
+        """config.json, or None when the directory has none."""
+        return self.read_model(RunConfig, CONFIG_FILE, "a run config")
 
     def load_config(self) -> RunConfig:
         """The run's config.json; anything unreadable in it is one `InputError` naming it."""
-        path = self.root / "config.json"
-        if not path.is_file():
-            raise InputError(f"{self.root}: not an idfra run directory (no config.json)")
-        try:
-            return RunConfig.model_validate(_read_json(path))
-        except ValidationError as exc:
-            raise InputError(f"{path}: not a run config ({_first_problem(exc)})") from None
+        config = self.read_config()
+        if config is None:
+            raise InputError(f"{self.root}: not an idfra run directory (no {CONFIG_FILE})")
+        return config
+
+    def read_summary(self) -> RunSummary | None:
+        """run.json, or None when the run has not written one yet."""
+        return self.read_model(RunSummary, SUMMARY_FILE, "a run summary")
+
+    def load_summary(self) -> RunSummary:
+        """run.json read back (bad input if missing or not of the DESIGN §6 shape)."""
+        summary = self.read_summary()
+        if summary is None:
+            raise InputError(f"{self.root / SUMMARY_FILE}: not a run summary (no such file)")
+        return summary
+
+    def read_selection(self) -> SelectionFile | None:
+        """selection.json, or None before the Selector has chosen."""
+        return self.read_model(SelectionFile, SELECTION_FILE, "a selection record")
+
+    def complete_indices(self) -> list[int]:
+        """The complete iterations' indices, in order: 0, 1, ... up to the first folder
+        without its marker (a run still in progress shows what it has)."""
+        indices: list[int] = []
+        while self.files.find(f"{iteration_folder(len(indices))}/{COMPLETE_MARKER}"):
+            indices.append(len(indices))
+        return indices
+
+    def read_iteration(self, index: int) -> StoredIteration:
+        """A complete iteration's files, each validated; a damaged one is an `InputError`."""
+        folder = iteration_folder(index)
+        marker = f"{folder}/{COMPLETE_MARKER}"
+        meta = self.read_model(IterationMeta, marker, "an iteration record")
+        if meta is None:
+            raise InputError(f"{self.root / folder}: no {COMPLETE_MARKER}")
+        if meta.index != index:
+            raise InputError(f"{self.root / marker}: index {meta.index} in the folder of {index}")
+        plan = self.read_plan(f"{folder}/plan.json")
+        if plan is None:
+            raise InputError(f"{self.root / folder}: a complete iteration without plan.json")
+        check = self.read_model(CheckReport, f"{folder}/check.json", "a check report")
+        if check is None:
+            raise InputError(f"{self.root / folder}: a complete iteration without check.json")
+        return StoredIteration(
+            index=index,
+            folder=folder,
+            meta=meta,
+            plan=plan,
+            check=check,
+            execution=self.read_model(
+                ExecutionResult, f"{folder}/{EXECUTION_FILE}", "an execution record"
+            ),
+            feedback=self.read_model(Feedback, f"{folder}/feedback.json", "a Judge's feedback"),
+            figures=meta.figures(str(self.root / marker)),
+        )
+
+    def read_iterations(self) -> list[StoredIteration]:
+        """Every complete iteration, strictly (the first damaged file is an `InputError`)."""
+        return [self.read_iteration(index) for index in self.complete_indices()]
 
     def start_iteration(self, index: int) -> None:
         """Empty the folder of an iteration about to be (re)done, and unmark later ones.
@@ -208,38 +340,27 @@ class RunStore:
         """The complete iterations, in order, up to the first whose files cannot be read
         (that one is redone, with a warning naming the file)."""
         records: list[IterationRecord] = []
-        index = 0
-        while (self.iteration_dir(index) / COMPLETE_MARKER).is_file():
+        for index in self.complete_indices():
             try:
-                records.append(self._load_iteration(index))
-            except (InputError, ValidationError, KeyError, TypeError, ValueError) as exc:
-                problem = _first_problem(exc) if isinstance(exc, ValidationError) else str(exc)
-                warnings.warn(f"{problem}; iteration {index} is redone", stacklevel=2)
+                records.append(self._record(self.read_iteration(index)))
+            except InputError as exc:
+                warnings.warn(f"{exc}; iteration {index} is redone", stacklevel=2)
                 break
-            index += 1
         return records
 
-    def _load_iteration(self, index: int) -> IterationRecord:
-        folder = self.iteration_dir(index)
-        meta = _read_json(folder / COMPLETE_MARKER)
-        if not isinstance(meta, dict):
-            raise InputError(f"{folder / COMPLETE_MARKER}: not an iteration record")
-        plan = parse_plan(_read_json(folder / "plan.json"), source=str(folder / "plan.json"))
-        check = _read_model(CheckReport, folder / "check.json")
-        build = load_build(folder)
-        feedback = None
-        if (folder / "feedback.json").is_file():
-            feedback = _read_model(Feedback, folder / "feedback.json")
-        render = self.root / meta["render"] if meta.get("render") else None
+    def _record(self, stored: StoredIteration) -> IterationRecord:
+        render = self.files.find(stored.meta.render)
         return IterationRecord(
-            index=index,
-            plan=plan,
-            check=check,
-            build=build,
-            feedback=feedback,
-            failed=meta.get("failed"),
+            index=stored.index,
+            plan=stored.plan,
+            check=stored.check,
+            build=None
+            if stored.execution is None
+            else build_summary(stored.execution, self.iteration_dir(stored.index)),
+            feedback=stored.feedback,
+            failed=stored.meta.failed,
             render=render,
-            extras=meta.get("extras") or {},
+            extras=dict(stored.meta.extras),
         )
 
     def write_summary(
@@ -301,11 +422,3 @@ class RunStore:
         content = summary.model_dump(mode="json")
         write_json_atomic(self.root / SUMMARY_FILE, content, durable=True)
         return content
-
-    def load_summary(self) -> RunSummary:
-        """run.json read back (bad input if missing or not of the DESIGN §6 shape)."""
-        path = self.root / SUMMARY_FILE
-        try:
-            return RunSummary.model_validate(_read_json(path))
-        except ValueError as exc:
-            raise InputError(f"{path}: not a run summary ({exc})") from None

@@ -12,17 +12,15 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from idfra.baseline.run_files import BloxNetStore
 from idfra.errors import IdfraError, InputError
-from idfra.report.bloxnet import bloxnet_page, is_bloxnet_dir
-from idfra.report.experiment import (
-    RUN_REPORT_NAME,
-    experiment_page,
-    is_experiment_dir,
-    link,
-)
-from idfra.report.files import ImageSources
+from idfra.experiment.store import ExperimentStore
+from idfra.pipeline.run_files import RunStore
+from idfra.report.bloxnet import bloxnet_page
+from idfra.report.experiment import RUN_REPORT_NAME, experiment_page
+from idfra.report.files import ImageSources, relative_link
 from idfra.report.pages import render_page
-from idfra.report.run import is_run_dir, run_page
+from idfra.report.run import run_page
 from idfra.storage import write_bytes_atomic
 
 DEFAULT_REPORT_NAME = "report.html"
@@ -41,11 +39,11 @@ def report_kind(directory: Path) -> str:
     """Which kind of directory this is; bad input when it is none of them."""
     if not directory.is_dir():
         raise InputError(f"{directory}: no such directory")
-    if is_experiment_dir(directory):
+    if ExperimentStore(directory).is_experiment_dir():
         return "experiment"
-    if is_bloxnet_dir(directory):
+    if BloxNetStore(directory).is_bloxnet_dir():
         return "bloxnet"
-    if is_run_dir(directory):
+    if RunStore(directory).is_run_dir():
         return "run"
     raise InputError(
         f"{directory}: not a run directory (no run.json or config.json), "
@@ -61,10 +59,13 @@ def _write(path: Path, html: str) -> None:
 
 
 def _run_html(directory: Path, kind: str, out: Path, *, inline: bool) -> str:
-    images = ImageSources(directory, out, inline=inline)
     if kind == "bloxnet":
-        return render_page("bloxnet.html.j2", bloxnet_page(directory, images))
-    return render_page("run.html.j2", run_page(directory, images))
+        blox = BloxNetStore(directory)
+        blox_page = bloxnet_page(blox, ImageSources(blox.files, out, inline=inline))
+        return render_page("bloxnet.html.j2", blox_page)
+    store = RunStore(directory)
+    page = run_page(store, ImageSources(store.files, out, inline=inline))
+    return render_page("run.html.j2", page)
 
 
 def write_report(
@@ -76,7 +77,8 @@ def write_report(
     """Write the report of ``directory`` to ``out`` (default: ``directory/report.html``).
 
     Args:
-        directory: a run, Blox-Net or experiment directory.
+        directory: a run, Blox-Net or experiment directory (relative paths are taken from
+            the working directory).
         out: the HTML file to write.
         progress: told ``(done, total)`` as an experiment's run reports are written.
     """
@@ -88,7 +90,8 @@ def write_report(
     if kind != "experiment":
         _write(out, _run_html(directory, kind, out, inline=True))
         return ReportResult(kind, out)
-    page = experiment_page(directory, ImageSources(directory, out, inline=True))
+    store = ExperimentStore(directory)
+    page = experiment_page(store, ImageSources(store.files, out, inline=True))
     written = []
     with_runs = [task for task in page.tasks if task.run_dir is not None]
     for done, task in enumerate(with_runs):
@@ -103,7 +106,7 @@ def write_report(
         except IdfraError as exc:
             task.error = task.error or f"no report: {exc}"
             continue
-        task.report_href = link(out, target)
+        task.report_href = relative_link(out, target)
         written.append(target)
     if progress is not None:
         progress(len(with_runs), len(with_runs))

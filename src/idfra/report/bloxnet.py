@@ -3,16 +3,12 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
-from idfra.check import CheckReport
-from idfra.errors import InputError
-from idfra.report.files import ImageSources, inside, read_json, read_json_if
-from idfra.report.run import Header, load_plan_file, money
+from idfra.baseline.run_files import BloxNetStore, Correction, Instability
+from idfra.report.files import ImageSources
+from idfra.report.run import Header, money
 from idfra.report.scene import scene_blocks
-
-SUMMARY_FILE = "bloxnet.json"
 
 
 @dataclass
@@ -22,12 +18,12 @@ class CandidateCard:
     stable: bool
     missing_blocks: list[str]
     blocks: int
-    corrections: list[dict[str, Any]]
+    corrections: list[Correction]
     rating: int | None
     guesses: list[str] | None
     rating_note: str | None
     error: str | None
-    first_unstable: dict[str, Any] | None
+    first_unstable: Instability | None
 
 
 @dataclass
@@ -41,62 +37,54 @@ class BloxNetPage:
     default_scene: int = 0
 
 
-def is_bloxnet_dir(path: Path) -> bool:
-    return (path / SUMMARY_FILE).is_file()
-
-
-def bloxnet_page(root: Path, images: ImageSources) -> BloxNetPage:
-    summary = read_json(root / SUMMARY_FILE)
-    if not isinstance(summary, dict) or not isinstance(summary.get("candidates"), list):
-        raise InputError(f"{root / SUMMARY_FILE}: no candidates list")
+def bloxnet_page(store: BloxNetStore, images: ImageSources) -> BloxNetPage:
+    summary = store.load_summary()
     cards: list[CandidateCard] = []
     scenes: list[dict[str, Any]] = []
-    selected = summary.get("selected_candidate")
-    for entry in summary["candidates"]:
-        index = int(entry.get("index", len(cards)))
-        folder = root / "candidates" / f"{index:02d}"
-        rating = read_json_if(folder / "rating.json") or {}
+    selected = summary.selected_candidate
+    for entry in summary.candidates:
+        stored = store.read_candidate(entry)
+        rating = stored.rating
         cards.append(
             CandidateCard(
-                index=index,
-                render=images.src(folder / "render.png"),
-                stable=bool(entry.get("stable")),
-                missing_blocks=list(entry.get("missing_blocks") or []),
-                blocks=int(entry.get("blocks") or 0),
-                corrections=list(entry.get("corrections") or []),
-                rating=entry.get("rating"),
-                guesses=entry.get("guesses"),
-                rating_note=entry.get("rating_error") or rating.get("note") or rating.get("reason"),
-                error=entry.get("error"),
-                first_unstable=entry.get("first_unstable"),
+                index=entry.index,
+                render=images.src(stored.file("render.png")),
+                stable=entry.stable,
+                missing_blocks=list(entry.missing_blocks or []),
+                blocks=entry.blocks,
+                corrections=list(entry.corrections),
+                rating=entry.rating,
+                guesses=entry.guesses,
+                rating_note=entry.rating_error
+                or (rating.note or rating.reason if rating else None),
+                error=entry.error,
+                first_unstable=entry.first_unstable,
             )
         )
-        plan_path = inside(root, entry.get("plan"))
-        if plan_path is not None:
-            check_path = folder / "check.json"
-            check = (
-                CheckReport.model_validate(read_json(check_path)) if check_path.is_file() else None
-            )
+        if stored.plan is not None:
             scenes.append(
                 {
-                    "label": f"candidate {index}",
-                    "blocks": scene_blocks(load_plan_file(plan_path), check),
-                    "candidate": index,
+                    "label": f"candidate {entry.index}",
+                    "blocks": scene_blocks(stored.plan, stored.check),
+                    "candidate": entry.index,
                 }
             )
-    usage = summary.get("usage") or {}
+    usage = summary.usage
     header = Header(
-        title=f"Blox-Net run: {summary.get('target', '?')}",
+        title=f"Blox-Net run: {summary.target}",
         fields=[
-            ("Target", str(summary.get("target", "?"))),
-            ("Block set", str(summary.get("blockset", "?"))),
-            ("Agent", str(summary.get("agent", "?"))),
-            ("Model", str(summary.get("model") or "none (offline)")),
-            ("Seed", str(summary.get("seed", "?"))),
+            ("Target", summary.target),
+            ("Block set", summary.blockset),
+            ("Agent", summary.agent),
+            ("Model", summary.model or "none (offline)"),
+            ("Seed", "?" if summary.seed is None else str(summary.seed)),
             ("Candidates", str(len(cards))),
-            ("Corrections allowed", str(summary.get("corrections_allowed", "?"))),
-            ("Model calls", str(usage.get("calls", 0))),
-            ("Cost", money(usage.get("cost_usd"))),
+            (
+                "Corrections allowed",
+                "?" if summary.corrections_allowed is None else str(summary.corrections_allowed),
+            ),
+            ("Model calls", str(usage.calls if usage else 0)),
+            ("Cost", money(usage.cost_usd if usage else None)),
         ],
     )
     default_scene = next(
@@ -107,7 +95,7 @@ def bloxnet_page(root: Path, images: ImageSources) -> BloxNetPage:
         header=header,
         candidates=cards,
         selected=selected,
-        selection_reason=summary.get("selection_reason"),
+        selection_reason=summary.selection_reason,
         scenes=scenes,
         default_scene=default_scene,
     )

@@ -1,137 +1,204 @@
-"""The report of an experiment directory: Tables I and II, Fig. 5, the tasks and their runs."""
+"""The report of an experiment directory: Tables I and II, Fig. 5, a gallery of each target's
+selected designs side by side, and the tasks with their runs."""
 
 from __future__ import annotations
 
-import csv
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from idfra.errors import InputError
-from idfra.report.files import ImageSources, read_json, read_json_if
+from idfra.experiment.record import TaskRecord
+from idfra.experiment.store import FIG5_FILE, ExperimentStore, ResultsSummary
+from idfra.report.files import ImageSources
 from idfra.report.markdown import Block, Table, parse_markdown
 
-EXPERIMENT_FILE = "experiment.json"
-RESULTS_DIR = "results"
 RUN_REPORT_NAME = "report.html"
 TASK_COLUMNS = ("method", "target", "run", "seed", "status", "seconds", "cost_usd")
+METHOD_NAMES = {"idfra": "IDfRA", "bloxnet": "Blox-Net"}
 
 
 @dataclass
 class Task:
     fields: dict[str, Any]
-    run_dir: Path | None  # the task's run directory, when it exists
+    run_dir: Path | None  # the task's run directory, when it exists inside the experiment
     report_href: str | None = None  # set once the run's own report is written
     error: str | None = None
+
+
+@dataclass
+class GalleryCell:
+    """One method's selected design of a target in one run: its fitted render."""
+
+    method: str
+    run: int
+    task: Task | None
+    render: str | None
+
+
+@dataclass
+class GalleryRow:
+    run: int
+    cells: list[GalleryCell]
+
+
+@dataclass
+class TargetGallery:
+    target: str
+    rows: list[GalleryRow]
 
 
 @dataclass
 class ExperimentPage:
     kind: str
     title: str
-    spec: dict[str, Any]
+    facts: list[tuple[str, str]]
     table1: list[Block]
     table2: list[Block]
     fig5: str | None
     fig5_table: Table | None
-    counts: dict[str, Any]
-    cost_usd: dict[str, Any]
+    counts: dict[str, int]
+    cost_usd: dict[str, float]
+    methods: list[str] = field(default_factory=list)
+    gallery: list[TargetGallery] = field(default_factory=list)
     tasks: list[Task] = field(default_factory=list)
     task_columns: tuple[str, ...] = TASK_COLUMNS
     missing: list[str] = field(default_factory=list)
 
 
-def is_experiment_dir(path: Path) -> bool:
-    return (path / EXPERIMENT_FILE).is_file()
+def method_name(method: str) -> str:
+    return METHOD_NAMES.get(method, method)
 
 
-def csv_table(path: Path) -> Table | None:
-    if not path.is_file():
-        return None
-    with path.open(newline="", encoding="utf-8") as handle:
-        rows = [row for row in csv.reader(handle) if row]
-    return Table(header=rows[0], rows=rows[1:]) if rows else None
-
-
-def result_blocks(results: Path, stem: str) -> list[Block]:
+def result_blocks(store: ExperimentStore, stem: str) -> list[Block]:
     """A results table as its Markdown (the paper's layout), else its CSV, else nothing."""
-    markdown = results / f"{stem}.md"
-    if markdown.is_file():
-        return parse_markdown(markdown.read_text(encoding="utf-8"))
-    table = csv_table(results / f"{stem}.csv")
-    return [Block("table", table=table)] if table else []
+    markdown = store.result_text(f"{stem}.md")
+    if markdown is not None:
+        return parse_markdown(markdown)
+    rows = store.result_csv(f"{stem}.csv")
+    return [Block("table", table=Table(header=rows[0], rows=rows[1:]))] if rows else []
 
 
-def _tasks(record: dict[str, Any], root: Path) -> list[Task]:
-    raw = record.get("tasks") or []
-    if isinstance(raw, dict):
-        raw = list(raw.values())
-    if not isinstance(raw, list):
-        raise InputError(f"{root / EXPERIMENT_FILE}: 'tasks' is neither a list nor an object")
-    tasks = []
-    for entry in raw:
-        if not isinstance(entry, dict):
-            continue
-        run_dir = entry.get("run_dir")
-        folder = (root / run_dir).resolve() if run_dir else None
-        inside_root = folder is not None and folder.is_relative_to(root.resolve())
-        tasks.append(
-            Task(
-                fields={k: entry.get(k) for k in TASK_COLUMNS},
-                run_dir=folder if inside_root and folder and folder.is_dir() else None,
-                error=entry.get("error"),
-            )
-        )
-    return tasks
+def _task(store: ExperimentStore, record: TaskRecord) -> Task:
+    return Task(
+        fields={k: getattr(record, k) for k in TASK_COLUMNS},
+        run_dir=store.run_dir(record),
+        error=record.error,
+    )
 
 
-def _fig5_table(summary: dict[str, Any]) -> Table | None:
-    fig5 = summary.get("fig5") or {}
-    iterations = fig5.get("iterations") or []
-    if not iterations:
+def _fig5_table(summary: ResultsSummary | None) -> Table | None:
+    fig5 = summary.fig5 if summary else None
+    if fig5 is None or not fig5.iterations:
         return None
-    mean, std = fig5.get("mean") or [], fig5.get("std") or []
+
+    def figure(value: float | None) -> str:
+        return "-" if value is None else f"{value:.3f}"
+
     return Table(
         header=["iteration", "mean", "std"],
         rows=[
-            [str(i), f"{m:.3f}" if m is not None else "-", f"{s:.3f}" if s is not None else "-"]
-            for i, m, s in zip(iterations, mean, std, strict=False)
+            [str(i), figure(m), figure(s)]
+            for i, m, s in zip(fig5.iterations, fig5.mean, fig5.std, strict=False)
         ],
     )
 
 
-def experiment_page(root: Path, images: ImageSources) -> ExperimentPage:
-    record = read_json(root / EXPERIMENT_FILE)
-    if not isinstance(record, dict):
-        raise InputError(f"{root / EXPERIMENT_FILE}: not a JSON object")
-    results = root / RESULTS_DIR
-    summary = read_json_if(results / "summary.json") or {}
-    spec = record.get("spec") or summary.get("spec") or {}
+def target_names(spec: dict[str, Any], records: list[TaskRecord]) -> list[str]:
+    """The experiment's targets by name, in spec order (the tasks' when the spec says
+    ``paper`` or lists them in another form)."""
+    names: list[str] = []
+    listed = spec.get("targets")
+    for item in listed if isinstance(listed, list) else []:
+        name = item.get("target") if isinstance(item, dict) else item
+        if isinstance(name, str) and name not in names:
+            names.append(name)
+    for record in records:
+        if record.target not in names:
+            names.append(record.target)
+    return names
+
+
+def _facts(spec: dict[str, Any], targets: list[str], methods: list[str]) -> list[tuple[str, str]]:
+    """The header's facts; the model only where the agents used one."""
+    facts = [("targets", ", ".join(targets)), ("methods", ", ".join(map(method_name, methods)))]
+    for key in ("runs", "seed", "agent"):
+        if isinstance(spec.get(key), str | int) and not isinstance(spec.get(key), bool):
+            facts.append((key, str(spec[key])))
+    if spec.get("agent") == "llm" and isinstance(spec.get("model"), str):
+        facts.append(("model", spec["model"]))
+    return facts
+
+
+def _gallery(
+    store: ExperimentStore,
+    images: ImageSources,
+    targets: list[str],
+    methods: list[str],
+    tasks: dict[tuple[str, str, int], Task],
+) -> list[TargetGallery]:
+    """Per target, one row per run with each method's fitted render (Table I's images)."""
+    evaluation = store.read_evaluation()
+    entries = evaluation.renders if evaluation else []
+    renders = {(r.method, r.target, r.run): r.image for r in entries}
+    runs_of: dict[str, set[int]] = {}
+    for _method, target, run in [*tasks, *renders]:
+        runs_of.setdefault(target, set()).add(run)
+    gallery = []
+    for target in targets:
+        rows = [
+            GalleryRow(
+                run=run,
+                cells=[
+                    GalleryCell(
+                        method=method,
+                        run=run,
+                        task=tasks.get((method, target, run)),
+                        render=images.src(renders.get((method, target, run))),
+                    )
+                    for method in methods
+                ],
+            )
+            for run in sorted(runs_of.get(target, set()))
+        ]
+        gallery.append(TargetGallery(target=target, rows=rows))
+    return gallery
+
+
+def experiment_page(store: ExperimentStore, images: ImageSources) -> ExperimentPage:
+    record = store.load_record()
+    summary = store.read_summary()
+    spec = record.spec or (summary.spec if summary else {})
+    task_list = [_task(store, t) for t in record.tasks]
+    pairs = zip(record.tasks, task_list, strict=True)
+    tasks: dict[tuple[str, str, int], Task] = {(t.method, t.target, t.run): v for t, v in pairs}
+    methods = [m for m in ("idfra", "bloxnet") if any(t.method == m for t in record.tasks)]
+    listed = spec.get("methods")
+    if isinstance(listed, list):
+        methods += [m for m in listed if isinstance(m, str) and m not in methods]
+    targets = target_names(spec, record.tasks)
     expected = {
         "table1.md or table1.csv": ("table1.md", "table1.csv"),
         "table2.md or table2.csv": ("table2.md", "table2.csv"),
-        "fig5.png": ("fig5.png",),
+        FIG5_FILE: (FIG5_FILE,),
         "summary.json": ("summary.json",),
     }
+    name = spec.get("name")
     return ExperimentPage(
         kind="experiment",
-        title=f"Experiment: {spec.get('name', root.name)}",
-        spec=spec,
-        table1=result_blocks(results, "table1"),
-        table2=result_blocks(results, "table2"),
-        fig5=images.src(results / "fig5.png"),
+        title=f"Experiment: {name if isinstance(name, str) else store.root.resolve().name}",
+        facts=_facts(spec, targets, methods),
+        table1=result_blocks(store, "table1"),
+        table2=result_blocks(store, "table2"),
+        fig5=images.src(store.result(FIG5_FILE)),
         fig5_table=_fig5_table(summary),
-        counts=summary.get("tasks") or {},
-        cost_usd=summary.get("cost_usd") or {},
-        tasks=_tasks(record, root),
+        counts=summary.tasks if summary else record.counts(),
+        cost_usd=summary.cost_usd if summary else {},
+        methods=methods,
+        gallery=_gallery(store, images, targets, methods, tasks),
+        tasks=task_list,
         missing=[
-            f"{RESULTS_DIR}/{label}"
+            store.result(label)
             for label, names in expected.items()
-            if not any((results / name).is_file() for name in names)
+            if not any(store.has_result(n) for n in names)
         ],
     )
-
-
-def link(page: Path, target: Path) -> str:
-    return Path(os.path.relpath(target.resolve(), page.resolve().parent)).as_posix()

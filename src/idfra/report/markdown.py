@@ -1,14 +1,39 @@
-"""The little Markdown the results files use: pipe tables, headings and paragraphs."""
+"""The little Markdown the results files use: pipe tables, headings and paragraphs.
+
+What reaches the page is plain text: ``**strong**`` (or ``__strong__``) cells are kept as
+text with their emphasis noted, and the markers themselves, with backticks, are dropped.
+"""
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
+
+_STRONG = re.compile(r"^(\*\*|__)(.+)\1$")
+_MARKERS = re.compile(r"\*\*|__|`")
 
 
 @dataclass
 class Table:
     header: list[str]
     rows: list[list[str]] = field(default_factory=list)
+    strong: set[tuple[int, int]] = field(default_factory=set)  # (row, column) in bold
+
+
+def plain(text: str) -> str:
+    """``text`` without Markdown's emphasis and code markers."""
+    return _MARKERS.sub("", text).strip()
+
+
+def _table(rows: list[list[str]]) -> Table:
+    strong = {
+        (r, c)
+        for r, row in enumerate(rows[1:])
+        for c, cell in enumerate(row)
+        if _STRONG.match(cell)
+    }
+    clean = [[plain(cell) for cell in row] for row in rows]
+    return Table(header=clean[0], rows=clean[1:], strong=strong)
 
 
 @dataclass
@@ -39,7 +64,7 @@ def parse_markdown(text: str) -> list[Block]:
         if not line:
             i += 1
         elif line.startswith("#"):
-            blocks.append(Block("heading", line.lstrip("#").strip()))
+            blocks.append(Block("heading", plain(line.lstrip("#"))))
             i += 1
         elif line.startswith("|"):
             rows = []
@@ -47,11 +72,12 @@ def parse_markdown(text: str) -> list[Block]:
                 if not _is_rule(lines[i]):
                     rows.append(_cells(lines[i]))
                 i += 1
-            blocks.append(Block("table", table=Table(header=rows[0], rows=rows[1:])))
+            if rows:  # a table of rules only has nothing to show
+                blocks.append(Block("table", table=_table(rows)))
         else:
             paragraph = []
             while i < len(lines) and lines[i].strip() and lines[i].strip()[0] not in "#|":
                 paragraph.append(lines[i].strip())
                 i += 1
-            blocks.append(Block("paragraph", " ".join(paragraph)))
+            blocks.append(Block("paragraph", plain(" ".join(paragraph))))
     return blocks

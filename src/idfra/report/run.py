@@ -3,19 +3,17 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 from idfra.check import CheckReport
 from idfra.errors import InputError
-from idfra.plan import AssemblyPlan, parse_plan
+from idfra.outcome import Event, ExecutionResult
+from idfra.pipeline.run_files import RunStore, StoredIteration
 from idfra.report.changes import PlanChanges, plan_changes
 from idfra.report.chart import Chart, IterationPoint, iteration_chart
-from idfra.report.files import ImageSources, read_json, read_json_if
+from idfra.report.files import ImageSources
 from idfra.report.scene import scene_blocks
 
-ITERATIONS_DIR = "iterations"
-COMPLETE_MARKER = "iteration.json"
 FEEDBACK_TEXT_FIELDS = (
     ("resemblance", "Resemblance"),
     ("unavailable_blocks", "Unavailable blocks"),
@@ -29,7 +27,7 @@ class Robot:
     blocks_placed: int
     blocks_correct: int
     blocks_total: int
-    events: list[dict[str, Any]]
+    events: list[Event]
     wall_seconds: float | None
 
 
@@ -71,14 +69,6 @@ class RunPage:
     default_scene: int = 0
 
 
-def is_run_dir(path: Path) -> bool:
-    return (path / "config.json").is_file() or (path / "run.json").is_file()
-
-
-def load_plan_file(path: Path) -> AssemblyPlan:
-    return parse_plan(read_json(path), source=str(path))
-
-
 def money(value: Any) -> str:
     return "-" if value is None else f"${float(value):.4f}"
 
@@ -87,33 +77,32 @@ def seconds_text(value: float | None) -> str:
     return "-" if value is None else f"{value:.1f} s"
 
 
-def _robot(execution: dict[str, Any] | None) -> Robot | None:
+def _robot(execution: ExecutionResult | None) -> Robot | None:
     if execution is None:
         return None
-    blocks = execution.get("blocks", [])
     return Robot(
-        success=bool(execution.get("success")),
-        blocks_placed=sum(1 for b in blocks if b.get("placed")),
-        blocks_correct=int(execution.get("blocks_correct", 0)),
-        blocks_total=int(execution.get("blocks_total", len(blocks))),
-        events=list(execution.get("events", [])),
-        wall_seconds=execution.get("wall_seconds"),
+        success=execution.success,
+        blocks_placed=sum(1 for b in execution.blocks if b.placed),
+        blocks_correct=execution.blocks_correct,
+        blocks_total=execution.blocks_total,
+        events=list(execution.events),
+        wall_seconds=execution.wall_seconds,
     )
 
 
-def _keyframes(
-    folder: Path, execution: dict[str, Any] | None, images: ImageSources
-) -> list[tuple[str, str]]:
+def _keyframes(stored: StoredIteration, images: ImageSources) -> list[tuple[str, str]]:
     """The build's keyframes in order, each with a caption from its file name."""
     frames = []
-    for entry in (execution or {}).get("keyframes", []):
-        relative = entry.get("path") if isinstance(entry, dict) else entry
-        if not isinstance(relative, str) or not relative:
-            continue
-        src = images.src(folder / relative)
+    for keyframe in stored.execution.keyframes if stored.execution else []:
+        src = images.src(stored.file(keyframe.path.as_posix()))
         if src:
-            frames.append((Path(relative).stem.replace("_", " "), src))
+            frames.append((keyframe.path.stem.replace("_", " "), src))
     return frames
+
+
+def _views(stored: StoredIteration, images: ImageSources) -> list[tuple[str, str]]:
+    views = stored.execution.views if stored.execution else {}
+    return [(name, src) for name, path in views.items() if (src := images.src(stored.file(path)))]
 
 
 def _feedback_texts(feedback: dict[str, Any] | None) -> list[tuple[str, str]]:
@@ -130,81 +119,69 @@ def bracket_table(bracket: list[dict[str, Any]]) -> tuple[list[str], list[dict[s
     return columns, bracket
 
 
-def iteration_folders(root: Path) -> list[Path]:
-    """The complete iterations' folders, in order (an iteration is complete once its marker
-    is written, so a run still in progress shows what it has)."""
-    folders = []
-    index = 0
-    while (root / ITERATIONS_DIR / f"{index:02d}" / COMPLETE_MARKER).is_file():
-        folders.append(root / ITERATIONS_DIR / f"{index:02d}")
-        index += 1
-    return folders
+def _card(
+    stored: StoredIteration, previous: StoredIteration | None, images: ImageSources
+) -> IterationCard:
+    execution = stored.execution
+    feedback = stored.feedback.model_dump(mode="json") if stored.feedback else None
+    return IterationCard(
+        index=stored.index,
+        failed=stored.meta.failed,
+        render=images.src(stored.meta.render),
+        keyframes=_keyframes(stored, images),
+        views=_views(stored, images),
+        gif=images.src(stored.file(execution.gif)) if execution and execution.gif else None,
+        check=stored.check,
+        robot=_robot(execution),
+        feedback=feedback,
+        feedback_texts=_feedback_texts(feedback),
+        changes=plan_changes(previous.plan, stored.plan) if previous is not None else None,
+        blocks_used=len(stored.plan.blocks),
+        seconds=stored.figures.seconds.get("total"),
+        cost_usd=stored.figures.cost_usd,
+    )
 
 
-def run_page(root: Path, images: ImageSources) -> RunPage:
-    """Everything the run template shows, read from the run directory ``root``."""
-    config = read_json_if(root / "config.json") or {}
-    summary = read_json_if(root / "run.json") or {}
-    selection = read_json_if(root / "selection.json") or {}
-    folders = iteration_folders(root)
-    if not folders and not summary:
-        raise InputError(f"{root}: an idfra run directory with no complete iteration")
+def run_page(store: RunStore, images: ImageSources) -> RunPage:
+    """Everything the run template shows, read from the run directory of ``store``."""
+    config = store.read_config()
+    summary = store.read_summary()
+    selection = store.read_selection()
+    iterations = store.read_iterations()
+    if not iterations and summary is None:
+        raise InputError(f"{store.root}: an idfra run directory with no complete iteration")
     cards: list[IterationCard] = []
     scenes: list[dict[str, Any]] = []
-    previous: AssemblyPlan | None = None
-    total_seconds = 0.0
-    for folder in folders:
-        meta = read_json(folder / COMPLETE_MARKER)
-        plan = load_plan_file(folder / "plan.json")
-        check = CheckReport.model_validate(read_json(folder / "check.json"))
-        execution = read_json_if(folder / "execution.json")
-        feedback = read_json_if(folder / "feedback.json")
-        figures = (meta.get("extras") or {}).get("figures") or {}
-        seconds = (figures.get("seconds") or {}).get("total")
-        total_seconds += float(seconds or 0.0)
-        views = (execution or {}).get("views") or {}
-        index = int(meta.get("index", len(cards)))
-        cards.append(
-            IterationCard(
-                index=index,
-                failed=meta.get("failed"),
-                render=images.src(root / meta["render"]) if meta.get("render") else None,
-                keyframes=_keyframes(folder, execution, images),
-                views=[(name, s) for name, p in views.items() if (s := images.src(folder / p))],
-                gif=images.src(folder / execution["gif"])
-                if execution and execution.get("gif")
-                else None,
-                check=check,
-                robot=_robot(execution),
-                feedback=feedback,
-                feedback_texts=_feedback_texts(feedback),
-                changes=plan_changes(previous, plan) if previous is not None else None,
-                blocks_used=len(plan.blocks),
-                seconds=seconds,
-                cost_usd=figures.get("cost_usd"),
-            )
-        )
-        scenes.append({"label": f"iteration {index}", "blocks": scene_blocks(plan, check)})
-        previous = plan
-    usage = summary.get("usage") or {}
-    target = summary.get("target") or config.get("target") or "?"
-    model = summary.get("model") or config.get("model")
+    previous: StoredIteration | None = None
+    for stored in iterations:
+        cards.append(_card(stored, previous, images))
+        blocks = scene_blocks(stored.plan, stored.check)
+        scenes.append({"label": f"iteration {stored.index}", "blocks": blocks})
+        previous = stored
+    described = summary or config
+    target = described.target if described else "?"
+    model = described.model if described else None
+    total_seconds = sum(c.seconds or 0.0 for c in cards)
     header = Header(
         title=f"IDfRA run: {target}",
         fields=[
-            ("Target", str(target)),
-            ("Block set", str(summary.get("blockset") or config.get("blockset") or "?")),
-            ("Agent", str(summary.get("agent") or config.get("agent") or "?")),
-            ("Model", str(model) if model else "none (offline)"),
-            ("Seed", str(summary.get("seed", config.get("seed", "?")))),
-            ("Iterations", f"{len(cards)} of {config.get('iterations', len(cards))}"),
-            ("Model calls", str(usage.get("calls", 0))),
-            ("Cost", money(usage.get("cost_usd"))),
-            ("Time", seconds_text(total_seconds if folders else None)),
+            ("Target", target),
+            ("Block set", described.blockset if described else "?"),
+            ("Agent", described.agent if described else "?"),
+            ("Model", model if model else "none (offline)"),
+            ("Seed", str(described.seed) if described else "?"),
+            ("Iterations", f"{len(cards)} of {config.iterations if config else len(cards)}"),
+            ("Model calls", str(summary.usage.calls if summary else 0)),
+            ("Cost", money(summary.usage.cost_usd if summary else None)),
+            ("Time", seconds_text(total_seconds if cards else None)),
         ],
     )
-    selected = selection.get("iteration", summary.get("selected_iteration"))
-    columns, rows = bracket_table(list(selection.get("bracket") or []))
+    selected = (
+        selection.iteration
+        if selection is not None
+        else (summary.selected_iteration if summary else None)
+    )
+    columns, rows = bracket_table(list(selection.bracket) if selection else [])
     chart = (
         iteration_chart(
             [
@@ -227,7 +204,7 @@ def run_page(root: Path, images: ImageSources) -> RunPage:
         header=header,
         cards=cards,
         selected=selected,
-        selection_reason=selection.get("reason"),
+        selection_reason=selection.reason if selection else None,
         bracket_columns=columns,
         bracket=rows,
         chart=chart,

@@ -1,0 +1,122 @@
+"""An experiment directory read back as models: ``experiment.json``, the tasks' run
+directories and the result files under ``results/``.
+
+`ExperimentStore` is the one reader of these files (the report, the evaluation and resume):
+it reads confined to the directory like `RunStore`, so a ``run_dir`` or a render path that
+leads outside is absent, and a damaged or wrong-typed file is one `InputError` naming it.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from idfra.confined import ConfinedDir, first_problem
+from idfra.errors import InputError
+from idfra.experiment.record import RECORD_FILE, ExperimentRecord, TaskRecord
+from idfra.jsonfile import read_json_file
+
+RESULTS_DIR = "results"
+SUMMARY_FILE = "summary.json"
+EVALUATION_FILE = "evaluation.json"
+FIG5_FILE = "fig5.png"
+
+
+class _Lenient(BaseModel):
+    model_config = ConfigDict(extra="allow")
+
+
+class Fig5Summary(_Lenient):
+    iterations: list[int] = Field(default_factory=list)
+    mean: list[float | None] = Field(default_factory=list)
+    std: list[float | None] = Field(default_factory=list)
+
+
+class ResultsSummary(_Lenient):
+    """``results/summary.json``."""
+
+    spec: dict[str, Any] = Field(default_factory=dict)
+    tasks: dict[str, int] = Field(default_factory=dict)
+    fig5: Fig5Summary = Field(default_factory=Fig5Summary)
+    cost_usd: dict[str, float] = Field(default_factory=dict)
+
+
+class RenderEntry(_Lenient):
+    """One selected design's fitted render (the image Table I ranks)."""
+
+    method: str
+    target: str
+    run: int
+    image: str  # relative to the experiment directory
+    fill: float | None = None
+
+
+class EvaluationRecord(_Lenient):
+    """``results/evaluation.json``: who evaluated, and the fitted renders."""
+
+    evaluator_model: str | None = None
+    designer_model: str | None = None
+    renders: list[RenderEntry] = Field(default_factory=list)
+
+
+class ExperimentStore:
+    """An experiment directory, read confined to it."""
+
+    def __init__(self, root: Path) -> None:
+        self.root = Path(root)
+        self.files = ConfinedDir(self.root)
+
+    def is_experiment_dir(self) -> bool:
+        return self.files.find(RECORD_FILE) is not None
+
+    def _model(self, model: type[Any], name: str, what: str) -> Any:
+        path = self.files.find(name)
+        if path is None:
+            return None
+        try:
+            return model.model_validate(read_json_file(path))
+        except ValidationError as exc:
+            raise InputError(f"{path}: not {what} ({first_problem(exc)})") from None
+
+    def load_record(self) -> ExperimentRecord:
+        """experiment.json; missing or of another shape is an `InputError`."""
+        record: ExperimentRecord | None = self._model(
+            ExperimentRecord, RECORD_FILE, "an experiment record"
+        )
+        if record is None:
+            raise InputError(f"{self.root}: not an experiment directory (no {RECORD_FILE})")
+        return record
+
+    def run_dir(self, task: TaskRecord) -> Path | None:
+        """The task's run directory (under the root as given) when it exists inside the
+        experiment directory; None otherwise."""
+        if not self.files.is_dir(task.run_dir):
+            return None
+        return self.root / task.run_dir
+
+    def result(self, name: str) -> str:
+        """A results file's path relative to the experiment directory."""
+        return f"{RESULTS_DIR}/{name}"
+
+    def result_text(self, name: str) -> str | None:
+        return self.files.text(self.result(name))
+
+    def result_csv(self, name: str) -> list[list[str]] | None:
+        return self.files.csv_rows(self.result(name))
+
+    def has_result(self, name: str) -> bool:
+        return self.files.find(self.result(name)) is not None
+
+    def read_summary(self) -> ResultsSummary | None:
+        summary: ResultsSummary | None = self._model(
+            ResultsSummary, self.result(SUMMARY_FILE), "a results summary"
+        )
+        return summary
+
+    def read_evaluation(self) -> EvaluationRecord | None:
+        evaluation: EvaluationRecord | None = self._model(
+            EvaluationRecord, self.result(EVALUATION_FILE), "an evaluation record"
+        )
+        return evaluation
