@@ -54,7 +54,10 @@ def test_not_a_run_directory_and_a_broken_run_json_exit_2(tmp_path):
         idfra_in_process("evaluate", "iterations", str(tmp_path))
     )
     (tmp_path / "run.json").write_text("{not json")
-    assert "unreadable" in one_error_line(idfra_in_process("evaluate", "iterations", str(tmp_path)))
+    line = one_error_line(idfra_in_process("evaluate", "iterations", str(tmp_path)))
+    assert line.endswith(
+        "run.json: not valid JSON (Expecting property name enclosed in double quotes at line 1)"
+    )
 
 
 @pytest.fixture(scope="module")

@@ -73,7 +73,7 @@ def result_blocks(store: ExperimentStore, stem: str) -> list[Block]:
     """A results table as its Markdown (the paper's layout), else its CSV, else nothing."""
     markdown = store.result_text(f"{stem}.md")
     if markdown is not None:
-        return parse_markdown(markdown)
+        return parse_markdown(markdown, source=str(store.root / store.result(f"{stem}.md")))
     rows = store.result_csv(f"{stem}.csv")
     return [Block("table", table=Table(header=rows[0], rows=rows[1:]))] if rows else []
 

@@ -9,6 +9,8 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
+from idfra.errors import InputError
+
 _STRONG = re.compile(r"^(\*\*|__)(.+)\1$")
 _MARKERS = re.compile(r"\*\*|__|`")
 
@@ -54,8 +56,12 @@ def _is_rule(line: str) -> bool:
     return bool(cells) and all(c and set(c) <= set(":- ") for c in cells)
 
 
-def parse_markdown(text: str) -> list[Block]:
-    """Headings, paragraphs and pipe tables, in order; anything else reads as a paragraph."""
+def parse_markdown(text: str, *, source: str = "markdown") -> list[Block]:
+    """Headings, paragraphs and pipe tables, in order; anything else reads as a paragraph.
+
+    Raises:
+        InputError: a table with no header row (only rules), naming ``source`` and the line.
+    """
     blocks: list[Block] = []
     lines = text.splitlines()
     i = 0
@@ -67,13 +73,15 @@ def parse_markdown(text: str) -> list[Block]:
             blocks.append(Block("heading", plain(line.lstrip("#"))))
             i += 1
         elif line.startswith("|"):
+            first = i + 1
             rows = []
             while i < len(lines) and lines[i].strip().startswith("|"):
                 if not _is_rule(lines[i]):
                     rows.append(_cells(lines[i]))
                 i += 1
-            if rows:  # a table of rules only has nothing to show
-                blocks.append(Block("table", table=_table(rows)))
+            if not rows:
+                raise InputError(f"{source}: line {first}: a table with no header row")
+            blocks.append(Block("table", table=_table(rows)))
         else:
             paragraph = []
             while i < len(lines) and lines[i].strip() and lines[i].strip()[0] not in "#|":
