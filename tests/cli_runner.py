@@ -37,15 +37,20 @@ def idfra_command(*args: str) -> list[str]:
 
 
 def idfra(
-    *args: str, env: Mapping[str, str] | None = None, timeout: float = DEFAULT_TIMEOUT_S
+    *args: str,
+    env: Mapping[str, str] | None = None,
+    timeout: float = DEFAULT_TIMEOUT_S,
+    cwd: str | os.PathLike[str] | None = None,
 ) -> subprocess.CompletedProcess[str]:
-    """Run ``idfra ARGS`` to the end (bounded by ``timeout``) and capture its output."""
+    """Run ``idfra ARGS`` to the end (bounded by ``timeout``) and capture its output; in
+    ``cwd`` when given, as a user would from that directory with relative paths."""
     return subprocess.run(
         idfra_command(*args),
         capture_output=True,
         text=True,
         timeout=timeout,
         env=clean_env(env),
+        cwd=cwd,
     )
 
 

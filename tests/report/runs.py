@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 
 from tests import cli_runner
+from tests.evaluation.helpers import write_png
 from tests.fake_openai_server import FakeOpenAIServer, by_temperature
 from tests.pipeline.test_run_llm import giraffe_blocks
 
@@ -30,19 +31,28 @@ LLM_FEEDBACK = json.dumps(
 )
 
 
-def idfra(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess[str]:
-    done = cli_runner.idfra(*args, env=env, timeout=RUN_TIMEOUT_S)
+OFFLINE_STDERR = "run-stderr.txt"  # beside the offline run: what `idfra run` printed
+
+
+def idfra(
+    *args: str, env: dict[str, str] | None = None, cwd: Path | None = None
+) -> subprocess.CompletedProcess[str]:
+    done = cli_runner.idfra(*args, env=env, timeout=RUN_TIMEOUT_S, cwd=cwd)
     assert done.returncode in (0, 1), done.stderr
     return done
 
 
 @pytest.fixture(scope="session")
 def offline_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """One iteration with its build GIF (the LLM run has two, without GIFs)."""
-    out = tmp_path_factory.mktemp("offline") / "run"
-    idfra("run", "giraffe", "--blocks", "giraffe", "--agent", "offline", "--iterations", "1",
-          "--out", str(out))  # fmt: skip
-    return out
+    """One iteration with its build GIF (the LLM run has two, without GIFs), run as a user
+    does: from the folder that holds it, with relative paths. What it printed is kept in
+    ``OFFLINE_STDERR`` beside it."""
+    cwd = tmp_path_factory.mktemp("offline")
+    done = idfra("run", "giraffe", "--blocks", "giraffe", "--agent", "offline",
+                 "--iterations", "1", "--out", "run", "--lessons", "./lessons.sqlite",
+                 cwd=cwd)  # fmt: skip
+    (cwd / OFFLINE_STDERR).write_text(done.stderr)
+    return cwd / "run"
 
 
 @pytest.fixture(scope="session")
@@ -84,6 +94,15 @@ TABLE1_MD = """# Table I: VLM recognisability
 Test fixture values, not measured.
 """
 TABLE2_CSV = "method,target,blocks_correct_pct,success_pct,trials\nidfra,giraffe,97.5,90.0,4\n"
+TABLE2_MD = """# Table II: physical feasibility (robot builds in simulation)
+
+| Method | Assembly Design | % Blocks Correctly Placed | % Assemblies Successful | trials |
+|---|---|---|---|---|
+| idfra | giraffe | 97.50 | 90.00 | 4 |
+| idfra | **mean** | 97.50 | 90.00 | 4 |
+"""
+# the fitted renders of the selected designs (results/renders/METHOD/TARGET/RUN.png)
+RENDER_COLOURS = {"idfra": (200, 40, 40), "bloxnet": (40, 40, 200)}
 
 
 def plot_fixture_fig5(path: Path) -> None:
@@ -108,24 +127,36 @@ def experiment_dir(
     bloxnet_dir = root / "runs" / "bloxnet" / "giraffe" / "0"
     shutil.copytree(offline_run, idfra_dir, ignore=shutil.ignore_patterns("report.html"))
     shutil.copytree(bloxnet_run, bloxnet_dir, ignore=shutil.ignore_patterns("report.html"))
-    spec = {"name": "report-test", "targets": ["giraffe"], "methods": ["idfra", "bloxnet"],
-            "runs": 2, "seed": 0, "agent": "offline"}  # fmt: skip
+    spec = {"name": "report-test", "targets": [{"target": "giraffe", "blocks": "giraffe"}],
+            "methods": ["idfra", "bloxnet"], "runs": 2, "seed": 0, "agent": "offline",
+            "model": "gpt-4o"}  # fmt: skip
     tasks = [
-        {"method": "idfra", "target": "giraffe", "run": 0, "seed": 11, "status": "completed",
-         "seconds": 12.5, "worker": {"host": "test", "pid": 1}, "cost_usd": 0.0,
-         "run_dir": "runs/idfra/giraffe/0"},
-        {"method": "bloxnet", "target": "giraffe", "run": 0, "seed": 12, "status": "completed",
-         "seconds": 3.5, "worker": {"host": "test", "pid": 2}, "cost_usd": 0.0,
-         "run_dir": "runs/bloxnet/giraffe/0"},
-        {"method": "idfra", "target": "giraffe", "run": 1, "seed": 13, "status": "failed",
-         "seconds": 0.5, "worker": {"host": "test", "pid": 3}, "cost_usd": 0.0,
-         "run_dir": "runs/idfra/giraffe/1", "error": "test fixture: a failed task"},
+        {"method": "idfra", "target": "giraffe", "blocks": "giraffe", "run": 0, "seed": 11,
+         "status": "completed", "seconds": 12.5, "worker": {"host": "test", "pid": 1},
+         "cost_usd": 0.0, "run_dir": "runs/idfra/giraffe/0"},
+        {"method": "bloxnet", "target": "giraffe", "blocks": "giraffe", "run": 0, "seed": 12,
+         "status": "completed", "seconds": 3.5, "worker": {"host": "test", "pid": 2},
+         "cost_usd": 0.0, "run_dir": "runs/bloxnet/giraffe/0"},
+        {"method": "idfra", "target": "giraffe", "blocks": "giraffe", "run": 1, "seed": 13,
+         "status": "failed", "seconds": 0.5, "worker": {"host": "test", "pid": 3},
+         "cost_usd": 0.0, "run_dir": "runs/idfra/giraffe/1",
+         "error": "test fixture: a failed task"},
     ]  # fmt: skip
     (root / "experiment.json").write_text(json.dumps({"spec": spec, "tasks": tasks}))
     results = root / "results"
     results.mkdir()
     (results / "table1.md").write_text(TABLE1_MD)
     (results / "table2.csv").write_text(TABLE2_CSV)
+    (results / "table2.md").write_text(TABLE2_MD)
+    renders = []
+    for method, colour in RENDER_COLOURS.items():
+        image = f"results/renders/{method}/giraffe/0.png"
+        write_png(root / image, colour)
+        renders.append({"method": method, "target": "giraffe", "run": 0, "image": image,
+                        "fill": 0.8})  # fmt: skip
+    (results / "evaluation.json").write_text(
+        json.dumps({"evaluator_model": None, "designer_model": None, "renders": renders})
+    )
     plot_fixture_fig5(results / "fig5.png")
     summary = {
         "spec": spec,

@@ -125,3 +125,47 @@ def tiny_run(root: Path) -> Path:
 def write_json(path: Path, value: object) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(value))
+
+
+FIG5 = "results/fig5.png"
+TARGETS = ("giraffe", "zebra")
+
+
+def tiny_experiment(root: Path, *, agent: str = "offline") -> Path:
+    """An experiment of both methods on two targets, one run each, with its results: Table I
+    and II (Markdown), Fig. 5 and the fitted renders of evaluation.json."""
+    from tests.experiment.helpers import bloxnet_run
+
+    tasks, renders = [], []
+    for t, target in enumerate(TARGETS):
+        for method in ("idfra", "bloxnet"):
+            run_dir = f"runs/{method}/{target}/0"
+            if method == "idfra":
+                tiny_run(root / run_dir)
+            else:
+                bloxnet_run(root / run_dir, target, "giraffe")
+                png(root / run_dir / "candidates" / "00" / "render.png")
+            image = f"results/renders/{method}/{target}/0.png"
+            png(root / image, (60 * t, 200 if method == "idfra" else 20, 90))
+            renders.append({"method": method, "target": target, "run": 0, "image": image})
+            tasks.append(
+                {"method": method, "target": target, "blocks": "giraffe", "run": 0, "seed": t,
+                 "status": "completed", "seconds": 1.0, "cost_usd": 0.0, "run_dir": run_dir}
+            )  # fmt: skip
+    spec = {"name": "tiny", "targets": [{"target": t, "blocks": "giraffe"} for t in TARGETS],
+            "methods": ["idfra", "bloxnet"], "runs": 1, "seed": 0, "agent": agent,
+            "model": "gpt-4o"}  # fmt: skip
+    write_json(root / "experiment.json", {"spec": spec, "tasks": tasks})
+    results = root / "results"
+    (results / "table1.md").write_text(
+        "# Table I\n\n| N | Method | Top-1 |\n|---|---|---|\n| 5 | idfra | 40.00% |\n"
+    )
+    (results / "table2.md").write_text(
+        "# Table II\n\n| Method | Assembly Design | trials |\n|---|---|---|\n"
+        "| idfra | giraffe | 4 |\n| idfra | **mean** | 4 |\n"
+    )
+    png(root / FIG5, (10, 10, 10))
+    write_json(results / "summary.json", {"spec": spec, "fig5": {"iterations": [1], "mean": [0.5],
+                                                                   "std": [0.0]}})  # fmt: skip
+    write_json(results / "evaluation.json", {"evaluator_model": None, "renders": renders})
+    return root
