@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 
 import pytest
@@ -11,8 +12,15 @@ from idfra.report.pages import _cell, environment
 
 def test_every_template_and_the_vendored_script_ship_with_the_package():
     env = environment()
-    for name in ("run.html.j2", "bloxnet.html.j2", "experiment.html.j2", "macros.html.j2"):
-        assert env.get_template(name) is not None
+    assert env.loader is not None
+    for name in ("run.html.j2", "bloxnet.html.j2", "experiment.html.j2"):
+        source = env.loader.get_source(env, name)[0]
+        assert source.startswith('{% extends "base.html.j2" %}\n{% import "macros.html.j2" as m %}')
+    macros = env.loader.get_source(env, "macros.html.j2")[0]
+    names = re.findall(r"{% macro (\w+)\(", macros)
+    assert names == ["yesno", "header", "md_blocks", "table", "viewer"]
+    base = env.loader.get_source(env, "base.html.j2")[0]
+    assert '<meta http-equiv="Content-Security-Policy" content="{{ csp }}">' in base
     from importlib import resources
 
     vendor = resources.files("idfra.report").joinpath("vendor")

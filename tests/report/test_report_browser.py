@@ -3,6 +3,7 @@ no request beyond the file itself, and a 3-D view that draws the plan and turns 
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any
 
@@ -113,5 +114,42 @@ def test_experiment_report_and_its_run_reports_in_chromium(experiment_dir: Path,
         assert page.url.endswith("/report.html") and page.url != result.path.as_uri()
         assert_clean(page, log)  # its images are linked files beside it
         check_viewer(page, "experiment-run")
+    finally:
+        page.context.close()
+
+
+INJECTED = (
+    '<script>document.title = "injected";</script>'
+    '<a id="js-link" href="javascript:document.title=\'clicked\'">a link</a>'
+    '<img id="handler" src="data:," onerror="document.title=\'handler\'">'
+)
+
+
+def test_the_policy_runs_only_the_packages_scripts_and_the_viewer_still_draws(
+    tmp_path: Path, browser
+):
+    """Script, a javascript: link and an inline handler put into the page do not run; the
+    hashed three.js and viewer do, and every image of the run loads."""
+    from tests.report.tiny import IMAGES_PER_ITERATION, ITERATIONS, tiny_run
+
+    report = write_report(tiny_run(tmp_path / "run")).path
+    html = report.read_text()
+    title = re.search(r"<title>(.*?)</title>", html).group(1)
+    report.write_text(html.replace("<main>", "<main>" + INJECTED, 1))
+    page, log = open_page(browser, report.as_uri())
+    try:
+        assert page.title() == title
+        page.click("#js-link")
+        page.wait_for_timeout(100)
+        assert page.title() == title
+        loaded = page.evaluate(
+            "() => [...document.images].filter(i => i.id !== 'handler'"
+            " && i.complete && i.naturalWidth > 0).length"
+        )
+        assert loaded == ITERATIONS * IMAGES_PER_ITERATION
+        assert log.errors and all("Content Security Policy" in e for e in log.errors), log.errors
+        log.errors.clear()
+        check_viewer(page, "tiny")
+        assert log.errors == []
     finally:
         page.context.close()

@@ -12,6 +12,7 @@ import pytest
 from idfra.errors import InputError
 from idfra.report import write_report
 from tests.report.runs import SHAPE_SCORE
+from tests.report.test_run_dir_reading import images
 
 pytestmark = pytest.mark.slow
 
@@ -25,11 +26,17 @@ def test_offline_run_report_is_one_file_with_every_image_inlined(offline_run: Pa
     html = result.path.read_text()
     assert result.kind == "run"
     assert 'id="iteration-0"' in html and 'id="iteration-1"' not in html
-    images = srcs(html)
-    # render, GIF, a keyframe per block and three final views
-    assert len(images) >= 2 + 3 + 3
-    assert sum(src.startswith("data:image/gif") for src in images) == 1
-    assert all(src.startswith("data:image/") for src in images)
+    folder = offline_run / "iterations" / "00"
+    execution = json.loads((folder / "execution.json").read_text())
+    plan = json.loads((folder / "plan.json").read_text())
+    blocks = len(plan["blocks"] if isinstance(plan, dict) else plan)
+    assert execution["missing_blocks"] == [] and len(execution["keyframes"]) == blocks + 1
+    assert sorted(execution["views"]) == ["diagonal", "front", "side"]
+    # the render, the GIF, a keyframe per block and the final frame, three final views
+    assert images(html) == {"render": 1, "gif": 1, "keyframe": blocks + 1, "view": 3}
+    assert len(srcs(html)) == 1 + 1 + blocks + 1 + 3
+    assert sum(src.startswith("data:image/gif") for src in srcs(html)) == 1
+    assert all(src.startswith("data:image/") for src in srcs(html))
     assert "https://" not in html and "http://" not in html.replace("http://www.w3.org", "")
     assert "IDfRA run: giraffe" in html and "The Selector's bracket" in html
     assert "THREE" in html and '"scenes"' in html
