@@ -30,14 +30,23 @@ class Design:
 
 def collect_designs(record: ExperimentRecord, root: Path) -> list[Design]:
     """Every completed task's design, in task order; renders are made once and kept."""
+    from idfra.errors import InputError
+    from idfra.experiment.record import RECORD_FILE
+    from idfra.experiment.store import ExperimentStore
     from idfra.plan import load_plan
     from idfra.render import render_plan_fitted, save_png
 
+    store = ExperimentStore(root)
     designs = []
     for task in record.tasks:
         if task.status != "completed":
             continue
-        run_dir = root / task.run_dir
+        run_dir = store.run_dir(task)
+        if run_dir is None:
+            raise InputError(
+                f"{root / RECORD_FILE}: task {task.key}: its run directory {task.run_dir!r} "
+                "is not a folder inside the experiment"
+            )
         chosen = selected_design(run_dir)
         render = (
             root / RESULTS_DIR / RENDERS_DIR / task.method / slugify(task.target)
