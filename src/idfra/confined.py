@@ -106,12 +106,16 @@ class ConfinedDir:
         path = self.find(relative)
         return None if path is None else read_json_file(path)
 
-    def model(self, model: type[ModelT], relative: RelativePath | None) -> ModelT | None:
-        """A JSON file validated as ``model``, or None when absent."""
+    def model(self, model: type[ModelT], relative: RelativePath | None, what: str) -> ModelT | None:
+        """A JSON file validated as ``model``, or None when absent; a file of another shape
+        is an `InputError` saying it is not ``what`` (e.g. "a check report") and why."""
         path = self.find(relative)
         if path is None:
             return None
-        return validated(model, read_json_file(path), str(path))
+        try:
+            return model.model_validate(read_json_file(path))
+        except ValidationError as exc:
+            raise InputError(f"{path}: not {what} ({first_problem(exc)})") from None
 
     def csv_rows(self, relative: RelativePath | None) -> list[list[str]] | None:
         """A CSV file's non-empty rows, or None when absent."""

@@ -9,12 +9,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field
 
 from idfra.check import CheckReport
-from idfra.confined import ConfinedDir, first_problem
+from idfra.confined import ConfinedDir
 from idfra.errors import InputError
 from idfra.jsonfile import read_json_file
 from idfra.plan import AssemblyPlan, parse_plan
@@ -119,17 +118,8 @@ class BloxNetStore:
     def is_bloxnet_dir(self) -> bool:
         return self.files.find(SUMMARY_FILE) is not None
 
-    def _model(self, model: type[Any], name: str | None, what: str) -> Any:
-        path = self.files.find(name)
-        if path is None:
-            return None
-        try:
-            return model.model_validate(read_json_file(path))
-        except ValidationError as exc:
-            raise InputError(f"{path}: not {what} ({first_problem(exc)})") from None
-
     def read_summary(self) -> BloxNetSummary | None:
-        summary: BloxNetSummary | None = self._model(
+        summary: BloxNetSummary | None = self.files.model(
             BloxNetSummary, SUMMARY_FILE, "a Blox-Net summary"
         )
         return summary
@@ -151,6 +141,6 @@ class BloxNetStore:
             entry=entry,
             folder=folder,
             plan=self.plan(entry.plan),
-            check=self._model(CheckReport, f"{folder}/check.json", "a check report"),
-            rating=self._model(Rating, f"{folder}/rating.json", "a rating record"),
+            check=self.files.model(CheckReport, f"{folder}/check.json", "a check report"),
+            rating=self.files.model(Rating, f"{folder}/rating.json", "a rating record"),
         )

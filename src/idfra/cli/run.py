@@ -225,7 +225,8 @@ def _shape_score(store: RunStore, index: int) -> float | None:
     from idfra.pipeline.run_files import iteration_folder
 
     try:
-        feedback = store.read_model(Feedback, f"{iteration_folder(index)}/feedback.json", "")
+        path = f"{iteration_folder(index)}/feedback.json"
+        feedback = store.read_model(Feedback, path, "a Judge's feedback")
     except InputError:
         return None
     value = (feedback.model_extra or {}).get("shape_score") if feedback else None

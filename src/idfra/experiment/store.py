@@ -11,12 +11,11 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field
 
-from idfra.confined import ConfinedDir, first_problem
+from idfra.confined import ConfinedDir
 from idfra.errors import InputError
 from idfra.experiment.record import RECORD_FILE, ExperimentRecord, TaskRecord
-from idfra.jsonfile import read_json_file
 
 RESULTS_DIR = "results"
 SUMMARY_FILE = "summary.json"
@@ -71,18 +70,9 @@ class ExperimentStore:
     def is_experiment_dir(self) -> bool:
         return self.files.find(RECORD_FILE) is not None
 
-    def _model(self, model: type[Any], name: str, what: str) -> Any:
-        path = self.files.find(name)
-        if path is None:
-            return None
-        try:
-            return model.model_validate(read_json_file(path))
-        except ValidationError as exc:
-            raise InputError(f"{path}: not {what} ({first_problem(exc)})") from None
-
     def load_record(self) -> ExperimentRecord:
         """experiment.json; missing or of another shape is an `InputError`."""
-        record: ExperimentRecord | None = self._model(
+        record: ExperimentRecord | None = self.files.model(
             ExperimentRecord, RECORD_FILE, "an experiment record"
         )
         if record is None:
@@ -110,13 +100,13 @@ class ExperimentStore:
         return self.files.find(self.result(name)) is not None
 
     def read_summary(self) -> ResultsSummary | None:
-        summary: ResultsSummary | None = self._model(
+        summary: ResultsSummary | None = self.files.model(
             ResultsSummary, self.result(SUMMARY_FILE), "a results summary"
         )
         return summary
 
     def read_evaluation(self) -> EvaluationRecord | None:
-        evaluation: EvaluationRecord | None = self._model(
+        evaluation: EvaluationRecord | None = self.files.model(
             EvaluationRecord, self.result(EVALUATION_FILE), "an evaluation record"
         )
         return evaluation

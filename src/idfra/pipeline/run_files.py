@@ -18,11 +18,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypeVar
 
-from pydantic import BaseModel, Field, ValidationError
+from pydantic import BaseModel, Field
 
 from idfra.agents.base import BuildSummary, Feedback, IterationRecord, Selection
 from idfra.check import CheckReport
-from idfra.confined import ConfinedDir, first_problem
+from idfra.confined import ConfinedDir, validated
 from idfra.errors import InputError
 from idfra.jsonfile import read_json_file
 from idfra.outcome import ExecutionResult
@@ -100,10 +100,6 @@ def _read_json(path: Path) -> Any:
 ModelT = TypeVar("ModelT", bound=BaseModel)
 
 
-def _first_problem(exc: ValidationError) -> str:
-    return first_problem(exc)
-
-
 class IterationFigures(BaseModel):
     """What an iteration cost: model usage and seconds per part (``iteration.json``)."""
 
@@ -122,8 +118,6 @@ class IterationMeta(BaseModel):
     extras: dict[str, Any] = Field(default_factory=dict)
 
     def figures(self, source: str) -> IterationFigures:
-        from idfra.confined import validated
-
         return validated(IterationFigures, self.extras.get("figures") or {}, f"{source} (figures)")
 
 
@@ -226,13 +220,7 @@ class RunStore:
     def read_model(self, model: type[ModelT], name: str | None, what: str) -> ModelT | None:
         """The run file ``name`` (relative to the run) as ``model``, or None when absent;
         ``what`` names the model in the message of a file of another shape."""
-        path = self.files.find(name)
-        if path is None:
-            return None
-        try:
-            return model.model_validate(read_json_file(path))
-        except ValidationError as exc:
-            raise InputError(f"{path}: not {what} ({first_problem(exc)})") from None
+        return self.files.model(model, name, what)
 
     def read_plan(self, name: str | None) -> AssemblyPlan | None:
         """A plan file of the run, or None when absent."""
