@@ -5,6 +5,10 @@ Each module is mutated in its own scratch copy of the repository under
 state and each mutant is tried only against the tests listed for its module. Prints one
 line per module: killed, survived, other outcomes and the score.
 
+A MODULE is a name of the table below, or any module or package of ``src/idfra`` written as a
+path without ``.py`` (``sim/timing``, ``experiment/results``): a module ``a/b`` is tried against
+``tests/a/test_b.py``, a package ``a/b`` (every module under it) against ``tests/a/b/``.
+
 Usage: python scripts/mutation.py [MODULE ...] [--max-children N] [--time-limit S]
 """
 
@@ -30,6 +34,14 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
     ),
     "evaluation": (["src/idfra/evaluation/*.py"], ["tests/evaluation"]),
     "baseline": (["src/idfra/baseline/*.py"], ["tests/baseline", "tests/cli/test_baseline.py"]),
+    "statics": (["src/idfra/statics.py"], ["tests/test_statics.py"]),
+    "experiment/runner": (
+        ["src/idfra/experiment/runner.py"],
+        ["tests/experiment/test_runner.py", "tests/experiment/test_backends.py"],
+    ),
+    "survey": (["src/idfra/survey/*.py"], ["tests/survey", "tests/cli/test_survey.py"]),
+    "export": (["src/idfra/export/*.py"], ["tests/export", "tests/cli/test_export.py"]),
+    "report": (["src/idfra/report/*.py"], ["tests/report", "tests/cli/test_report.py"]),
 }
 COPIED = ("tests", "examples", "blocksets")  # besides src/: what the tests read
 MUTMUT_SECTION = """
@@ -38,15 +50,34 @@ source_paths = ["src/idfra"]
 also_copy = ["examples", "blocksets"]
 only_mutate = {only}
 pytest_add_cli_args_test_selection = {tests}
-pytest_add_cli_args = ["-x", "-q", "-p", "no:cacheprovider", "-m", "not slow"]
+pytest_add_cli_args = ["-x", "-q", "-p", "no:cacheprovider", "-m", "not slow", "-n", "0"]
 use_git_change_detection = false
 track_dependencies = false
 """
 
 
+def targets(module: str) -> tuple[list[str], list[str]] | None:
+    """The files to mutate and the tests to run for ``module``; None where there is none."""
+    if module in MODULES:
+        return MODULES[module]
+    name = module.strip("/").removesuffix(".py")
+    source, parent, leaf = ROOT / "src" / "idfra" / name, Path(name).parent, Path(name).name
+    if source.is_dir() and (source / "__init__.py").is_file():
+        files, tests = [f"src/idfra/{name}/*.py"], [f"tests/{name}"]
+    elif source.with_suffix(".py").is_file():
+        files, tests = [f"src/idfra/{name}.py"], [str(Path("tests") / parent / f"test_{leaf}.py")]
+    else:
+        return None
+    if not all((ROOT / t).exists() for t in tests):
+        return None
+    return files, tests
+
+
 def _scratch_copy(module: str) -> Path:
-    only, tests = MODULES[module]
-    work = SCRATCH / module
+    found = targets(module)
+    assert found is not None
+    only, tests = found
+    work = SCRATCH / module.strip("/").replace("/", "-")
     shutil.rmtree(work, ignore_errors=True)
     work.mkdir(parents=True)
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc")
@@ -98,9 +129,12 @@ def main() -> None:
     parser.add_argument("--max-children", type=int, default=1)
     parser.add_argument("--time-limit", type=float, default=1800.0, help="seconds per module")
     args = parser.parse_args()
-    unknown = [m for m in args.modules if m not in MODULES]
+    unknown = [m for m in args.modules if targets(m) is None]
     if unknown:
-        parser.error(f"unknown module {unknown[0]!r}; choose from {', '.join(MODULES)}")
+        parser.error(
+            f"unknown module {unknown[0]!r} (or it has no tests/ file of its own): one of "
+            f"{', '.join(MODULES)}, or a module or package of src/idfra such as sim/timing"
+        )
     for module in args.modules or list(MODULES):
         counts = run_module(module, args.max_children, args.time_limit)
         killed = counts.get("killed", 0) + counts.get("timeout", 0)
