@@ -38,13 +38,22 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(BIN)/mypy
 
+# pytest-xdist workers (one per core by default); --dist loadfile (pyproject) keeps a test
+# file on one worker, so a module-scoped fixture (a real run) is made once
+TEST_WORKERS ?= auto
+
 test: $(STAMP) $(CHROMIUM) lint typecheck
-	$(BIN)/pytest
+	$(BIN)/pytest -n $(TEST_WORKERS)
 
 MUTATION_MODULES ?= inventory geometry check evaluation baseline
 MUTATION_TIME_LIMIT ?= 1800
+# the modules added since, for MUTATION_MODULES="$(MUTATION_NEWER)" (hours on 2 cores)
+MUTATION_NEWER := statics experiment/results experiment/runner experiment/tasks survey \
+	shape lessons sim/suction sim/timing export report
 
-# mutmut on each module against its own tests (scratch copies under .mutation/); prints scores
+# mutmut on each module against its own tests (scratch copies under .mutation/); prints scores.
+# A module is a name of scripts/mutation.py's table or any module or package of src/idfra
+# written as a path (sim/timing, experiment/results).
 mutation: $(STAMP)
 	$(BIN)/python scripts/mutation.py $(MUTATION_MODULES) --max-children 1 --time-limit $(MUTATION_TIME_LIMIT)
 
