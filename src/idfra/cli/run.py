@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
@@ -20,7 +20,17 @@ from idfra.cli.app import (
     say_unless,
     stderr,
 )
-from idfra.config import DEFAULT_ITERATIONS, JUDGE_MAX_KEYFRAMES, LLM_IMAGE_DETAIL, ImageDetail
+from idfra.config import (
+    DEFAULT_ITERATIONS,
+    DEFAULT_PLACEMENT_ERROR_MM,
+    JUDGE_MAX_KEYFRAMES,
+    LLM_IMAGE_DETAIL,
+    PLACEMENT_MARGIN_CAP_MM,
+    ImageDetail,
+)
+
+if TYPE_CHECKING:
+    from idfra.pipeline import RunStore
 
 
 @app.command("run")
@@ -81,6 +91,16 @@ def run_command(
         ),
     ] = None,
     lessons: LessonsOption = None,
+    placement_error_mm: Annotated[
+        float,
+        typer.Option(
+            "--placement-error-mm",
+            min=0.0,
+            max=PLACEMENT_MARGIN_CAP_MM,
+            help="How far the robot may misplace a block: designs whose placement margin is "
+            "smaller rank by margin first",
+        ),
+    ] = DEFAULT_PLACEMENT_ERROR_MM,
     no_lessons: Annotated[
         bool, typer.Option("--no-lessons", help="Neither read nor write lessons")
     ] = False,
@@ -97,6 +117,7 @@ def run_command(
         RunStore,
         resume_records,
     )
+    from idfra.pipeline.run_files import iteration_folder
     from idfra.storage import create_new_dir, default_run_dir
 
     say = say_unless(json_out)
@@ -146,6 +167,7 @@ def run_command(
             initial_plan=str(initial_plan) if initial_plan else None,
             patience=patience,
             lessons=chosen_lessons,
+            placement_error_mm=placement_error_mm,
         )
         if out is not None and (out / "config.json").exists():
             raise InputError(f"{out}: already holds a run; use --resume {out}")
@@ -196,12 +218,12 @@ def run_command(
         stderr.print(f"run directory: {store.root}", highlight=False)
         if summary.get("stop"):
             stderr.print(f"stopped: {summary['stop']['reason']}", highlight=False)
-        chosen = store.iteration_dir(selected).relative_to(store.root)
+        chosen = iteration_folder(selected)
         stderr.print(
-            f"final plan: {store.root / 'final_plan.json'} (iteration {selected + 1}, {chosen})",
+            f"final plan: {store.root / 'final_plan.json'} (iteration {selected}, {chosen})",
             highlight=False,
         )
-        shape = _shape_score(store.iteration_dir(selected))
+        shape = _shape_score(store, selected)
         if shape is not None:
             stderr.print(f"shape score: {shape:.3f} (a rule-based proxy)", highlight=False)
         gif_path = store.iteration_dir(selected) / "execution.gif"
@@ -214,14 +236,18 @@ def run_command(
     raise typer.Exit(0 if good else 1)
 
 
-def _shape_score(folder: Path) -> float | None:
+def _shape_score(store: RunStore, index: int) -> float | None:
     """The shape score the Judge wrote for an iteration, when it wrote one."""
-    import json
+    from idfra.agents.base import Feedback
+    from idfra.errors import InputError
+    from idfra.pipeline.run_files import iteration_folder
 
     try:
-        value = json.loads((folder / "feedback.json").read_text(encoding="utf-8"))["shape_score"]
-    except (OSError, ValueError, KeyError, TypeError):
+        path = f"{iteration_folder(index)}/feedback.json"
+        feedback = store.read_model(Feedback, path, "a Judge's feedback")
+    except InputError:
         return None
+    value = (feedback.model_extra or {}).get("shape_score") if feedback else None
     return float(value) if isinstance(value, int | float) else None
 
 
