@@ -105,8 +105,8 @@ def test_error_text_keeps_brackets(tmp_path):
 
 
 def test_check_stability_option_chooses_the_judges(tmp_path):
-    # a tower that statics balances and the simulation sees creep over
-    tower = [cuboid(4.4 * i, 0, 25 + 50 * i, (25, 25, 50)) for i in range(5)]
+    # a tower that statics balances (0.25 mm inside) and the simulation sees creep over
+    tower = [cuboid(4.9 * i, 0, 25 + 50 * i, (25, 25, 50)) for i in range(5)]
     plan = tmp_path / "tower.json"
     plan.write_text(json.dumps(tower))
     verdicts = {}
