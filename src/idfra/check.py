@@ -23,6 +23,7 @@ from idfra.physics import (
     check_stable_in_order,
 )
 from idfra.plan import AssemblyPlan
+from idfra.reach import UNREACHABLE, reachability, unreachable_detail
 from idfra.statics import EquilibriumResult, check_equilibrium, prefix_equilibria
 
 
@@ -64,6 +65,10 @@ class CheckReport(BaseModel):
     equilibrium: bool | None = None
     unbalanced_blocks: list[int] = Field(default_factory=list)
     equilibrium_in_order: bool | None = None
+    # blocks the cup cannot lower straight down in plan order, and an order of the same
+    # blocks that is reachable and in equilibrium at every step (when one was found)
+    unreachable_blocks: list[int] = Field(default_factory=list)
+    suggested_order: list[int] | None = None
     missing_blocks: list[str]
     blocks: list[BlockCheck]
 
@@ -111,6 +116,9 @@ def check_plan(
     resolved = resolve_heights(plan)
     allocation: Allocation = allocate(resolved, blockset)
     geometry = analyse(resolved)
+    reach = reachability(resolved, suggest=physics)
+    for i in reach.unreachable:
+        geometry[i].flag(geometry[i].errors, UNREACHABLE, unreachable_detail(resolved, i, reach))
     result: StabilityResult | None = None
     prefixes: list[EquilibriumResult] | None = None
     whole: EquilibriumResult | None = None
@@ -165,5 +173,7 @@ def check_plan(
         equilibrium=equilibrium,
         unbalanced_blocks=list(whole.unbalanced) if whole else [],
         equilibrium_in_order=all(p.equilibrium for p in prefixes) if prefixes else None,
+        unreachable_blocks=reach.unreachable,
+        suggested_order=reach.suggested_order,
     )
     return PlanCheck(report=report, details={g.index: g.details for g in geometry}, plan=resolved)

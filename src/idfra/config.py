@@ -341,6 +341,25 @@ class SuctionParams(_Validated):
 SUCTION = SuctionParams()
 SUCTION_TOUCH_DISTANCE_M = 0.0005  # a contact point this close (or penetrating) is a touch
 
+# --- reachability, clear paths and the protective stop (the robot as a real cell) ------
+# What comes down with a held block (plan frame, mm): the suction rod (the URDF's 12 mm
+# radius) above its top face, and the wrist above the flange: the wrist-2 drum (38 mm radius,
+# 80 mm long) turned any way about the tool axis sweeps sqrt(38^2 + 40^2) = 55 mm.
+REACH_ROD_RADIUS_MM = 12.0
+REACH_WRIST_RADIUS_MM = 55.0
+REACH_ORDER_MAX_SOLVES = 64  # equilibrium solves the search for a reachable order may use
+PATH_CLEARANCE_M = 0.005  # the arm and the held block keep this far from what stands
+PATH_CHECK_STEP_M = 0.01  # a planned path is checked at waypoints this far apart (tip)
+PATH_RAISE_STEP_M = 0.05  # a blocked transit is tried again this much higher...
+PATH_MAX_RAISES = 4  # ...at most this many times
+# Protective stop. Universal Robots, UR5e User Manual (e-Series), Safety Configuration,
+# Robot Limits: the factory-default (Normal mode) limit on the force the tool exerts is
+# 150 N; a contact force above it on the tool, the held block or any link stops the arm.
+# The joint torque limits are the rated joint torques (UR5e technical specifications:
+# 150 N m for the base, shoulder and elbow sizes, 28 N m for the wrists, UR5E_JOINT_EFFORT_NM).
+PROTECTIVE_STOP_FORCE_N = 150.0
+PROTECTIVE_STOP_CHECK_STEPS = 2  # contact forces are read every this many physics steps
+
 # --- Blox-Net baseline -----------------------------------------------------------
 BLOXNET_CANDIDATES = 10  # independent designs: the release's num_structures, its Fig. 3b
 BLOXNET_CORRECTIONS = 2  # correction rounds per design

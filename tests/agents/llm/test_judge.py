@@ -7,9 +7,15 @@ from __future__ import annotations
 
 import json
 
+from idfra.agents.base import IterationRecord
 from idfra.agents.llm import LLMJudge, llm_agents
+from idfra.agents.llm.judge import build_facts_text
+from idfra.blocks import load_blockset
+from idfra.check import check_plan
+from idfra.plan import parse_plan
 from tests.agents.llm.builders import (
     SEMANTIC,
+    block,
     built,
     plan_with_missing,
     record,
@@ -73,3 +79,30 @@ def test_judge_without_build_facts_is_image_only(fake_openai, client, ctx):
     assert "Measured facts" not in text and "Moved or fell" not in text
     assert "25x25x25-cuboid_7" in text
     assert len(image_urls(fake_openai.requests[0])) == 10
+
+
+def test_build_facts_carry_the_unreachable_steps_and_the_suggested_order():
+    arch = parse_plan(
+        [
+            block("left", (25, 25, 50), -37.5, 0, 25),
+            block("right", (25, 25, 50), 37.5, 0, 25),
+            block("lintel", (100, 25, 25), 0, 0, 62.5),
+            block("infill", (25, 25, 50), 0, 0, 25),
+        ],
+        source="t",
+    )
+    report = check_plan(arch, load_blockset("printed"), stability="statics").report
+    text = build_facts_text(IterationRecord(index=0, plan=arch, check=report, build=None))
+    assert (
+        "- Reachability check: steps 4 cannot be lowered straight down in the planned order "
+        "(a block placed earlier stands in their way); the steps in the order 1, 2, 4, 3 are "
+        "reachable and stand at every step."
+    ) in text.splitlines()
+    reachable = check_plan(
+        arch.model_copy(update={"blocks": [arch.blocks[k] for k in (0, 1, 3, 2)]}),
+        load_blockset("printed"),
+        stability="statics",
+    ).report
+    assert "Reachability" not in build_facts_text(
+        IterationRecord(index=0, plan=arch, check=reachable, build=None)
+    )

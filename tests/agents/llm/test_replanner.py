@@ -101,3 +101,22 @@ def test_replanner_without_lessons_sends_no_lessons_section(fake_openai, client,
     history = [record(0, parse_plan(giraffe(True), source="t"))]
     llm_agents(client).replanner.replan(ctx, history)
     assert LESSONS_HEADING not in texts(fake_openai.requests[0])
+
+
+def test_replanner_puts_a_block_under_an_earlier_one_ahead_of_it(fake_openai, client, ctx):
+    arch = [
+        block("left", (25, 25, 50), -37.5, 0, 25),
+        block("right", (25, 25, 50), 37.5, 0, 25),
+        block("lintel", (100, 25, 25), 0, 0, 62.5),
+        block("infill", (25, 25, 50), 0, 0, 25),
+    ]
+    fake_openai.push("plan", "order", json.dumps(arch))
+    replanner = llm_agents(client).replanner
+    plan = replanner.replan(ctx, [record(0, parse_plan(giraffe(True), source="t"))])
+    assert [b.name for b in plan.blocks] == ["left", "right", "infill", "lintel"]
+    assert replanner.extras_for(1)["reachable_order"] == [0, 1, 3, 2]
+    # a plan reachable as answered keeps its order and records none
+    fake_openai.push("plan", "order", json.dumps(giraffe(True)))
+    kept = replanner.replan(ctx, [record(1, parse_plan(giraffe(True), source="t"))])
+    assert [b.name for b in kept.blocks] == [b["name"] for b in giraffe(True)]
+    assert "reachable_order" not in replanner.extras_for(2)

@@ -12,6 +12,8 @@ from idfra.check import check_plan
 from idfra.config import BUILD_AREA_HALF_MM
 from idfra.geometry import footprint
 from idfra.inventory import allocate
+from tests.plans import cuboid
+from tests.plans import plan as make_plan
 
 
 def assert_buildable(plan, blockset, min_blocks: int = 5) -> None:
@@ -158,3 +160,20 @@ def test_designer_sheds_a_placement_the_lessons_saw_fail_twice(tmp_path):
     learned = OfflineDesigner(lessons=store).design_for("giraffe", giraffe)
     assert cube_on_body not in {p.key for p in placements(learned)}
     assert len(learned.blocks) >= 5
+
+
+def test_a_composition_with_an_unreachable_block_is_taken_in_the_suggested_order():
+    printed = load_blockset("printed")
+    arch = make_plan(
+        cuboid(-37.5, 0, 25, (25, 25, 50), name="left"),
+        cuboid(37.5, 0, 25, (25, 25, 50), name="right"),
+        cuboid(0, 0, 62.5, (100, 25, 25), name="lintel"),
+        cuboid(0, 0, 25, (25, 25, 50), name="infill"),
+    )
+    ordered = OfflineDesigner._buildable_order(arch, printed)
+    assert ordered is not None
+    assert [b.name for b in ordered.blocks] == ["left", "right", "infill", "lintel"]
+    assert OfflineDesigner._buildable_order(ordered, printed) is ordered
+    # the infill off-centre under the lintel: no order both reachable and stable
+    lopsided = make_plan(cuboid(0, 0, 62.5, (100, 25, 25)), cuboid(30, 0, 25, (25, 25, 50)))
+    assert OfflineDesigner._buildable_order(lopsided, printed) is None

@@ -92,3 +92,28 @@ def test_a_block_the_robot_knocked_is_moved_or_dropped():
     if len(repaired.blocks) == 2:  # moved clear rather than dropped
         gap = abs(repaired.blocks[1].position.x - repaired.blocks[0].position.x) - 25
         assert gap >= 5
+
+
+def test_an_unreachable_infill_is_built_in_the_reachable_order():
+    printed = load_blockset("printed")
+    blocks = [
+        cuboid(-37.5, 0, 25, (25, 25, 50), name="left"),
+        cuboid(37.5, 0, 25, (25, 25, 50), name="right"),
+        cuboid(0, 0, 62.5, (100, 25, 25), name="lintel"),
+        cuboid(0, 0, 25, (25, 25, 50), name="infill"),
+    ]
+    plan = parse_plan({"target": "arch", "blocks": blocks}, source="test")
+    report = check_plan(plan, printed).report
+    record = IterationRecord(index=0, plan=plan, check=report, build=None)
+    ctx = Context(target="arch", blockset=printed)
+    record.feedback = OfflineJudge().judge(ctx, record)
+    assert any(
+        s.startswith(
+            "reorder step 4 (infill): unreachable in the planned order (steps in a "
+            "reachable order: 1, 2, 4, 3)"
+        )
+        for s in record.feedback.suggestions
+    )
+    repaired = OfflineReplanner().replan(ctx, [record])
+    assert [b.name for b in repaired.blocks] == ["left", "right", "infill", "lintel"]
+    assert check_plan(repaired, printed).report.ok

@@ -18,6 +18,7 @@ from idfra.lessons import LessonStore, lessons_text
 from idfra.llm import LLMClient, assistant_message, system_message, user_message
 from idfra.llm.messages import Message
 from idfra.plan import AssemblyPlan, PlacedBlock, Position
+from idfra.reach import order_for_reach
 
 ITERATION = 0
 
@@ -63,7 +64,9 @@ class LLMDesigner:
         )
         plan = answer.plan(ctx.target)
         dropped = [b.model_copy(update={"position": _without_z(b)}) for b in plan.blocks]
-        return resolve_heights(plan.model_copy(update={"blocks": dropped}))
+        resolved = resolve_heights(plan.model_copy(update={"blocks": dropped}))
+        # the Order stage's order, unless a block would come down into one placed before it
+        return order_for_reach(resolved)[0]
 
 
 def _without_z(block: PlacedBlock) -> Position:

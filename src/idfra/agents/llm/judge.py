@@ -125,6 +125,16 @@ def build_facts_text(record: IterationRecord) -> str:
         if moved:
             line += f"; steps {', '.join(moved)} moved more than {PLACE_TOL_MM:g} mm"
         lines.append(line + ".")
+    if check.unreachable_blocks:
+        steps = ", ".join(str(i + 1) for i in check.unreachable_blocks)
+        line = (
+            f"- Reachability check: steps {steps} cannot be lowered straight down in the "
+            "planned order (a block placed earlier stands in their way)"
+        )
+        if check.suggested_order is not None:
+            order = ", ".join(str(i + 1) for i in check.suggested_order)
+            line += f"; the steps in the order {order} are reachable and stand at every step"
+        lines.append(line + ".")
     return _scrub_text("\n".join(lines), semantic_names(record.plan))
 
 

@@ -23,6 +23,7 @@ from idfra.lessons import LessonStore, lessons_text
 from idfra.llm import LLMClient, assistant_message, system_message, user_message
 from idfra.llm.messages import Message
 from idfra.plan import AssemblyPlan
+from idfra.reach import order_for_reach
 
 
 class LLMReplanner:
@@ -100,7 +101,11 @@ class LLMReplanner:
         plan, report = snap_heights(
             answer.plan(ctx.target), tolerance_mm=self.snap_tolerance_mm, enabled=self.snap
         )
+        # the Order stage's order, unless a block would come down into one placed before it
+        plan, order = order_for_reach(plan)
         self._extras[index] = {"snap": report.summary()}
+        if order is not None:
+            self._extras[index]["reachable_order"] = order
         return plan
 
 

@@ -22,6 +22,7 @@ from idfra.blocks import BlockSet
 from idfra.check import PlanCheck, check_plan
 from idfra.lessons import LessonStore, placements
 from idfra.plan import AssemblyPlan
+from idfra.reach import reorder
 
 # A design uses at least this many blocks when the set has them (a recognisable minimum).
 MIN_BLOCKS = 5
@@ -114,13 +115,28 @@ class OfflineDesigner:
             candidate = plan.model_copy(update={"blocks": plan.blocks[: len(plan.blocks) - trim]})
             if not candidate.blocks:
                 break
-            valid = not self._repeats_a_lesson(candidate) and buildable(
-                check_plan(candidate, scene.blockset)
-            )
+            found = None
+            if not self._repeats_a_lesson(candidate):
+                found = self._buildable_order(candidate, scene.blockset)
+            valid = found is not None
             self.attempts.append(Attempt(f"{label}-{trim}" if trim else label, candidate, valid))
-            if valid:
-                return candidate
+            if found is not None:
+                return found
         return None
+
+    @staticmethod
+    def _buildable_order(plan: AssemblyPlan, blockset: BlockSet) -> AssemblyPlan | None:
+        """The plan if it is buildable as composed, else in the reachable order the check
+        suggests if that is buildable (the Order stage: a block under one placed before it
+        goes ahead of it), else None."""
+        result = check_plan(plan, blockset)
+        if buildable(result):
+            return plan
+        order = result.report.suggested_order
+        if order is None:
+            return None
+        ordered = reorder(result.plan, order)
+        return ordered if buildable(check_plan(ordered, blockset)) else None
 
     def _repeats_a_lesson(self, plan: AssemblyPlan) -> bool:
         if not self._avoided:

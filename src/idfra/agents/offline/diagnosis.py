@@ -24,6 +24,7 @@ from idfra.geometry import (
 )
 from idfra.inventory import allocate
 from idfra.plan import AssemblyPlan
+from idfra.reach import UNREACHABLE
 
 MISSING = "missing"
 UNSTABLE = "unstable"  # drifted under gravity in the check
@@ -40,6 +41,7 @@ ACTIONS = {
     FLOATING: "reseat",
     OVERLAP: "separate",
     OUT_OF_WORKSPACE: "recentre",
+    UNREACHABLE: "reorder",
     OVERHANG: "support",
     COM_OUTSIDE_SUPPORT: "support",
     UNSTABLE: "steady",
@@ -77,7 +79,9 @@ def diagnose(record: IterationRecord, blockset: BlockSet) -> list[Issue]:
             instance = next(missing, "an unavailable block")
             issues.append(Issue(MISSING, block.index, name, f"{instance} is not available"))
         for code in block.errors + block.warnings:
-            issues.append(Issue(code, block.index, name, code.replace("_", " ")))
+            issues.append(
+                Issue(code, block.index, name, _issue_detail(code, check.suggested_order))
+            )
         drift = block.displacement_mm
         if drift is not None and drift > PLACE_TOL_MM:
             issues.append(Issue(UNSTABLE, block.index, name, f"moved {drift:.0f} mm under gravity"))
@@ -107,6 +111,14 @@ def diagnose(record: IterationRecord, blockset: BlockSet) -> list[Issue]:
             )
     issues.extend(unused_types(record, blockset))
     return issues
+
+
+def _issue_detail(code: str, suggested_order: list[int] | None) -> str:
+    text = code.replace("_", " ")
+    if code == UNREACHABLE and suggested_order is not None:
+        steps = ", ".join(str(k + 1) for k in suggested_order)
+        text += f" in the planned order (steps in a reachable order: {steps})"
+    return text
 
 
 def stood_everywhere(record: IterationRecord) -> bool:

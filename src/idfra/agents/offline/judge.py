@@ -29,6 +29,7 @@ from idfra.agents.offline.moves import free_types
 from idfra.agents.offline.scene import GAP_MM
 from idfra.agents.offline.shapes import record_shape, shape_spec_for
 from idfra.geometry import COM_OUTSIDE_SUPPORT, FLOATING, OUT_OF_WORKSPACE, OVERHANG, OVERLAP
+from idfra.reach import UNREACHABLE
 from idfra.shape import suggestions as shape_suggestions
 
 RESEMBLANCE_NOT_ASSESSED = (
@@ -54,6 +55,8 @@ _ADVICE = {
     "support, or drop it",
     FELL: "lower it or give it a wider support, or drop it",
     EVENT: "check its placement",
+    UNREACHABLE: "build it before the blocks that stand above it, in the check's suggested "
+    "order, or move it out of their column",
 }
 
 

@@ -59,6 +59,7 @@ from idfra.check import CheckReport, check_plan
 from idfra.geometry import FLOATING, OUT_OF_WORKSPACE, OVERLAP, resolve_heights
 from idfra.lessons import LessonStore
 from idfra.plan import AssemblyPlan
+from idfra.reach import UNREACHABLE, order_for_reach
 
 # rounds of repair within one replan call (each round repairs the best plan of the last)
 MAX_ROUNDS = 3
@@ -244,6 +245,8 @@ class OfflineReplanner:
         if MISSING in kinds:
             out.append(("substitute missing blocks", lambda: substitute_missing(plan, blockset)))
             out.append(("drop missing blocks", lambda: drop_missing(plan, blockset)))
+        if UNREACHABLE in kinds:
+            out.append(("build in a reachable order", lambda: order_for_reach(plan)[0]))
         out.append(("repair all", full_repair))
         if FLOATING in kinds or OVERLAP in kinds:
             out.append(("re-seat on supports", lambda: snap(plan)))
