@@ -349,16 +349,23 @@ REACH_ROD_RADIUS_MM = 12.0
 REACH_WRIST_RADIUS_MM = 55.0
 REACH_ORDER_MAX_SOLVES = 64  # equilibrium solves the search for a reachable order may use
 PATH_CLEARANCE_M = 0.005  # the arm and the held block keep this far from what stands
+# a descent straight down onto a target may graze a neighbour beside its column this deep
+# (blocks planned flush side by side), no deeper
+PATH_DESCENT_TOL_M = 0.002
 PATH_CHECK_STEP_M = 0.01  # a planned path is checked at waypoints this far apart (tip)
 PATH_RAISE_STEP_M = 0.05  # a blocked transit is tried again this much higher...
 PATH_MAX_RAISES = 4  # ...at most this many times
 # Protective stop. Universal Robots, UR5e User Manual (e-Series), Safety Configuration,
-# Robot Limits: the factory-default (Normal mode) limit on the force the tool exerts is
-# 150 N; a contact force above it on the tool, the held block or any link stops the arm.
-# The joint torque limits are the rated joint torques (UR5e technical specifications:
-# 150 N m for the base, shoulder and elbow sizes, 28 N m for the wrists, UR5E_JOINT_EFFORT_NM).
+# Robot Limits: the factory-default (Normal mode) limit on the force the robot exerts is
+# 150 N; a contact force above it on the tool, the held block or any link of the arm stops
+# it. (The joint motors are capped at the rated torques, UR5E_JOINT_EFFORT_NM; the simulated
+# shoulder reaches its cap in ordinary motions, so a saturated joint is no sign of a
+# collision here and only contact forces trip the stop.)
 PROTECTIVE_STOP_FORCE_N = 150.0
 PROTECTIVE_STOP_CHECK_STEPS = 2  # contact forces are read every this many physics steps
+# the safety system's force is an estimate filtered over a few milliseconds: the contact
+# force is averaged over this window, so the impulse of a touch is not a collision
+PROTECTIVE_STOP_WINDOW_S = 0.02
 
 # --- Blox-Net baseline -----------------------------------------------------------
 BLOXNET_CANDIDATES = 10  # independent designs: the release's num_structures, its Fig. 3b

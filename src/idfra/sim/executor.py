@@ -30,9 +30,11 @@ from idfra.errors import InputError, SimulationError
 from idfra.inventory import yaw_matrix
 from idfra.outcome import BlockOutcome, Event, ExecutionResult
 from idfra.plan import AssemblyPlan
+from idfra.sim.clearpath import PathCheck
 from idfra.sim.kinematics import rotation_angle
 from idfra.sim.layout import SpawnPose, layout_for, unused_blocks
 from idfra.sim.primitives import Arm
+from idfra.sim.protective import ProtectiveStop
 from idfra.sim.recording import Recorder
 from idfra.sim.reorient import turn
 from idfra.sim.robot import UR5e
@@ -112,14 +114,11 @@ class Build:
         self.world = World()
         robot = UR5e(self.world, self.motion)
         perceive = self._noisy_reader() if self.options.noisy else None
-        self.arm = Arm(
-            self.world,
-            robot,
-            Suction(self.world, robot, self.options.suction),
-            self.motion,
-            self.events,
-            perceive,
-        )
+        suction = Suction(self.world, robot, self.options.suction)
+        self.guard = ProtectiveStop(self.world, robot.body, lambda: suction.held)
+        robot.guard = self.guard
+        self.arm = Arm(self.world, robot, suction, self.motion, self.events, perceive)
+        self.arm.paths = PathCheck(self.world, robot)
         self.recorder = Recorder(self.world, self.out_dir, gif=self.gif, robot=robot.body)
         rng = np.random.default_rng(self.seed)
         present = [t for t in self.tasks if t.spec is not None]
@@ -219,6 +218,13 @@ class Build:
             if task.spec is None:
                 continue
             ok = self.build_block(task)
+            if self.guard.tripped is not None:
+                # a protective stop ends the build: the arm holds still, the cup keeps its
+                # vacuum, and every block stays where it is
+                placed_ok[task.index] = False
+                self._check_knocked(task.index)
+                self.recorder.keyframe(f"block{task.index:02d}", block_index=task.index)
+                break
             self.arm.drop_held()
             placed_ok[task.index] = ok
             self.world.settle(max_seconds=self.motion.settle_after_place_s)
@@ -226,16 +232,20 @@ class Build:
             self.placed[task.index] = _Placed(body, self.world.pose(body))
             self._check_knocked(task.index)
             self.recorder.keyframe(f"block{task.index:02d}", block_index=task.index)
-        self.arm.park()
-        self.world.settle()
-        self._check_knocked(-1)
+        if self.guard.tripped is None:
+            self.arm.park()
+            self.world.settle()
+            self._check_knocked(-1)
         self.recorder.final()
         gif = self.recorder.write_gif()
         outcomes = [self._outcome(t, placed_ok.get(t.index, False)) for t in self.tasks]
         correct = sum(o.ok for o in outcomes)
         robot = self.arm.robot
         return ExecutionResult(
-            success=bool(outcomes) and correct == len(outcomes) and not missing_blocks,
+            success=bool(outcomes)
+            and correct == len(outcomes)
+            and not missing_blocks
+            and self.guard.tripped is None,
             blocks_correct=correct,
             blocks_total=len(outcomes),
             missing_blocks=list(missing_blocks),

@@ -15,8 +15,17 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from idfra.bullet import pybullet
-from idfra.config import MOTION, SUCTION_TOUCH_DISTANCE_M, MotionParams
+from idfra.config import (
+    MOTION,
+    PATH_CLEARANCE_M,
+    PATH_DESCENT_TOL_M,
+    PATH_MAX_RAISES,
+    PATH_RAISE_STEP_M,
+    SUCTION_TOUCH_DISTANCE_M,
+    MotionParams,
+)
 from idfra.outcome import Event
+from idfra.sim.clearpath import Hit, PathCheck
 from idfra.sim.robot import MotionOutcome, MotionStatus, UR5e, down_orientation, tool_yaw
 from idfra.sim.suction import Suction
 from idfra.sim.symmetry import Z, place_orientation
@@ -43,6 +52,11 @@ class Arm:
     # where the robot believes the held block sits in the tip frame (None: it measures it)
     grip_belief: np.ndarray | None = None
     seen: dict[int, np.ndarray] = field(default_factory=dict)
+    stop_logged: bool = False  # the protective stop is in the log
+    # checks each transit and descent against what stands first (None: the paper's arm)
+    paths: PathCheck | None = None
+    detours = 0  # transits raised above a blocked straight line
+    picked_from: dict[int, np.ndarray] = field(default_factory=dict)  # body -> pose at pick
 
     def perceived_pose(self, body: int) -> np.ndarray:
         """The block's pose as the robot reads it (with perception noise, if any)."""
@@ -76,18 +90,140 @@ class Arm:
     ) -> MotionOutcome:
         """Move the tip in a straight line to ``target``; log an IK failure or a timeout."""
         outcome = self.robot.move_line(target, speed=speed, attached=attached, stop=stop)
-        if outcome.status is MotionStatus.IK_FAILED:
+        self._log_failure(outcome, block, what)
+        return outcome
+
+    def _log_failure(self, outcome: MotionOutcome, block: int | None, what: str) -> None:
+        if outcome.status is MotionStatus.PROTECTIVE_STOP:
+            if not self.stop_logged:  # the motion it stopped; later ones are refused
+                self.event("protective_stop", block, f"{what}: {outcome.detail}")
+                self.stop_logged = True
+        elif outcome.status is MotionStatus.IK_FAILED:
             self.event("ik_failed", block, f"{what}: {outcome.detail}")
         elif outcome.status is MotionStatus.TIMEOUT:
             self.event("timeout", block, f"{what}: {outcome.detail}")
-        return outcome
 
     def joints(self, q: np.ndarray, block: int | None, what: str) -> bool:
         """Move to joint positions ``q``; log a timeout."""
         outcome = self.robot.move_joints(q)
-        if outcome.status is MotionStatus.TIMEOUT:
-            self.event("timeout", block, f"{what}: {outcome.detail}")
+        self._log_failure(outcome, block, what)
         return outcome.status.ok
+
+    # --- clear paths --------------------------------------------------------------------
+    def obstacles(self, *exclude: int | None) -> list[int]:
+        """The table and every block but ``exclude``."""
+        return [self.world.table] + [b for b in self.world.blocks if b not in exclude]
+
+    def _legs_hit(
+        self,
+        legs: list[np.ndarray],
+        attached: np.ndarray | None,
+        held: int | None,
+        obstacles: list[int],
+        min_distance_m: float,
+    ) -> Hit | str | None:
+        """The first hit along ``legs`` (straight lines, one after the other), a reason when
+        a leg has no IK solution, or None when all of them are clear."""
+        assert self.paths is not None
+        q = self.robot.joint_positions()
+        speed = self.motion.transit_speed_m_s
+        for leg in legs:
+            _, ik = self.robot.plan_line(leg, speed=speed, attached=attached, start_q=q)
+            if not ik.all_ok:
+                _, ik = self.robot.plan_line(
+                    leg, speed=speed, attached=attached, start_q=q, long_way=True
+                )
+            if not ik.all_ok:
+                return f"no IK solution towards {np.round(leg[:3, 3], 3).tolist()}"
+            hit = self.paths.first_hit(
+                ik.joints, obstacles, min_distance_m=min_distance_m, held=held, grip=attached
+            )
+            if hit is not None:
+                return hit
+            q = ik.joints[-1]
+        return None
+
+    def _no_clear_path(self, block: int | None, what: str, why: Hit | str) -> None:
+        if isinstance(why, Hit):
+            name = "the table" if why.obstacle == self.world.table else f"body {why.obstacle}"
+            where = ", ".join(f"{v:.3f}" for v in why.at)
+            why = (
+                f"{why.what} would come {1000 * why.distance_m:.1f} mm from {name} "
+                f"(tip at {where} m)"
+            )
+        self.event("no_clear_path", block, f"{what}: {why}")
+
+    def transit(
+        self,
+        target: np.ndarray,
+        block: int | None,
+        what: str,
+        *,
+        attached: np.ndarray | None = None,
+        held: int | None = None,
+        exclude: tuple[int, ...] = (),
+    ) -> MotionOutcome | None:
+        """Move to ``target`` along a clear path: straight if that keeps the clearance, else
+        up, across and down at up to ``PATH_MAX_RAISES`` heights. None (logged
+        ``no_clear_path``) when every one of them is blocked: the arm has not moved."""
+        if self.paths is None:
+            return self.line(target, block, what, attached=attached)
+        obstacles = self.obstacles(held, *exclude)
+        start = self.robot.tip_pose() @ (np.eye(4) if attached is None else attached)
+        candidates = [[target]]
+        for k in range(1, PATH_MAX_RAISES + 1):
+            z = max(start[2, 3], target[2, 3]) + k * PATH_RAISE_STEP_M
+            up, across = start.copy(), target.copy()
+            up[2, 3] = across[2, 3] = z
+            candidates.append([up, across, target])
+        first: Hit | str | None = None
+        for legs in candidates:
+            why = self._legs_hit(legs, attached, held, obstacles, PATH_CLEARANCE_M)
+            if why is None:
+                self.detours += len(legs) > 1
+                outcome = None
+                for leg in legs:
+                    outcome = self.line(leg, block, what, attached=attached)
+                    if not outcome.status.ok:
+                        break
+                return outcome
+            first = why if first is None else first
+        assert first is not None
+        self._no_clear_path(block, what, first)
+        return None
+
+    def column_clear(
+        self, legs: list[np.ndarray], block: int, what: str, attached: np.ndarray, held: int
+    ) -> bool:
+        """Does the held block come straight down through ``legs`` without passing through
+        anything? Logs ``no_clear_path`` when it would not."""
+        if self.paths is None:
+            return True
+        why = self._legs_hit(legs, attached, held, self.obstacles(held), -PATH_DESCENT_TOL_M)
+        if why is None:
+            return True
+        self._no_clear_path(block, what, why)
+        return False
+
+    def put_back(self, index: int, body: int) -> None:
+        """Lower the held block back where it was picked from (a place that has no clear way
+        down), and let go of it."""
+        grip = self.believed_grip()
+        start = self.picked_from.get(body)
+        if grip is None or start is None:
+            self.drop_held()
+            return
+        above = start.copy()
+        above[2, 3] = self.world.pose(body)[2, 3]
+        back = self.transit(
+            above, index, "carry back to where it was picked", attached=grip, held=body
+        )
+        if back is not None and back.status.ok:
+            final = start.copy()
+            final[2, 3] += self.motion.release_gap_m
+            self.lower_and_release(final, index, body, grip, "put it back")
+        self.drop_held()
+        self.rise_to_transit(index, None)
 
     # --- heights and contacts ---------------------------------------------------------
     def support_touch(self, body: int) -> bool:
@@ -174,7 +310,8 @@ class Arm:
             down = down_orientation(yaw)
             transit_z = self.transit_tip_z(None)
             above = pose_matrix([top[0], top[1], transit_z], down)
-            if not self.line(above, index, "move above the block").status.ok:
+            moved = self.transit(above, index, "move above the block", exclude=(body,))
+            if moved is None or not moved.status.ok:
                 return False
             hover = pose_matrix(top + Z * m.hover_m, down)
             if not self.line(hover, index, "hover above the block").status.ok:
@@ -204,6 +341,7 @@ class Arm:
                 self.event("pick_failed", index, f"attempt {attempt + 1}: {why}")
                 self.line(hover, index, "back to hover")
                 continue
+            self.picked_from[body] = self.seen.get(body, self.world.pose(body)).copy()
             self.grip_belief = None
             if self.perceive is not None and body in self.seen:
                 self.grip_belief = np.linalg.inv(self.robot.tip_com_pose()) @ self.seen[body]
@@ -231,16 +369,24 @@ class Arm:
         goal = pose_matrix(task.target[:3, 3], rot)
         block_now = self.world.pose(body)
         carry = pose_matrix([goal[0, 3], goal[1, 3], block_now[2, 3]], rot)
-        carried = self.line(carry, task.index, "carry above the target", attached=grip)
+        carried = self.transit(
+            carry, task.index, "carry above the target", attached=grip, held=body
+        )
+        if carried is None:
+            self.put_back(task.index, body)
+            return False
         if self.lost_grip(task.index) or not carried.status.ok:
             return False
         hover = goal.copy()
         hover[2, 3] += m.hover_m
+        final = goal.copy()
+        final[2, 3] += m.release_gap_m
+        if not self.column_clear([hover, final], task.index, "lower onto the target", grip, body):
+            self.put_back(task.index, body)
+            return False
         hovered = self.line(hover, task.index, "hover above the target", attached=grip)
         if self.lost_grip(task.index) or not hovered.status.ok:
             return False
-        final = goal.copy()
-        final[2, 3] += m.release_gap_m
         outcome = self.lower_and_release(final, task.index, body, grip, "lower onto the target")
         if self.lost_grip(task.index):
             return False

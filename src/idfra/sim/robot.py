@@ -13,6 +13,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from enum import StrEnum
+from typing import Protocol
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -34,11 +35,18 @@ HOME_TIP = np.array(
 HOME_SEED = np.array([-1.231, -1.306, -1.971, -1.435, 1.571, -2.802])
 
 
+class Guard(Protocol):
+    """Whatever watches the arm for a protective stop: ``tripped`` says why it stopped."""
+
+    tripped: str | None
+
+
 class MotionStatus(StrEnum):
     REACHED = "reached"
     STOPPED = "stopped"
     IK_FAILED = "ik_failed"
     TIMEOUT = "timeout"
+    PROTECTIVE_STOP = "protective_stop"  # the safety limit tripped: the arm holds still
 
     @property
     def ok(self) -> bool:
@@ -129,6 +137,8 @@ class UR5e:
         assert home is not None, "the home pose must be reachable"
         self.home = home
         self.log: list[MotionRecord] = []
+        # the safety system's verdict, read while the arm moves (``sim.protective``)
+        self.guard: Guard | None = None
         self.reset(home)
 
     # --- state ----------------------------------------------------------------------------
@@ -241,6 +251,8 @@ class UR5e:
         m = self.motion
         k = self.steps_per_waypoint
         dt_wp = self.world.params.dt * k
+        if self.stopped():
+            return self._protective_stop(0)
         previous = self.joint_positions()
         path = np.vstack([previous, joints])
         tips = kinematics.forward_tip(path)[:, :3, 3]
@@ -256,6 +268,9 @@ class UR5e:
                 previous = q
                 for _ in range(k):
                     self.world.step(1)
+                    if self.stopped():
+                        self.log.append(MotionRecord(np.array(commands[: i + 1])))
+                        return self._protective_stop(self.world.steps - start_steps)
                     if stop is not None and stop():
                         self.hold()
                         self.log.append(MotionRecord(np.array(commands[: i + 1])))
@@ -279,6 +294,8 @@ class UR5e:
             if i == budget:
                 break
             self.world.step(1)
+            if self.stopped():
+                return self._protective_stop(self.world.steps - start_steps)
             if stop is not None and stop():
                 self.hold()
                 return MotionOutcome(MotionStatus.STOPPED, self.world.steps - start_steps)
@@ -289,6 +306,15 @@ class UR5e:
             rot_err,
             detail=f"tip still {pos_err * 1000:.1f} mm / {math.degrees(rot_err):.1f}° off",
         )
+
+    def stopped(self) -> bool:
+        """Has the protective stop tripped?"""
+        return self.guard is not None and self.guard.tripped is not None
+
+    def _protective_stop(self, steps: int) -> MotionOutcome:
+        self.hold()
+        why = self.guard.tripped if self.guard is not None else None
+        return MotionOutcome(MotionStatus.PROTECTIVE_STOP, steps, detail=why or "")
 
     def _measure_speed(self) -> np.ndarray:
         states = pybullet.getJointStates(self.body, self.joints, physicsClientId=self.cid)

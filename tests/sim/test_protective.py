@@ -1,0 +1,122 @@
+"""The protective stop: a forced collision stops the arm, and blocks stay where they were."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import numpy as np
+import pytest
+
+from idfra.blocks import Shape, load_blockset
+from idfra.check import check_plan
+from idfra.config import PROTECTIVE_STOP_FORCE_N
+from idfra.reach import reorder
+from idfra.sim.executor import Build, execute_plan
+from idfra.sim.primitives import Arm
+from idfra.sim.protective import ProtectiveStop
+from idfra.sim.robot import MotionStatus, UR5e
+from idfra.sim.suction import Suction
+from idfra.sim.tasks import tasks_from_plan
+from idfra.sim.world import BlockSpec, World, pose_matrix
+from tests.plans import cuboid, plan
+
+CUBE = BlockSpec(Shape.CUBOID, (0.025, 0.025, 0.025))
+
+
+def _arm(world: World, limit_n: float) -> Arm:
+    robot = UR5e(world)
+    suction = Suction(world, robot)
+    robot.guard = ProtectiveStop(world, robot.body, lambda: suction.held, force_limit_n=limit_n)
+    return Arm(world, robot, suction)
+
+
+def _press_down_on_a_cube(limit_n: float) -> tuple[Arm, int, np.ndarray, object]:
+    """Pick a cube and drive it down, fast, onto a cube standing on the table."""
+    world = World()
+    arm = _arm(world, limit_n)
+    held = world.add_block(CUBE, (0.12, -0.55, 0.0125), np.eye(3))
+    struck = world.add_block(CUBE, (0.0, -0.5, 0.0125), np.eye(3))
+    world.settle(max_seconds=0.3)
+    assert arm.pick(0, held)
+    grip = arm.believed_grip()
+    assert grip is not None
+    above = pose_matrix((0.0, -0.5, 0.08), np.eye(3))
+    assert arm.line(above, 0, "above", attached=grip).status.ok
+    before = world.pose(struck)
+    through = pose_matrix((0.0, -0.5, 0.0), np.eye(3))  # into the cube and the table
+    outcome = arm.line(through, 0, "press", attached=grip, speed=0.3)
+    return arm, struck, before, outcome
+
+
+@pytest.fixture
+def stopped() -> Iterator[tuple[Arm, int, np.ndarray, object]]:
+    made = _press_down_on_a_cube(PROTECTIVE_STOP_FORCE_N)
+    yield made
+    made[0].world.close()
+
+
+def test_a_forced_collision_trips_the_stop_and_moves_nothing_far(stopped):
+    arm, struck, before, outcome = stopped
+    assert outcome.status is MotionStatus.PROTECTIVE_STOP
+    assert outcome.detail.startswith("contact force ") and outcome.detail.endswith(
+        " N above the 150 N limit"
+    )
+    assert [(e.type, e.block) for e in arm.events] == [("protective_stop", 0)]
+    assert arm.events[0].detail.startswith("press: contact force ")
+    moved = np.linalg.norm(arm.world.pose(struck)[:3, 3] - before[:3, 3])
+    assert moved < 0.003
+    # once stopped, every motion is refused where the arm stands, and logged no more
+    tip = arm.robot.tip_pose()
+    again = arm.line(pose_matrix((0.1, -0.5, 0.2), np.eye(3)), 0, "away")
+    assert again.status is MotionStatus.PROTECTIVE_STOP and again.steps == 0
+    assert len(arm.events) == 1
+    assert np.linalg.norm(arm.robot.tip_pose()[:3, 3] - tip[:3, 3]) < 0.002
+
+
+def test_below_its_limit_the_stop_lets_the_arm_push_on():
+    arm, struck, before, outcome = _press_down_on_a_cube(1e9)
+    try:
+        assert outcome.status is not MotionStatus.PROTECTIVE_STOP
+        assert arm.robot.guard is not None and arm.robot.guard.tripped is None
+        assert arm.robot.guard.peak_force_n > PROTECTIVE_STOP_FORCE_N
+        assert [e.type for e in arm.events if e.type == "protective_stop"] == []
+    finally:
+        arm.world.close()
+
+
+ARCH = plan(
+    cuboid(-37.5, 0, 25, (25, 25, 50), name="left"),
+    cuboid(37.5, 0, 25, (25, 25, 50), name="right"),
+    cuboid(0, 0, 62.5, (100, 25, 25), name="lintel"),
+    cuboid(0, 0, 25, (25, 25, 50), name="infill"),
+)
+
+
+@pytest.mark.slow
+def test_the_arch_infill_without_path_checks_ends_in_a_protective_stop():
+    tasks, missing = tasks_from_plan(ARCH, load_blockset("printed"))
+    build = Build(tasks, 0)
+    build.arm.paths = None  # a forced collision: the arm drives the infill into the lintel
+    try:
+        result = build.run(missing)
+    finally:
+        build.close()
+    assert result.success is False
+    assert [(e.type, e.block) for e in result.events] == [("protective_stop", 3)]
+    assert [b.ok for b in result.blocks] == [True, True, True, False]
+    assert max(b.error_mm for b in result.blocks[:3]) < 3.0  # moved a few mm at most
+
+
+@pytest.mark.slow
+def test_the_arch_infill_is_refused_before_it_moves_and_the_suggested_order_builds():
+    blockset = load_blockset("printed")
+    result = execute_plan(ARCH, blockset, seed=0, record=False)
+    assert result.success is False
+    assert [(e.type, e.block) for e in result.events] == [("no_clear_path", 3)]
+    assert result.events[0].detail.startswith("lower onto the target: the held block would come")
+    assert [b.ok for b in result.blocks] == [True, True, True, False]
+    assert max(b.error_mm for b in result.blocks[:3]) < 1.0
+    report = check_plan(ARCH, blockset, stability="statics").report
+    assert report.suggested_order == [0, 1, 3, 2]
+    built = execute_plan(reorder(ARCH, report.suggested_order), blockset, seed=0, record=False)
+    assert built.success is True and built.events == []
