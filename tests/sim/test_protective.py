@@ -6,6 +6,7 @@ from collections.abc import Iterator
 
 import numpy as np
 import pytest
+from tests.plans import cuboid, plan
 
 from idfra.blocks import Shape, load_blockset
 from idfra.check import check_plan
@@ -18,7 +19,6 @@ from idfra.sim.robot import MotionStatus, UR5e
 from idfra.sim.suction import Suction
 from idfra.sim.tasks import tasks_from_plan
 from idfra.sim.world import BlockSpec, World, pose_matrix
-from tests.plans import cuboid, plan
 
 CUBE = BlockSpec(Shape.CUBOID, (0.025, 0.025, 0.025))
 
@@ -74,7 +74,7 @@ def test_a_forced_collision_trips_the_stop_and_moves_nothing_far(stopped):
 
 
 def test_below_its_limit_the_stop_lets_the_arm_push_on():
-    arm, struck, before, outcome = _press_down_on_a_cube(1e9)
+    arm, _, _, outcome = _press_down_on_a_cube(1e9)
     try:
         assert outcome.status is not MotionStatus.PROTECTIVE_STOP
         assert arm.robot.guard is not None and arm.robot.guard.tripped is None
