@@ -341,6 +341,13 @@ class SuctionParams(_Validated):
 SUCTION = SuctionParams()
 SUCTION_TOUCH_DISTANCE_M = 0.0005  # a contact point this close (or penetrating) is a touch
 
+# --- closed-loop placement ------------------------------------------------------------
+# after each release the robot reads the placed block's pose (with the same perception noise
+# as its picks); seen this far off its target it re-grips the block and places it again
+PLACE_CORRECT_TOL_MM = 6.0
+PLACE_CORRECT_TOL_RAD = 0.08
+PLACE_CORRECT_MAX_TRIES = 3  # corrections per block
+
 # --- reachability, clear paths and the protective stop (the robot as a real cell) ------
 # What comes down with a held block (plan frame, mm): the suction rod (the URDF's 12 mm
 # radius) above its top face, and the wrist above the flange: the wrist-2 drum (38 mm radius,

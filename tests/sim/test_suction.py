@@ -9,7 +9,7 @@ from idfra.config import SUCTION, SuctionParams
 from idfra.inventory import yaw_matrix
 from idfra.sim.kinematics import rotation_angle
 from idfra.sim.robot import UR5e, down_orientation
-from idfra.sim.suction import Suction
+from idfra.sim.suction import GripLoad, LoadWindow, Suction
 from idfra.sim.world import BlockSpec, World, pose_matrix
 
 
@@ -89,3 +89,66 @@ def test_cup_holds_a_light_block_through_a_fast_transit():
     robot.move_line(far)
     world.close()
     assert held == body and suction.held == body and suction.dropped is None
+
+
+# --- the rating's three limits and the averaging window, exactly -------------------------
+AXIS = np.array([0.0, 0.0, -1.0])  # out of a cup facing down, into the block
+
+
+def _load(force, moment=(0.0, 0.0, 0.0)):
+    return GripLoad.of(np.asarray(force, float), np.asarray(moment, float), AXIS, 15.0)
+
+
+def test_a_pure_pull_drops_just_above_the_rated_force():
+    held = _load((0.0, 0.0, 15.0))  # the weight pulls the block down, out of the cup
+    assert (held.pull, held.shear, held.moment, held.share) == (15.0, 0.0, 0.0, 0.0)
+    assert not held.exceeds(SUCTION)
+    assert _load((0.0, 0.0, 15.01)).exceeds(SUCTION)
+
+
+def test_shear_is_held_to_its_rating_scaled_by_what_the_pull_leaves():
+    # no pull: the full 7.5 N of shear
+    assert not _load((7.5, 0.0, 0.0)).exceeds(SUCTION)
+    assert _load((7.51, 0.0, 0.0)).exceeds(SUCTION)
+    # a 5 N pull leaves 2/3 of the hold: 5 N of shear
+    pulled = _load((0.0, 5.0, 5.0))
+    assert pulled.pull == 5.0 and pulled.shear == 5.0
+    assert abs(pulled.share - 2.0 / 3.0) < 1e-12
+    assert not _load((0.0, 4.99, 5.0)).exceeds(SUCTION)
+    assert _load((0.0, 5.01, 5.0)).exceeds(SUCTION)
+    # a push adds to the hold: 3 N of push gives 1.2 x 7.5 = 9 N of shear
+    pushed = _load((8.9, 0.0, -3.0))
+    assert pushed.pull == 0.0 and abs(pushed.share - 1.2) < 1e-12
+    assert not pushed.exceeds(SUCTION)
+    assert _load((9.1, 0.0, -3.0)).exceeds(SUCTION)
+
+
+def test_the_moment_is_held_to_its_rating_scaled_like_the_shear():
+    assert not _load((0.0, 0.0, 0.0), (0.06, 0.0, 0.0)).exceeds(SUCTION)
+    assert _load((0.0, 0.0, 0.0), (0.0, 0.0601, 0.0)).exceeds(SUCTION)
+    # half the rated pull leaves half the moment: 0.03 N m
+    assert not _load((0.0, 0.0, 7.5), (0.0299, 0.0, 0.0)).exceeds(SUCTION)
+    assert _load((0.0, 0.0, 7.5), (0.0301, 0.0, 0.0)).exceeds(SUCTION)
+    assert _load((0.0, 0.0, 0.0), (0.03, 0.04, 0.0)).moment == 0.05
+
+
+def test_the_window_judges_the_mean_of_its_last_samples_once_full():
+    window = LoadWindow(3)
+    zero = np.zeros(3)
+    assert window.add(np.array([30.0, 0.0, 0.0]), zero) is None  # not full: not judged
+    assert window.add(np.array([0.0, 0.0, 0.0]), zero) is None
+    force, moment = window.add(np.array([0.0, 3.0, 0.0]), np.array([0.0, 0.0, 0.3]))
+    assert np.allclose(force, [10.0, 1.0, 0.0]) and np.allclose(moment, [0.0, 0.0, 0.1])
+    # the spike leaves the window: the mean of the last three only
+    force, _ = window.add(np.array([0.0, 0.0, 6.0]), zero)
+    assert np.allclose(force, [0.0, 1.0, 2.0])
+    window.clear()
+    assert window.add(np.array([1.0, 0.0, 0.0]), zero) is None
+
+
+def test_the_cups_window_spans_its_rated_averaging_time():
+    with World() as world:
+        suction = Suction(world, UR5e(world))
+        # 0.05 s at one sample every 3 steps of 1/480 s
+        assert suction._loads.size == 8
+        assert suction.params.load_window_s == 0.05

@@ -37,10 +37,27 @@ SpawnAllOption = Annotated[
 ]
 
 
-def build_options(noise_mm: float, noise_deg: float, spawn_all: bool) -> Any:
+OpenLoopOption = Annotated[
+    bool,
+    typer.Option(
+        "--open-loop",
+        help="Never re-read a placed block (the paper's robot); by default a block seen off "
+        "its target is re-gripped and placed again",
+    ),
+]
+
+
+def build_options(
+    noise_mm: float, noise_deg: float, spawn_all: bool, open_loop: bool = False
+) -> Any:
     from idfra.sim.executor import BuildOptions
 
-    return BuildOptions(pose_noise_mm=noise_mm, pose_noise_deg=noise_deg, spawn_all=spawn_all)
+    return BuildOptions(
+        pose_noise_mm=noise_mm,
+        pose_noise_deg=noise_deg,
+        spawn_all=spawn_all,
+        open_loop=open_loop,
+    )
 
 
 # the keys of the `idfra execute --json` object (execution.json holds more)
@@ -97,6 +114,7 @@ def execute_command(
     pose_noise_mm: NoiseMmOption = 0.0,
     pose_noise_deg: NoiseDegOption = 0.0,
     spawn_all: SpawnAllOption = False,
+    open_loop: OpenLoopOption = False,
     json_out: JsonOption = False,
 ) -> None:
     """Build a plan with the simulated UR5e. Exit 0 if every block is placed right, else 1."""
@@ -116,7 +134,7 @@ def execute_command(
         out_dir = create_new_dir(default_out_dir(plan_path, plan.target))
     if not json_out:
         stderr.print(f"building {len(plan.blocks)} blocks from {block_set.name} (seed {seed})")
-    options = build_options(pose_noise_mm, pose_noise_deg, spawn_all)
+    options = build_options(pose_noise_mm, pose_noise_deg, spawn_all, open_loop)
     result = execute_plan(plan, block_set, seed=seed, out_dir=out_dir, gif=gif, options=options)
     full = result.to_json()
     write_json_atomic(out_dir / "execution.json", full)
@@ -175,6 +193,7 @@ def trials_command(
     pose_noise_mm: NoiseMmOption = 0.0,
     pose_noise_deg: NoiseDegOption = 0.0,
     spawn_all: SpawnAllOption = False,
+    open_loop: OpenLoopOption = False,
     json_out: JsonOption = False,
 ) -> None:
     """Build a plan N times from different spawns: % blocks correct, % assemblies successful."""
@@ -186,7 +205,7 @@ def trials_command(
     block_set = load_blockset(blocks)
     if not json_out:
         stderr.print(f"{n} trials of {len(plan.blocks)} blocks, {workers} worker(s)")
-    options = build_options(pose_noise_mm, pose_noise_deg, spawn_all)
+    options = build_options(pose_noise_mm, pose_noise_deg, spawn_all, open_loop)
     result = run_trials(plan, block_set, n=n, seed=seed, workers=workers, options=options)
     if json_out:
         print_json(result.to_json())

@@ -19,6 +19,9 @@ import numpy as np
 from idfra.blocks import BlockSet
 from idfra.config import (
     MOTION,
+    PLACE_CORRECT_MAX_TRIES,
+    PLACE_CORRECT_TOL_MM,
+    PLACE_CORRECT_TOL_RAD,
     PLACE_TOL_MM,
     PLACE_TOL_RAD,
     SUCTION,
@@ -75,6 +78,8 @@ class BuildOptions:
             sampled layout; the unused blocks are then not spawned.
         unused: the unused blocks to spawn with ``spawn_all`` (filled by ``execute_plan``).
         suction: the cup's rating.
+        open_loop: never look at a placed block again (the paper's robot); otherwise each
+            placed block is read and, seen off its target, re-gripped and placed again.
     """
 
     pose_noise_mm: float = 0.0
@@ -83,6 +88,7 @@ class BuildOptions:
     layout: dict[str, SpawnPose] | None = None  # instance name -> pose
     unused: tuple[BlockSpec, ...] = ()
     suction: SuctionParams = SUCTION
+    open_loop: bool = False
 
     def __post_init__(self) -> None:
         for name in ("pose_noise_mm", "pose_noise_deg"):
@@ -193,6 +199,34 @@ class Build:
             return False
         return arm.place(task, body)
 
+    def _correct(self, task: BlockTask) -> bool:
+        """Read the placed block's pose; while it is seen off its target, re-grip it and place
+        it again (``PLACE_CORRECT_MAX_TRIES`` at most, each an event). Whether the last
+        placement ended well (a placement that fails ends the corrections)."""
+        assert task.target is not None and task.spec is not None
+        body = self.bodies[task.index]
+        ok = True
+        for attempt in range(1, PLACE_CORRECT_MAX_TRIES + 1):
+            seen = self.arm.perceived_pose(body)
+            off_mm = float(np.linalg.norm(seen[:3, 3] - task.target[:3, 3])) * 1000.0
+            turned = orientation_error(task.spec, seen[:3, :3], task.target[:3, :3])
+            if off_mm <= PLACE_CORRECT_TOL_MM and turned <= PLACE_CORRECT_TOL_RAD:
+                break
+            self.arm.event(
+                "placement_corrected",
+                task.index,
+                f"seen {off_mm:.1f} mm and {turned:.3f} rad off its target: re-gripped and "
+                f"placed again (correction {attempt} of {PLACE_CORRECT_MAX_TRIES})",
+            )
+            ok = self.build_block(task)
+            if self.guard.tripped is not None:
+                return False
+            self.arm.drop_held()
+            self.world.settle(max_seconds=self.motion.settle_after_place_s)
+            if not ok:
+                break
+        return ok
+
     def _check_knocked(self, current: int) -> None:
         for index, placed in self.placed.items():
             if index == current or placed.knocked:
@@ -226,8 +260,10 @@ class Build:
                 self.recorder.keyframe(f"block{task.index:02d}", block_index=task.index)
                 break
             self.arm.drop_held()
-            placed_ok[task.index] = ok
             self.world.settle(max_seconds=self.motion.settle_after_place_s)
+            if ok and not self.options.open_loop and self.guard.tripped is None:
+                ok = self._correct(task)
+            placed_ok[task.index] = ok
             body = self.bodies[task.index]
             self.placed[task.index] = _Placed(body, self.world.pose(body))
             self._check_knocked(task.index)

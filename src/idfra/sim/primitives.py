@@ -179,6 +179,9 @@ class Arm:
         first: Hit | str | None = None
         for legs in candidates:
             why = self._legs_hit(legs, attached, held, obstacles, PATH_CLEARANCE_M)
+            if isinstance(why, str) and len(legs) == 1:
+                # the target itself is out of reach: the motion fails as it always has
+                return self.line(target, block, what, attached=attached)
             if why is None:
                 self.detours += len(legs) > 1
                 outcome = None

@@ -18,6 +18,7 @@ here and held blocks mirrored above the tip; reference §4.4).
 from __future__ import annotations
 
 from collections import deque
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -27,6 +28,64 @@ from idfra.sim.robot import MotionRecord, UR5e
 from idfra.sim.world import World, matrix_to_quat
 
 GRASP_SLIP_TOL_M = 0.005  # a held block this far from where it was gripped has slipped
+
+
+@dataclass(frozen=True)
+class GripLoad:
+    """The averaged load of a grip, split along the cup's axis (N, N m)."""
+
+    pull: float  # along the axis, out of the cup (0 when it pushes)
+    shear: float  # across the face
+    moment: float
+    share: float  # what the pull leaves of the vacuum's hold (more than 1 under a push)
+
+    @classmethod
+    def of(
+        cls, force: np.ndarray, moment: np.ndarray, axis: np.ndarray, rated_force_n: float
+    ) -> GripLoad:
+        """``force`` and ``moment`` on the block at the cup face; ``axis`` out of the cup."""
+        along = float(force @ axis)
+        return cls(
+            pull=max(0.0, -along),
+            shear=float(np.linalg.norm(force - along * axis)),
+            moment=float(np.linalg.norm(moment)),
+            # a pull leaves less of the vacuum's hold for shear and moment, a push adds to it
+            share=max(0.0, 1.0 + along / rated_force_n),
+        )
+
+    def exceeds(self, p: SuctionParams) -> bool:
+        return (
+            self.pull > p.rated_force_n
+            or self.shear > p.rated_shear_n * self.share
+            or self.moment > p.rated_moment_nm * self.share
+        )
+
+
+class LoadWindow:
+    """The mean of the last ``size`` (force, moment) samples, once there are that many."""
+
+    def __init__(self, size: int) -> None:
+        self.size = size
+        self._samples: deque[tuple[np.ndarray, np.ndarray]] = deque()
+        self._force = np.zeros(3)
+        self._moment = np.zeros(3)
+
+    def clear(self) -> None:
+        self._samples.clear()
+        self._force = np.zeros(3)
+        self._moment = np.zeros(3)
+
+    def add(self, force: np.ndarray, moment: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        self._samples.append((force, moment))
+        self._force = self._force + force
+        self._moment = self._moment + moment
+        if len(self._samples) > self.size:
+            old_force, old_moment = self._samples.popleft()
+            self._force = self._force - old_force
+            self._moment = self._moment - old_moment
+        if len(self._samples) < self.size:
+            return None
+        return self._force / self.size, self._moment / self.size
 
 
 class Suction:
@@ -46,7 +105,7 @@ class Suction:
         self.peak_shear_n = 0.0
         self.peak_moment_nm = 0.0
         window = max(1, round(params.load_window_s / (params.check_every_steps * world.params.dt)))
-        self._loads: deque[tuple[np.ndarray, np.ndarray]] = deque(maxlen=window)
+        self._loads = LoadWindow(window)
         world.add_step_hook(params.check_every_steps, self._check_load)
 
     def touching(self) -> int | None:
@@ -158,31 +217,21 @@ class Suction:
             return
         state = pybullet.getConstraintState(self.constraint, physicsClientId=self.cid)
         on_block = -np.asarray(state[:3])
-        arm = self.world.pose(self.held)[:3, 3] - self.robot.tip_pose()[:3, 3]
+        tip = self.robot.tip_com_pose()  # the tip link's frame (its COM sits at its origin)
+        arm = self.world.pose(self.held)[:3, 3] - tip[:3, 3]
         about_cup = -np.asarray(state[3:6]) + np.cross(arm, on_block)  # at the cup face
-        self._loads.append((on_block, about_cup))
-        if len(self._loads) < (self._loads.maxlen or 1):
+        mean = self._loads.add(on_block, about_cup)
+        if mean is None:
             return
-        force: np.ndarray = np.mean([f for f, _ in self._loads], axis=0)
-        moment = float(np.linalg.norm(np.mean([m for _, m in self._loads], axis=0)))
-        axis = self.robot.tip_pose()[:3, 2]  # out of the cup, into the block
-        along = float(force @ axis)
-        pull = max(0.0, -along)
-        shear = float(np.linalg.norm(force - along * axis))
-        # a pull leaves less of the vacuum's hold for shear and moment, a push adds to it
-        share = max(0.0, 1.0 + along / self.params.rated_force_n)
-        self.peak_pull_n = max(self.peak_pull_n, pull)
-        self.peak_shear_n = max(self.peak_shear_n, shear)
-        self.peak_moment_nm = max(self.peak_moment_nm, moment)
         p = self.params
-        if (
-            pull > p.rated_force_n
-            or shear > p.rated_shear_n * share
-            or moment > p.rated_moment_nm * share
-        ):
+        load = GripLoad.of(mean[0], mean[1], tip[:3, 2], p.rated_force_n)  # axis into the block
+        self.peak_pull_n = max(self.peak_pull_n, load.pull)
+        self.peak_shear_n = max(self.peak_shear_n, load.shear)
+        self.peak_moment_nm = max(self.peak_moment_nm, load.moment)
+        if load.exceeds(p):
             self.dropped = (
-                f"the grip's load reached {pull:.1f} N pull, {shear:.1f} N shear, "
-                f"{moment:.3f} N m (the cup holds {p.rated_force_n:.1f} N, "
+                f"the grip's load reached {load.pull:.1f} N pull, {load.shear:.1f} N shear, "
+                f"{load.moment:.3f} N m (the cup holds {p.rated_force_n:.1f} N, "
                 f"{p.rated_shear_n:.1f} N, {p.rated_moment_nm} N m)"
             )
             self.release()

@@ -1,0 +1,75 @@
+"""Builds under perception noise, open- and closed-loop, on the six Table II targets.
+
+For each target (the offline Designer's plan with the target's block set) and each noise
+level, ``N`` builds (seeds ``seed .. seed + N - 1``) with Gaussian noise of that standard
+deviation on every block position the robot reads (``idfra trials --pose-noise-mm``), once
+with the paper's open-loop robot (``--open-loop``) and once closed-loop (each placed block
+read again, and re-gripped and placed again when seen off its target). Prints successful
+builds out of N per cell, and the corrections the closed-loop builds made.
+
+    nice -n 10 .venv/bin/python benchmarks/noise_table.py [--trials 10] [--workers 2]
+        [--levels 0 2 4 6] [--only giraffe house]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from idfra.agents.base import Context
+from idfra.agents.offline import offline_agents
+from idfra.blocks import load_blockset
+from idfra.sim.executor import BuildOptions
+from idfra.sim.trials import run_trials
+
+# Table II's six targets (paper §IV-C), each with its own block set
+TARGETS = (
+    ("giraffe", "giraffe"),
+    ("house", "house"),
+    ("jungle", "jungle"),
+    ("robot", "robot"),
+    ("shark", "shark"),
+    ("Taj Mahal", "tajmahal"),
+)
+NOISE_MM = (0.0, 2.0, 4.0, 6.0)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--trials", type=int, default=10)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--levels", type=float, nargs="+", default=list(NOISE_MM))
+    parser.add_argument("--only", nargs="+", default=None, help="block set names to run")
+    parser.add_argument("--modes", nargs="+", default=["open", "closed"])
+    args = parser.parse_args()
+    start = time.perf_counter()
+    designer = offline_agents().designer
+    columns = [f"{mm:g} mm {mode}" for mm in args.levels for mode in args.modes]
+    print(f"| target | blocks | {' | '.join(columns)} |\n|---|---|" + "---|" * len(columns))
+    for target, setname in TARGETS:
+        if args.only and setname not in args.only:
+            continue
+        blockset = load_blockset(setname)
+        plan = designer.design(Context(target=target, blockset=blockset))
+        cells = []
+        for mm in args.levels:
+            for mode in args.modes:
+                options = BuildOptions(pose_noise_mm=mm, open_loop=mode == "open")
+                result = run_trials(
+                    plan,
+                    blockset,
+                    n=args.trials,
+                    seed=args.seed,
+                    workers=args.workers,
+                    options=options,
+                )
+                wins = sum(t.success for t in result.per_trial)
+                fixes = sum(t.events.count("placement_corrected") for t in result.per_trial)
+                cells.append(f"{wins}/{args.trials}" + (f" ({fixes} fixes)" if fixes else ""))
+        print(f"| {target} | {len(plan.blocks)} | " + " | ".join(cells) + " |", flush=True)
+    print(f"\nsuccessful builds of N (corrections made); {time.perf_counter() - start:.0f} s")
+
+
+if __name__ == "__main__":
+    main()
