@@ -347,6 +347,10 @@ SUCTION_TOUCH_DISTANCE_M = 0.0005  # a contact point this close (or penetrating)
 PLACE_CORRECT_TOL_MM = 6.0
 PLACE_CORRECT_TOL_RAD = 0.08
 PLACE_CORRECT_MAX_TRIES = 3  # corrections per block
+# a cup that does not seal is lifted, the block read again, and the pick tried again: with
+# 4 mm of noise a 16 mm cup misses a 25 mm face's 4.5 mm of margin nearly half the time, so
+# the closed-loop robot tries this many times (the open-loop one MotionParams' two)
+PICK_ATTEMPTS_CLOSED_LOOP = 8
 
 # --- reachability, clear paths and the protective stop (the robot as a real cell) ------
 # What comes down with a held block (plan frame, mm): the suction rod (the URDF's 12 mm

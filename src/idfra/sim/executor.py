@@ -19,6 +19,7 @@ import numpy as np
 from idfra.blocks import BlockSet
 from idfra.config import (
     MOTION,
+    PICK_ATTEMPTS_CLOSED_LOOP,
     PLACE_CORRECT_MAX_TRIES,
     PLACE_CORRECT_TOL_MM,
     PLACE_CORRECT_TOL_RAD,
@@ -79,7 +80,8 @@ class BuildOptions:
         unused: the unused blocks to spawn with ``spawn_all`` (filled by ``execute_plan``).
         suction: the cup's rating.
         open_loop: never look at a placed block again (the paper's robot); otherwise each
-            placed block is read and, seen off its target, re-gripped and placed again.
+            placed block is read and, seen off its target, re-gripped and placed again, and
+            a pick whose cup did not seal is tried up to ``PICK_ATTEMPTS_CLOSED_LOOP`` times.
     """
 
     pose_noise_mm: float = 0.0
@@ -123,7 +125,16 @@ class Build:
         suction = Suction(self.world, robot, self.options.suction)
         self.guard = ProtectiveStop(self.world, robot.body, lambda: suction.held)
         robot.guard = self.guard
-        self.arm = Arm(self.world, robot, suction, self.motion, self.events, perceive)
+        # the closed-loop robot reads a block again after each pick that did not seal
+        arm_motion = (
+            self.motion
+            if self.options.open_loop
+            else replace(
+                self.motion,
+                max_pick_attempts=max(self.motion.max_pick_attempts, PICK_ATTEMPTS_CLOSED_LOOP),
+            )
+        )
+        self.arm = Arm(self.world, robot, suction, arm_motion, self.events, perceive)
         self.arm.paths = PathCheck(self.world, robot)
         self.recorder = Recorder(self.world, self.out_dir, gif=self.gif, robot=robot.body)
         rng = np.random.default_rng(self.seed)

@@ -11,10 +11,9 @@ it stays tripped: the arm holds where it is and every later motion is refused
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from collections.abc import Callable
-
-import numpy as np
 
 from idfra.bullet import pybullet
 from idfra.config import (
@@ -44,30 +43,42 @@ class ProtectiveStop:
         self.peak_force_n = 0.0  # of the averaged force
         period = PROTECTIVE_STOP_CHECK_STEPS * world.params.dt
         window = max(1, round(PROTECTIVE_STOP_WINDOW_S / period))
-        self._forces: deque[np.ndarray] = deque(maxlen=window)
+        self._window = window
+        self._forces: deque[tuple[float, float, float]] = deque()
+        self._sum = (0.0, 0.0, 0.0)
         world.add_step_hook(PROTECTIVE_STOP_CHECK_STEPS, self._check)
 
-    def contact_force(self) -> np.ndarray:
+    def contact_force(self) -> tuple[float, float, float]:
         """The summed contact force on the arm and the held block from everything else (N)."""
         cid = self.world.cid
         held = self.held()
-        total = np.zeros(3)
+        fx = fy = fz = 0.0
         for body in (self.robot, held):
             if body is None:
                 continue
             for point in pybullet.getContactPoints(bodyA=body, physicsClientId=cid):
-                other = point[2]
-                if other in (self.robot, held):
+                if point[2] == self.robot or point[2] == held:
                     continue  # the cup on the block it holds
-                total += point[9] * np.asarray(point[7])
-                total += point[10] * np.asarray(point[11]) + point[12] * np.asarray(point[13])
-        return total
+                (nx, ny, nz), normal = point[7], point[9]
+                (ax, ay, az), first = point[11], point[10]
+                (bx, by, bz), second = point[13], point[12]
+                fx += normal * nx + first * ax + second * bx
+                fy += normal * ny + first * ay + second * by
+                fz += normal * nz + first * az + second * bz
+        return fx, fy, fz
 
     def _check(self, _steps: int) -> None:
         if self.tripped is not None:
             return
-        self._forces.append(self.contact_force())
-        force = float(np.linalg.norm(np.mean(self._forces, axis=0)))
+        sample = self.contact_force()
+        self._forces.append(sample)
+        sx, sy, sz = self._sum
+        sx, sy, sz = sx + sample[0], sy + sample[1], sz + sample[2]
+        if len(self._forces) > self._window:
+            ox, oy, oz = self._forces.popleft()
+            sx, sy, sz = sx - ox, sy - oy, sz - oz
+        self._sum = (sx, sy, sz)
+        force = math.sqrt(sx * sx + sy * sy + sz * sz) / len(self._forces)
         self.peak_force_n = max(self.peak_force_n, force)
         if force > self.force_limit_n:
             self.tripped = f"contact force {force:.0f} N above the {self.force_limit_n:.0f} N limit"
