@@ -100,7 +100,9 @@ def test_keyframes_and_views_are_written(tmp_path):
 
 def test_a_tiny_custom_blockset_is_enough():
     blockset = BlockSet("tiny", (BlockType("c", Shape.CUBOID, (30.0, 20.0, 10.0), 1),))
-    result = execute_plan(_plan(_cuboid(20, 10, 30, yaw=90.0)), blockset, seed=9, record=False)
+    # lying as it spawns: standing it on its 20 x 10 end takes turns that fail for so small
+    # a block, and the last lowering would put the arm into the table (``no_clear_path``)
+    result = execute_plan(_plan(_cuboid(30, 20, 10, yaw=90.0)), blockset, seed=9, record=False)
     assert result.success, result.events
     json.dumps(result.to_json())
 

@@ -81,7 +81,8 @@ class BuildOptions:
         suction: the cup's rating.
         open_loop: never look at a placed block again (the paper's robot); otherwise each
             placed block is read and, seen off its target, re-gripped and placed again, and
-            a pick whose cup did not seal is tried up to ``PICK_ATTEMPTS_CLOSED_LOOP`` times.
+            a pick whose cup did not seal is tried up to ``PICK_ATTEMPTS_CLOSED_LOOP`` times
+            under perception noise.
     """
 
     pose_noise_mm: float = 0.0
@@ -125,10 +126,10 @@ class Build:
         suction = Suction(self.world, robot, self.options.suction)
         self.guard = ProtectiveStop(self.world, robot.body, lambda: suction.held)
         robot.guard = self.guard
-        # the closed-loop robot reads a block again after each pick that did not seal
+        # the closed-loop robot reads a noisy block again after each pick that did not seal
         arm_motion = (
             self.motion
-            if self.options.open_loop
+            if self.options.open_loop or not self.options.noisy
             else replace(
                 self.motion,
                 max_pick_attempts=max(self.motion.max_pick_attempts, PICK_ATTEMPTS_CLOSED_LOOP),
