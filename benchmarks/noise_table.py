@@ -65,7 +65,7 @@ def main() -> None:
                     options=options,
                 )
                 wins = sum(t.success for t in result.per_trial)
-                fixes = sum(t.events.count("placement_corrected") for t in result.per_trial)
+                fixes = sum(t.events.count("correction") for t in result.per_trial)
                 cells.append(f"{wins}/{args.trials}" + (f" ({fixes} fixes)" if fixes else ""))
         print(f"| {target} | {len(plan.blocks)} | " + " | ".join(cells) + " |", flush=True)
     print(f"\nsuccessful builds of N (corrections made); {time.perf_counter() - start:.0f} s")

@@ -48,13 +48,13 @@ def test_check_reports_the_unreachable_block_as_a_field_error_with_the_order():
     assert report.ok is False
     assert report.equilibrium is True and report.equilibrium_in_order is True
     assert [b.errors for b in report.blocks] == [[], [], [], [UNREACHABLE]]
-    assert report.unreachable_blocks == [3]
+    assert report.unreachable == [3]
     assert report.suggested_order == [0, 1, 3, 2]
     assert result.details[3][0].startswith("unreachable: block 3 (infill)")
     # the suggested order passes the same check
     ordered = check_plan(reorder(result.plan, [0, 1, 3, 2]), load_blockset("printed"))
     assert ordered.report.ok is True
-    assert ordered.report.unreachable_blocks == [] and ordered.report.suggested_order is None
+    assert ordered.report.unreachable == [] and ordered.report.suggested_order is None
 
 
 def test_a_reachable_plan_has_no_error_and_no_search():

@@ -67,7 +67,7 @@ class CheckReport(BaseModel):
     equilibrium_in_order: bool | None = None
     # blocks the cup cannot lower straight down in plan order, and an order of the same
     # blocks that is reachable and in equilibrium at every step (when one was found)
-    unreachable_blocks: list[int] = Field(default_factory=list)
+    unreachable: list[int] = Field(default_factory=list)
     suggested_order: list[int] | None = None
     missing_blocks: list[str]
     blocks: list[BlockCheck]
@@ -173,7 +173,7 @@ def check_plan(
         equilibrium=equilibrium,
         unbalanced_blocks=list(whole.unbalanced) if whole else [],
         equilibrium_in_order=all(p.equilibrium for p in prefixes) if prefixes else None,
-        unreachable_blocks=reach.unreachable,
+        unreachable=reach.unreachable,
         suggested_order=reach.suggested_order,
     )
     return PlanCheck(report=report, details={g.index: g.details for g in geometry}, plan=resolved)

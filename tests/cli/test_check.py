@@ -26,10 +26,10 @@ def test_check_json_is_one_object_with_the_contract_keys():
         "equilibrium",
         "unbalanced_blocks",
         "equilibrium_in_order",
-        "unreachable_blocks",
+        "unreachable",
         "suggested_order",
     }
-    assert report["unreachable_blocks"] == [] and report["suggested_order"] is None
+    assert report["unreachable"] == [] and report["suggested_order"] is None
     assert report["ok"] and report["stable"] and report["stable_in_order"]
     assert report["equilibrium"] and report["unbalanced_blocks"] == []
     assert set(report["blocks"][0]) == {

@@ -45,7 +45,7 @@ def test_a_block_seen_off_is_placed_again_and_open_loop_leaves_it():
     # a pick reads the pose three times: the face check, the grasp yaw and the grasp itself
     first_pick = lambda k: k < 3  # noqa: E731
     events, success, error = _build(open_loop=False, glitched=first_pick)
-    assert events == ["placement_corrected"] and success and error < 3.0
+    assert events == ["correction"] and success and error < 3.0
     events, success, error = _build(open_loop=True, glitched=first_pick)
     assert events == [] and not success and 10.0 < error < 14.0
 
@@ -54,4 +54,4 @@ def test_a_block_seen_off_is_placed_again_and_open_loop_leaves_it():
 def test_corrections_are_bounded_per_block():
     # every pick's three readings off, every look at the placed bar true: always seen off
     events, success, _ = _build(open_loop=False, glitched=lambda k: k % 4 < 3)
-    assert events == ["placement_corrected"] * PLACE_CORRECT_MAX_TRIES and not success
+    assert events == ["correction"] * PLACE_CORRECT_MAX_TRIES and not success

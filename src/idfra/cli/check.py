@@ -75,10 +75,10 @@ def _print_check(result: Any) -> None:
         f"{report.equilibrium_in_order}   unbalanced blocks: "
         f"{', '.join(map(str, report.unbalanced_blocks)) or '-'}"
     )
-    if report.unreachable_blocks:
+    if report.unreachable:
         order = report.suggested_order
         stdout.print(
-            f"unreachable blocks: {', '.join(map(str, report.unreachable_blocks))}   "
+            f"unreachable blocks: {', '.join(map(str, report.unreachable))}   "
             "suggested order: " + ("none found" if order is None else ", ".join(map(str, order)))
         )
     stdout.print(verdict(report.ok, "OK", "NOT OK"))

@@ -225,7 +225,7 @@ class Build:
             if off_mm <= PLACE_CORRECT_TOL_MM and turned <= PLACE_CORRECT_TOL_RAD:
                 break
             self.arm.event(
-                "placement_corrected",
+                "correction",
                 task.index,
                 f"seen {off_mm:.1f} mm and {turned:.3f} rad off its target: re-gripped and "
                 f"placed again (correction {attempt} of {PLACE_CORRECT_MAX_TRIES})",

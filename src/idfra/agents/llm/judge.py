@@ -125,8 +125,8 @@ def build_facts_text(record: IterationRecord) -> str:
         if moved:
             line += f"; steps {', '.join(moved)} moved more than {PLACE_TOL_MM:g} mm"
         lines.append(line + ".")
-    if check.unreachable_blocks:
-        steps = ", ".join(str(i + 1) for i in check.unreachable_blocks)
+    if check.unreachable:
+        steps = ", ".join(str(i + 1) for i in check.unreachable)
         line = (
             f"- Reachability check: steps {steps} cannot be lowered straight down in the "
             "planned order (a block placed earlier stands in their way)"
