@@ -358,3 +358,18 @@ FEASIBILITY_BUILDS = 10  # builds per plan, the paper's Table II
 # --- lessons -------------------------------------------------------------------
 LESSONS_ENV = "IDFRA_LESSONS"  # the lessons database, when set
 DEFAULT_LESSONS_PATH = "~/.idfra/lessons.sqlite"
+
+# --- survey server (what strangers on the internet may send it) -------------------
+SURVEY_MAX_BODY_BYTES = 4096  # a vote or an invitation is a few dozen bytes of JSON
+SURVEY_BODY_TIMEOUT_S = 10.0  # a body of a few KB that takes longer is a slow-read attack
+SURVEY_MAX_CONNECTIONS = 1000  # open connections at once; more get 503 (bounds coroutines)
+SURVEY_PARTICIPANTS_PER_MINUTE = 30  # per client address: a room of people joins in a minute,
+#   a script stuffing a target with new participants cannot
+SURVEY_VOTES_PER_MINUTE = 240  # per client address: a person looks at a pair for seconds
+SURVEY_RATE_TRACKED_CLIENTS = 100_000  # addresses whose budget is remembered (bounds memory)
+SURVEY_IPV6_PREFIX = 64  # one IPv6 client holds a whole /64: it is limited as one address
+SURVEY_MIN_ADMIN_TOKEN_CHARS = 16  # ~96 bits as URL-safe text: not guessable online
+SURVEY_ADMIN_TOKEN_BYTES = 24  # a generated token: 32 characters
+SURVEY_INVITE_BYTES = 9  # 72 bits (12 characters): not guessable at the participant rate
+SURVEY_MAX_INVITES = 100_000  # codes written by one `idfra survey invite`
+SURVEY_MAX_ID_CHARS = 200  # a participant token, a pair id or an invitation code in a request

@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+import itertools
+from collections.abc import Callable, Iterator
+from contextlib import ExitStack
 from pathlib import Path
 
 import pytest
 
 from idfra.survey import SurveyServer, load_pairs
 from idfra.survey.pairs import PairSet
+from idfra.survey.settings import ServeSettings
 from tests.survey.helpers import ADMIN_TOKEN, write_pairs
 
 
@@ -26,3 +29,20 @@ def pair_set(pairs_file: Path) -> PairSet:
 def server(pairs_file: Path, tmp_path: Path) -> Iterator[SurveyServer]:
     with SurveyServer(pairs_file, tmp_path / "votes.sqlite", admin_token=ADMIN_TOKEN) as running:
         yield running
+
+
+@pytest.fixture
+def make_server(pairs_file: Path, tmp_path: Path) -> Iterator[Callable[..., SurveyServer]]:
+    """Start a server with other settings (``ServeSettings`` fields); stopped at the end."""
+    started = itertools.count()
+    with ExitStack() as stack:
+
+        def start(**settings: object) -> SurveyServer:
+            db = tmp_path / f"votes-{next(started)}.sqlite"
+            return stack.enter_context(
+                SurveyServer(
+                    pairs_file, db, admin_token=ADMIN_TOKEN, settings=ServeSettings(**settings)
+                )
+            )
+
+        yield start

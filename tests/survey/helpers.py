@@ -71,7 +71,10 @@ class Client:
         self, method: str, path: str, body: Any = None, headers: dict | None = None
     ) -> Answer:
         data = body if isinstance(body, bytes | str) or body is None else json.dumps(body)
-        self.conn.request(method, path, body=data, headers=headers or {})
+        sent = dict(headers or {})
+        if data is not None and not any(k.lower() == "content-type" for k in sent):
+            sent["Content-Type"] = "application/json"
+        self.conn.request(method, path, body=data, headers=sent)
         response = self.conn.getresponse()
         raw = response.read()
         try:
@@ -80,9 +83,10 @@ class Client:
             parsed = raw
         return Answer(response.status, parsed)
 
-    def join(self) -> str:
-        answer = self.request("POST", "/api/participants")
-        assert answer.status == 201
+    def join(self, invite: str | None = None) -> str:
+        body = None if invite is None else {"invite": invite}
+        answer = self.request("POST", "/api/participants", body)
+        assert answer.status == 201, answer
         return answer.body["participant"]
 
     def next(self, participant: str) -> Answer:
@@ -116,11 +120,12 @@ def method_shown(pairs: PairSet, url: str) -> str:
 class ServerProcess:
     """``idfra survey serve`` in its own process, so it can be killed like a real server."""
 
-    def __init__(self, pairs_file: Path, db: Path) -> None:
+    def __init__(self, pairs_file: Path, db: Path, *options: str) -> None:
         self.proc = idfra_popen(
             "survey", "serve", str(pairs_file), "--db", str(db), "--port", "0",
-            "--admin-token", ADMIN_TOKEN,
+            "--admin-token", ADMIN_TOKEN, *options,
         )  # fmt: skip
+        self.said: list[str] = []  # what it printed on stderr before it listened
         self.port = self._port()
 
     def _port(self) -> int:
@@ -128,6 +133,7 @@ class ServerProcess:
         assert self.proc.stderr is not None
         while time.monotonic() < deadline:
             line = self.proc.stderr.readline()
+            self.said.append(line)
             found = re.search(r"http://127\.0\.0\.1:(\d+)/", line)
             if found:
                 return int(found.group(1))
@@ -136,10 +142,15 @@ class ServerProcess:
         self.kill()
         raise AssertionError("the survey process did not say where it listens")
 
-    def kill(self) -> None:
+    def kill(self) -> str:
+        """Kill it; what it printed on stderr after it listened."""
         if self.proc.poll() is None:
             os.kill(self.proc.pid, signal.SIGKILL)
         self.proc.wait(timeout=10)
+        rest = ""
+        if self.proc.stderr and not self.proc.stderr.closed:
+            rest = self.proc.stderr.read()
         for stream in (self.proc.stdout, self.proc.stderr):
             if stream:
                 stream.close()
+        return rest

@@ -160,7 +160,8 @@ def test_each_participant_has_a_seeded_order_and_the_side_swap_is_recorded(
     assert {v.swapped for v in votes} == {True, False}
 
 
-def test_twenty_concurrent_participants_lose_and_double_no_vote(server, pair_set: PairSet):
+def test_twenty_concurrent_participants_lose_and_double_no_vote(make_server, pair_set: PairSet):
+    server = make_server(votes_per_minute=100 * PARTICIPANTS * len(pair_set.pairs))
     expected: Counter[tuple[str, str]] = Counter()
     answered: list[tuple[str, str]] = []
     failures: list[str] = []

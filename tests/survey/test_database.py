@@ -15,9 +15,11 @@ from idfra.survey.database import DuplicateVote
 def test_database_is_wal_with_full_sync_and_a_schema_version(tmp_path: Path):
     db = SurveyDatabase(tmp_path / "v.sqlite")
     try:
-        assert db.conn.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
-        assert db.conn.execute("PRAGMA synchronous").fetchone()[0] == 2  # FULL
-        assert db.schema_version() == SCHEMA_VERSION == 1
+        for conn in (db.writer, db.reader):
+            assert conn.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
+            assert conn.execute("PRAGMA synchronous").fetchone()[0] == 2  # FULL
+            assert conn.execute("PRAGMA foreign_keys").fetchone()[0] == 1
+        assert db.schema_version() == SCHEMA_VERSION == 2
     finally:
         db.close()
     reopened = SurveyDatabase(tmp_path / "v.sqlite")  # opening again migrates nothing twice
@@ -76,3 +78,29 @@ def test_the_database_itself_refuses_a_second_vote(pairs_file: Path, tmp_path: P
         assert len(db.votes()) == 1
     finally:
         db.close()
+
+
+def test_a_version_1_database_gains_the_invites_table_and_keeps_its_votes(
+    pairs_file: Path, tmp_path: Path
+):
+    path = tmp_path / "v.sqlite"
+    db = SurveyDatabase(path)
+    try:
+        db.register_pairs(load_pairs(pairs_file).pairs)
+        participant, _ = db.add_participant()
+        db.add_vote(participant, "giraffe-0", "left", False, "idfra")
+    finally:
+        db.close()
+    with sqlite3.connect(path) as conn:  # back to what version 1 wrote
+        conn.execute("DROP TABLE invites")
+        conn.execute("UPDATE schema_version SET version = 1")
+    reopened = SurveyDatabase(path)
+    try:
+        assert reopened.schema_version() == 2
+        assert [(v.participant, v.pair) for v in reopened.votes()] == [(participant, "giraffe-0")]
+        codes = reopened.add_invites(2)
+        assert reopened.invite_counts() == (2, 0)
+        reopened.add_participant(codes[0])
+        assert reopened.invite_counts() == (2, 1)
+    finally:
+        reopened.close()

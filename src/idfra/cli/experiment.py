@@ -114,8 +114,21 @@ def run_command(
     raise typer.Exit(0 if record.counts()["failed"] == 0 else 1)
 
 
+AllowIdenticalOption = Annotated[
+    bool,
+    typer.Option(
+        "--allow-identical",
+        help="Keep survey pairs whose two renders are byte-identical (default: left out)",
+    ),
+]
+
+
 @experiment_app.command("evaluate")
-def evaluate_command(directory: DirArgument, json_out: JsonOption = False) -> None:
+def evaluate_command(
+    directory: DirArgument,
+    json_out: JsonOption = False,
+    allow_identical: AllowIdenticalOption = False,
+) -> None:
     """Write DIR/results/ from an experiment directory's completed tasks."""
     from idfra.experiment import evaluate_experiment, load_record
     from idfra.experiment.limiter import FileSlots
@@ -124,6 +137,7 @@ def evaluate_command(directory: DirArgument, json_out: JsonOption = False) -> No
     summary = evaluate_experiment(
         directory,
         request_slot=FileSlots(directory / ".request-slots", spec.max_concurrent_requests).slot,
+        allow_identical=allow_identical,
         say=say_unless(json_out),
     )
     _finish(summary, directory, json_out)

@@ -1,4 +1,4 @@
-"""`idfra survey serve|results|export`: the human pairwise survey (paper §IV-D)."""
+"""`idfra survey serve|invite|results|export`: the human pairwise survey (paper §IV-D)."""
 
 from __future__ import annotations
 
@@ -8,9 +8,14 @@ from typing import Annotated
 import typer
 
 from idfra.cli.app import JsonOption, app, print_json, stderr, stdout
+from idfra.config import (
+    SURVEY_MAX_INVITES,
+    SURVEY_PARTICIPANTS_PER_MINUTE,
+    SURVEY_VOTES_PER_MINUTE,
+)
 
 survey_app = typer.Typer(
-    help="The human pairwise survey: serve it, read its results, export its votes.",
+    help="The human pairwise survey: serve it, invite to it, read its results, export its votes.",
     no_args_is_help=True,
 )
 app.add_typer(survey_app, name="survey")
@@ -35,7 +40,8 @@ def serve_command(
         typer.Option(
             "--admin-token",
             envvar="IDFRA_SURVEY_ADMIN_TOKEN",
-            help="Bearer token for /api/results (default: a new random one, printed)",
+            help="Bearer token for /api/results, at least 16 characters "
+            "(default: a new random one, printed)",
         ),
     ] = None,
     keep_sides: Annotated[
@@ -45,9 +51,54 @@ def serve_command(
             help="Show left/right as in the pairs file (default: mirrored per participant)",
         ),
     ] = False,
+    invites: Annotated[
+        bool,
+        typer.Option(
+            "--invites", help="Joining needs a single-use code from `idfra survey invite`"
+        ),
+    ] = False,
+    participants_per_minute: Annotated[
+        int,
+        typer.Option(
+            "--participants-per-minute",
+            min=1,
+            help="New participants allowed per client address and minute (429 beyond)",
+        ),
+    ] = SURVEY_PARTICIPANTS_PER_MINUTE,
+    votes_per_minute: Annotated[
+        int,
+        typer.Option(
+            "--votes-per-minute",
+            min=1,
+            help="Votes allowed per client address and minute (429 beyond)",
+        ),
+    ] = SURVEY_VOTES_PER_MINUTE,
+    proxy_headers: Annotated[
+        bool,
+        typer.Option(
+            "--proxy-headers",
+            help="Behind a reverse proxy: the client address is the last X-Forwarded-For entry",
+        ),
+    ] = False,
+    allowed_host: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--allowed-host",
+            metavar="HOST",
+            help="A Host header to answer (repeatable; others get 400). Default: any",
+        ),
+    ] = None,
+    allow_identical: Annotated[
+        bool,
+        typer.Option(
+            "--allow-identical",
+            help="Serve pairs whose two images are byte-identical (default: left out)",
+        ),
+    ] = False,
 ) -> None:
     """Serve the survey until Ctrl-C: consent page, one pair at a time, votes in SQLite."""
     from idfra.survey import serve
+    from idfra.survey.settings import ServeSettings
 
     serve(
         pairs,
@@ -55,9 +106,49 @@ def serve_command(
         host=host,
         port=port,
         admin_token=admin_token,
-        swap=not keep_sides,
-        say=lambda line: stderr.print(line, highlight=False),
+        settings=ServeSettings(
+            swap=not keep_sides,
+            invites=invites,
+            participants_per_minute=participants_per_minute,
+            votes_per_minute=votes_per_minute,
+            proxy_headers=proxy_headers,
+            allowed_hosts=tuple(allowed_host or ()),
+            allow_identical=allow_identical,
+        ),
+        say=lambda line: stderr.print(line, highlight=False, soft_wrap=True),
     )
+
+
+@survey_app.command("invite")
+def invite_command(
+    db: DbOption,
+    n: Annotated[
+        int, typer.Option("--n", min=1, max=SURVEY_MAX_INVITES, help="How many codes")
+    ] = 1,
+    csv_format: Annotated[
+        bool, typer.Option("--csv", help="CSV with a header `code` (default: one code a line)")
+    ] = False,
+    out: Annotated[
+        Path | None, typer.Option("--out", "-o", help="File to write (default: stdout)")
+    ] = None,
+) -> None:
+    """Make single-use invitation codes for `serve --invites`, one per participant."""
+    import sys
+
+    from idfra.storage import write_bytes_atomic
+    from idfra.survey import SurveyDatabase
+
+    database = SurveyDatabase(db)
+    try:
+        codes = database.add_invites(n)
+    finally:
+        database.close()
+    text = "".join(f"{code}\n" for code in (["code", *codes] if csv_format else codes))
+    if out is None:
+        sys.stdout.write(text)
+    else:
+        write_bytes_atomic(out, text.encode("utf-8"))
+        stderr.print(f"wrote {n} codes to {out}", highlight=False)
 
 
 @survey_app.command("results")

@@ -1,49 +1,64 @@
 """The survey web app (Starlette): the participant page, its JSON API and the images.
 
-POST /api/participants        201 {"participant": token}
+POST /api/participants        201 {"participant": token}; body {"invite": code} when the
+                              survey takes invitations (403 without a known code, 409 for a
+                              used one); 429 with Retry-After past the rate per address
 GET  /api/next?participant=   200 {"pair", "target", "left": {"url"}, "right": {"url"},
                                    "done", "total"}, or 204 when every pair is voted
 POST /api/votes               201 new, 409 repeated, 404 unknown participant or pair,
-                              422 malformed body
+                              422 malformed body, 429 past the rate per address
 GET  /api/results             the results object; needs "Authorization: Bearer <token>"
 GET  /images/{key}            an image of the pairs file, by its opaque key only
+
+Every body is capped while it streams in (413), every answer carries the security headers
+of ``headers``, and with ``allowed_hosts`` any other Host header is answered 400.
 """
 
 from __future__ import annotations
 
-import json
 import secrets
 from functools import lru_cache
 from importlib import resources
-from typing import Any
+from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, ValidationError
+from pydantic import BaseModel, ConfigDict
 from starlette.applications import Starlette
+from starlette.middleware import Middleware
+from starlette.middleware.trustedhost import TrustedHostMiddleware
 from starlette.requests import Request
 from starlette.responses import FileResponse, HTMLResponse, JSONResponse, Response
 from starlette.routing import Route
+from starlette.types import ASGIApp
 
-from idfra.survey.database import DuplicateVote, SurveyDatabase
+from idfra.config import SURVEY_BODY_TIMEOUT_S, SURVEY_MAX_BODY_BYTES, SURVEY_MAX_ID_CHARS
+from idfra.survey.body import BadBody, PairId, Token, parse_body
+from idfra.survey.bodycap import BodyCap
+from idfra.survey.database import DuplicateVote, InviteRefused, SurveyDatabase
+from idfra.survey.headers import SecurityHeaders, content_security_policy
+from idfra.survey.limits import RateLimiter, client_address, retry_after
 from idfra.survey.order import Showing, participant_order
 from idfra.survey.pairs import PairSet
 from idfra.survey.results import survey_results
+from idfra.survey.settings import ServeSettings
 from idfra.survey.writer import GroupWriter
 
-MAX_BODY_BYTES = 4096  # a vote is a few dozen bytes
 ORDER_CACHE_SIZE = 4096  # participants whose order is kept computed
 IMAGE_CACHE_SECONDS = 3600
+INVITES_MARK = "{{invites}}"  # in the page: "required" or "off", read by its script
 
 
 class VoteBody(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=True)
 
-    participant: str
-    pair: str
-    choice: str
+    participant: Token
+    pair: PairId
+    choice: Literal["left", "right"]
 
-    def check(self) -> None:
-        if self.choice not in ("left", "right"):
-            raise ValueError("choice must be 'left' or 'right'")
+
+class JoinBody(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True)
+
+    invite: Token | None = None
 
 
 def _error(status: int, message: str) -> JSONResponse:
@@ -58,18 +73,36 @@ def _page_html() -> str:
     )
 
 
+def _limited(limiter: RateLimiter, request: Request, proxy_headers: bool) -> Response | None:
+    wait = limiter.take(client_address(request.scope, proxy_headers=proxy_headers))
+    if wait <= 0:
+        return None
+    return JSONResponse(
+        {"error": "too many requests from this address; try again later"},
+        status_code=429,
+        headers={"Retry-After": retry_after(wait)},
+    )
+
+
 def create_app(
-    pairs: PairSet, db: SurveyDatabase, *, admin_token: str, swap: bool = True
-) -> Starlette:
+    pairs: PairSet,
+    db: SurveyDatabase,
+    *,
+    admin_token: str,
+    settings: ServeSettings | None = None,
+) -> ASGIApp:
     """The app serving ``pairs`` and recording votes in ``db``."""
+    settings = settings or ServeSettings()
     db.register_pairs(pairs.pairs)
     writer = GroupWriter(db)
     total = len(pairs.pairs)
-    page = _page_html()
+    page = _page_html().replace(INVITES_MARK, "required" if settings.invites else "off")
+    joins = RateLimiter(settings.participants_per_minute)
+    votes = RateLimiter(settings.votes_per_minute)
 
     @lru_cache(maxsize=ORDER_CACHE_SIZE)
     def order_of(seed: int) -> tuple[list[Showing], dict[str, Showing]]:
-        order = participant_order(pairs.pairs, seed, swap=swap)
+        order = participant_order(pairs.pairs, seed, swap=settings.swap)
         return order, {s.pair.id: s for s in order}
 
     async def index(request: Request) -> Response:
@@ -79,14 +112,33 @@ def create_app(
         return JSONResponse({"pairs": total})
 
     async def new_participant(request: Request) -> Response:
-        job, token, _ = db.participant_job()
-        await writer.submit(job)
+        refused = _limited(joins, request, settings.proxy_headers)
+        if refused is not None:
+            return refused
+        raw = await request.body()
+        try:
+            body = (
+                JoinBody()
+                if not raw
+                else parse_body(JoinBody, raw, request.headers.get("content-type"))
+            )
+        except BadBody as exc:
+            return _error(422, str(exc))
+        if settings.invites and body.invite is None:
+            return _error(403, 'this survey is by invitation: the body needs {"invite": CODE}')
+        job, token, _ = db.participant_job(body.invite if settings.invites else None)
+        try:
+            await writer.submit(job)
+        except InviteRefused as exc:
+            return _error(409 if exc.used else 403, str(exc))
         return JSONResponse({"participant": token}, status_code=201)
 
     async def next_pair(request: Request) -> Response:
         participant = request.query_params.get("participant")
         if not participant:
             return _error(422, "the query parameter 'participant' is required")
+        if len(participant) > SURVEY_MAX_ID_CHARS:
+            return _error(422, "the query parameter 'participant' is too long")
         seed = db.participant_seed(participant)
         if seed is None:
             return _error(404, "unknown participant")
@@ -107,19 +159,13 @@ def create_app(
         )
 
     async def vote(request: Request) -> Response:
+        refused = _limited(votes, request, settings.proxy_headers)
+        if refused is not None:
+            return refused
         raw = await request.body()
-        if len(raw) > MAX_BODY_BYTES:
-            return _error(422, f"the body is larger than {MAX_BODY_BYTES} bytes")
         try:
-            body = VoteBody.model_validate(json.loads(raw))
-            body.check()
-        except (json.JSONDecodeError, UnicodeDecodeError):
-            return _error(422, "the body is not JSON")
-        except ValidationError as exc:
-            first = exc.errors()[0]
-            where = ".".join(str(p) for p in first["loc"]) or "body"
-            return _error(422, f"{where}: {first['msg']}")
-        except ValueError as exc:
+            body = parse_body(VoteBody, raw, request.headers.get("content-type"))
+        except BadBody as exc:
             return _error(422, str(exc))
         seed = db.participant_seed(body.participant)
         if seed is None:
@@ -167,7 +213,14 @@ def create_app(
     async def not_found(request: Request, exc: Any) -> Response:
         return _error(getattr(exc, "status_code", 404), getattr(exc, "detail", "not found"))
 
-    return Starlette(
+    middleware = [
+        Middleware(BodyCap, max_bytes=SURVEY_MAX_BODY_BYTES, timeout_s=SURVEY_BODY_TIMEOUT_S)
+    ]
+    if settings.allowed_hosts:
+        middleware.insert(
+            0, Middleware(TrustedHostMiddleware, allowed_hosts=list(settings.allowed_hosts))
+        )
+    app = Starlette(
         routes=[
             Route("/", index),
             Route("/healthz", health),
@@ -177,6 +230,8 @@ def create_app(
             Route("/api/results", results),
             Route("/images/{key}", image),
         ],
+        middleware=middleware,
         exception_handlers={404: not_found, 405: not_found},
         lifespan=writer.running,
     )
+    return SecurityHeaders(app, csp=content_security_policy(page))

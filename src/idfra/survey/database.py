@@ -16,6 +16,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from idfra.config import SURVEY_INVITE_BYTES
 from idfra.errors import InputError
 from idfra.survey.pairs import Pair
 
@@ -51,12 +52,33 @@ MIGRATIONS: list[str] = [
     );
     CREATE INDEX votes_by_pair ON votes(pair);
     """,
+    # 1 -> 2
+    """
+    CREATE TABLE invites (
+        code TEXT PRIMARY KEY,
+        created_at TEXT NOT NULL,
+        participant TEXT UNIQUE REFERENCES participants(id),
+        used_at TEXT
+    );
+    """,
 ]
 SCHEMA_VERSION = len(MIGRATIONS)
 
 
-class DuplicateVote(Exception):
+class Refused(Exception):
+    """A write the data itself refuses; it fails alone, the rest of its batch commits."""
+
+
+class DuplicateVote(Refused):
     """The participant has already voted on this pair."""
+
+
+class InviteRefused(Refused):
+    """An invitation code that is not known, or that has already been used."""
+
+    def __init__(self, message: str, *, used: bool) -> None:
+        super().__init__(message)
+        self.used = used
 
 
 @dataclass(frozen=True)
@@ -135,7 +157,7 @@ class SurveyDatabase:
                 for job in jobs:
                     try:
                         outcomes.append(JobOutcome(value=job(self.writer)))
-                    except DuplicateVote as exc:
+                    except Refused as exc:
                         outcomes.append(JobOutcome(error=exc))
             except BaseException:
                 self.writer.execute("ROLLBACK")
@@ -198,20 +220,55 @@ class SurveyDatabase:
         self.write(register)
 
     @staticmethod
-    def participant_job() -> tuple[WriteJob, str, int]:
-        """A job adding a new participant, with the token and seed it will store."""
+    def participant_job(invite: str | None = None) -> tuple[WriteJob, str, int]:
+        """A job adding a new participant, with the token and seed it will store; with an
+        ``invite``, the code is spent by this participant in the same transaction
+        (``InviteRefused`` when it is unknown or already spent)."""
         token = secrets.token_urlsafe(PARTICIPANT_TOKEN_BYTES)
         seed = secrets.randbits(62)
 
         def add(conn: sqlite3.Connection) -> None:
-            conn.execute("INSERT INTO participants VALUES (?, ?, ?)", (token, seed, _now()))
+            if invite is not None:
+                row = conn.execute(
+                    "SELECT participant FROM invites WHERE code = ?", (invite,)
+                ).fetchone()
+                if row is None:
+                    raise InviteRefused("this invitation code is not known", used=False)
+                if row[0] is not None:
+                    raise InviteRefused("this invitation code has already been used", used=True)
+            now = _now()
+            conn.execute("INSERT INTO participants VALUES (?, ?, ?)", (token, seed, now))
+            if invite is not None:
+                conn.execute(
+                    "UPDATE invites SET participant = ?, used_at = ? WHERE code = ?",
+                    (token, now, invite),
+                )
 
         return add, token, seed
 
-    def add_participant(self) -> tuple[str, int]:
-        job, token, seed = self.participant_job()
+    def add_participant(self, invite: str | None = None) -> tuple[str, int]:
+        job, token, seed = self.participant_job(invite)
         self.write(job)
         return token, seed
+
+    def add_invites(self, count: int) -> list[str]:
+        """``count`` new single-use invitation codes, stored and returned."""
+        codes = [secrets.token_urlsafe(SURVEY_INVITE_BYTES) for _ in range(count)]
+
+        def add(conn: sqlite3.Connection) -> None:
+            now = _now()
+            conn.executemany(
+                "INSERT INTO invites (code, created_at) VALUES (?, ?)", [(c, now) for c in codes]
+            )
+
+        self.write(add)
+        return codes
+
+    def invite_counts(self) -> tuple[int, int]:
+        """(invitation codes made, codes used)."""
+        with self._read_lock:
+            row = self.reader.execute("SELECT COUNT(*), COUNT(participant) FROM invites").fetchone()
+        return int(row[0]), int(row[1])
 
     @staticmethod
     def vote_job(participant: str, pair: str, choice: str, swapped: bool, method: str) -> WriteJob:

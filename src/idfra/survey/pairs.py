@@ -5,17 +5,19 @@
                 "right": {...}}]}
 
 Images are resolved once, here, when the file is loaded; a request only ever names an
-opaque image key that maps to one of these files.
+opaque image key that maps to one of these files. A pair whose two images are the same bytes
+shows a participant one picture twice: it is left out, unless it is asked for.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Annotated
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from idfra.errors import InputError
 
@@ -28,18 +30,32 @@ IMAGE_SUFFIXES = {
 IMAGE_KEY_CHARS = 20  # hex digits of the content hash that names an image in URLs
 
 
+def _text(value: str) -> str:
+    """Text that can reach a file system, SQLite and a web page: UTF-8, no NUL."""
+    if "\x00" in value:
+        raise ValueError("contains a NUL character")
+    try:
+        value.encode("utf-8")
+    except UnicodeEncodeError:
+        raise ValueError("is not valid Unicode text (a lone surrogate)") from None
+    return value
+
+
+Text = Annotated[str, AfterValidator(_text)]
+
+
 class Side(BaseModel):
     model_config = ConfigDict(extra="ignore")
 
-    method: str = Field(min_length=1)
-    image: str = Field(min_length=1)
+    method: Text = Field(min_length=1)
+    image: Text = Field(min_length=1)
 
 
 class PairEntry(BaseModel):
     model_config = ConfigDict(extra="ignore")
 
-    id: str = Field(min_length=1, max_length=200)
-    target: str = Field(min_length=1)
+    id: Text = Field(min_length=1, max_length=200)
+    target: Text = Field(min_length=1)
     run: int = 0
     left: Side
     right: Side
@@ -63,6 +79,7 @@ class Image:
     key: str  # what URLs name
     path: Path
     media_type: str
+    digest: str  # SHA-256 of the file's bytes
 
 
 @dataclass(frozen=True)
@@ -83,6 +100,7 @@ class PairSet:
     source: Path
     pairs: list[Pair]
     images: dict[str, Image]
+    identical: list[str] = field(default_factory=list)  # pairs showing one image twice
 
     def by_id(self) -> dict[str, Pair]:
         return {pair.id: pair for pair in self.pairs}
@@ -92,7 +110,10 @@ def _image(folder: Path, relative: str, where: str) -> Image:
     candidate = Path(relative)
     if candidate.is_absolute():
         raise InputError(f"{where}: the image path {relative!r} must be relative to the pairs file")
-    path = (folder / candidate).resolve()
+    try:
+        path = (folder / candidate).resolve()
+    except (OSError, RuntimeError) as exc:  # a symbolic-link loop
+        raise InputError(f"{where}: cannot resolve the image path {relative!r} ({exc})") from None
     if not path.is_relative_to(folder.resolve()):
         raise InputError(f"{where}: the image path {relative!r} leaves the pairs file's folder")
     media_type = IMAGE_SUFFIXES.get(path.suffix.lower())
@@ -102,18 +123,27 @@ def _image(folder: Path, relative: str, where: str) -> Image:
         data = path.read_bytes()
     except OSError as exc:
         raise InputError(f"{where}: cannot read the image {relative!r} ({exc.strerror})") from None
-    key = hashlib.sha256(data).hexdigest()[:IMAGE_KEY_CHARS] + path.suffix.lower()
-    return Image(key=key, path=path, media_type=media_type)
+    digest = hashlib.sha256(data).hexdigest()
+    key = digest[:IMAGE_KEY_CHARS] + path.suffix.lower()
+    return Image(key=key, path=path, media_type=media_type, digest=digest)
 
 
-def load_pairs(path: Path) -> PairSet:
-    """Read and check a pairs file: ids unique, two different methods, images present."""
+def load_pairs(path: Path, *, allow_identical: bool = False) -> PairSet:
+    """Read and check a pairs file: ids unique, two different methods, images present.
+
+    A pair whose two images are byte-identical is named in ``identical``; it is left out of
+    ``pairs`` unless ``allow_identical``.
+    """
     try:
         raw = json.loads(Path(path).read_text(encoding="utf-8"))
     except OSError as exc:
         raise InputError(f"{path}: cannot read the pairs file ({exc.strerror})") from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{path}: not UTF-8 text (byte {exc.start})") from None
     except json.JSONDecodeError as exc:
         raise InputError(f"{path}: not valid JSON (line {exc.lineno}: {exc.msg})") from None
+    except RecursionError:
+        raise InputError(f"{path}: not a pairs file (JSON nested too deeply)") from None
     try:
         parsed = PairsFile.model_validate(raw)
     except ValidationError as exc:
@@ -123,6 +153,7 @@ def load_pairs(path: Path) -> PairSet:
     folder = Path(path).parent
     pairs: list[Pair] = []
     images: dict[str, Image] = {}
+    identical: list[str] = []
     seen: set[str] = set()
     for n, entry in enumerate(parsed.pairs):
         where = f"{path}: pairs.{n}"
@@ -135,6 +166,10 @@ def load_pairs(path: Path) -> PairSet:
             )
         left = _image(folder, entry.left.image, f"{where}.left")
         right = _image(folder, entry.right.image, f"{where}.right")
+        if left.digest == right.digest:
+            identical.append(entry.id)
+            if not allow_identical:
+                continue
         images[left.key] = left
         images[right.key] = right
         pairs.append(
@@ -148,4 +183,9 @@ def load_pairs(path: Path) -> PairSet:
                 right,
             )
         )
-    return PairSet(source=Path(path), pairs=pairs, images=images)
+    if not pairs:
+        raise InputError(
+            f"{path}: every pair shows the same image on both sides "
+            f"({', '.join(identical)}); --allow-identical serves them anyway"
+        )
+    return PairSet(source=Path(path), pairs=pairs, images=images, identical=identical)

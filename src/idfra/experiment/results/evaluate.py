@@ -38,9 +38,11 @@ def evaluate_experiment(
     workers: int = 1,
     env: Mapping[str, str] | None = None,
     request_slot: Callable[[], Any] | None = None,
+    allow_identical: bool = False,
     say: Callable[[str], None] = lambda message: None,
 ) -> dict[str, Any]:
-    """Write every result file; returns the summary.json object.
+    """Write every result file; returns the summary.json object. A survey pair whose two
+    renders are byte-identical is reported and left out, unless ``allow_identical``.
 
     Raises:
         InputError: not an experiment directory, a bad manual verdicts file.
@@ -68,7 +70,7 @@ def evaluate_experiment(
     write_table2(table2, results)
     figure = _fig5(spec, record_designs=designs, client=client)
     write_fig5(figure, results)
-    survey_pairs(designs, results, seed=spec.seed)
+    survey_pairs(designs, results, seed=spec.seed, allow_identical=allow_identical, say=say)
     cost: dict[str, float] = {m: 0.0 for m in spec.methods}
     for task in record.tasks:
         cost[task.method] = round(cost.get(task.method, 0.0) + task.cost_usd, 6)

@@ -4,14 +4,16 @@
     {"pairs": [{"id": str, "target": str, "run": int,
                 "left": {"method": str, "image": "relative/path.png"}, "right": {...}}]}
 with the images copied beside it (paths relative to the survey folder) and left/right drawn
-from the spec's seed.
+from the spec's seed. A pair whose two renders are the same bytes would show a participant one
+picture twice: it is reported and left out, unless ``allow_identical``.
 """
 
 from __future__ import annotations
 
+import filecmp
 import shutil
 import zlib
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -32,7 +34,14 @@ def left_first(seed: int, target: str, run: int) -> bool:
     return bool(np.random.default_rng(stream).random() < 0.5)
 
 
-def survey_pairs(designs: Sequence[Design], results: Path, *, seed: int) -> dict[str, Any]:
+def survey_pairs(
+    designs: Sequence[Design],
+    results: Path,
+    *,
+    seed: int,
+    allow_identical: bool = False,
+    say: Callable[[str], None] = lambda message: None,
+) -> dict[str, Any]:
     """Copy the renders and write pairs.json; returns its object."""
     folder = results / SURVEY_DIR
     by_key = {(d.method, d.target, d.run): d for d in designs}
@@ -46,6 +55,16 @@ def survey_pairs(designs: Sequence[Design], results: Path, *, seed: int) -> dict
         both = [by_key.get((m, design.target, design.run)) for m in PAIRED_METHODS]
         if any(d is None for d in both):
             continue
+        pair_id = f"{slugify(design.target)}-{design.run}"
+        renders = [d.render for d in both if d is not None]
+        if filecmp.cmp(renders[0], renders[1], shallow=False):
+            kept = "kept (--allow-identical)" if allow_identical else "left out"
+            say(
+                f"warning: survey pair {pair_id}: both methods' renders are byte-identical "
+                f"({renders[0].name}, {renders[1].name}); {kept}"
+            )
+            if not allow_identical:
+                continue
         sides = []
         for method, chosen in zip(PAIRED_METHODS, both, strict=True):
             assert chosen is not None
@@ -57,7 +76,7 @@ def survey_pairs(designs: Sequence[Design], results: Path, *, seed: int) -> dict
             sides.reverse()
         pairs.append(
             {
-                "id": f"{slugify(design.target)}-{design.run}",
+                "id": pair_id,
                 "target": design.target,
                 "run": design.run,
                 "left": sides[0],
