@@ -48,7 +48,9 @@ def write_pairs(folder: Path, count: int) -> Path:
 def start_server(pairs: Path, db: Path) -> tuple[subprocess.Popen[str], int]:
     proc = subprocess.Popen(
         [sys.executable, "-m", "idfra", "survey", "serve", str(pairs), "--db", str(db),
-         "--port", "0", "--admin-token", TOKEN],
+         "--port", "0", "--admin-token", TOKEN,
+         # one address plays every participant: the limits per address would throttle it
+         "--participants-per-minute", "1000000", "--votes-per-minute", "1000000"],
         stderr=subprocess.PIPE, text=True,
     )  # fmt: skip
     deadline = time.monotonic() + START_TIMEOUT_S
