@@ -77,3 +77,52 @@ def test_serving_on_a_port_in_use_is_bad_input(pairs_file: Path, tmp_path: Path)
         done = idfra("survey", "serve", str(pairs_file), "--db", str(tmp_path / "v.sqlite"),
                      "--port", str(port))  # fmt: skip
     assert "cannot listen" in one_error_line(done)
+
+
+@pytest.mark.parametrize(
+    ("token", "message"),
+    [
+        ("", "--admin-token: empty"),
+        ("   ", "--admin-token: empty"),
+        ("x", "1 characters; at least 16"),
+        ("fifteen-chars-x", "15 characters; at least 16"),
+    ],
+)
+def test_an_empty_or_short_admin_token_is_refused(
+    token: str, message: str, pairs_file: Path, tmp_path: Path
+):
+    serve = ["survey", "serve", str(pairs_file), "--db", str(tmp_path / "v.sqlite"), "--port", "0"]
+    assert message in one_error_line(idfra(*serve, "--admin-token", token))
+    if token:  # an empty variable is no variable: a token is generated and printed
+        from_env = idfra(*serve, env={"IDFRA_SURVEY_ADMIN_TOKEN": token}, timeout=30)
+        assert message in one_error_line(from_env)
+
+
+def test_a_generated_admin_token_is_printed_and_opens_the_results(pairs_file: Path, tmp_path: Path):
+    server = ServerProcess(pairs_file, tmp_path / "v.sqlite", token=None)
+    try:
+        client = Client(server.port)
+        said = "".join(server.said)
+        while "admin token" not in said:  # printed after the address line
+            line = server.proc.stderr.readline()
+            assert line, said
+            said += line
+        token = said.split("admin token for /api/results: ", 1)[1].split()[0]
+        assert len(token) == 32
+        answer = client.request("GET", "/api/results", headers={"Authorization": f"Bearer {token}"})
+        assert answer.status == 200 and answer.body["total_votes"] == 0
+        client.close()
+    finally:
+        server.kill()
+
+
+def test_a_sixteen_character_token_is_taken_and_not_printed(pairs_file: Path, tmp_path: Path):
+    server = ServerProcess(pairs_file, tmp_path / "v.sqlite", token="sixteen-chars-ok")
+    try:
+        client = Client(server.port)
+        headers = {"Authorization": "Bearer sixteen-chars-ok"}
+        assert client.request("GET", "/api/results", headers=headers).status == 200
+        client.close()
+    finally:
+        rest = server.kill()
+    assert "sixteen-chars-ok" not in "".join(server.said) + rest

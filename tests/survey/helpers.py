@@ -120,10 +120,12 @@ def method_shown(pairs: PairSet, url: str) -> str:
 class ServerProcess:
     """``idfra survey serve`` in its own process, so it can be killed like a real server."""
 
-    def __init__(self, pairs_file: Path, db: Path, *options: str) -> None:
+    def __init__(
+        self, pairs_file: Path, db: Path, *options: str, token: str | None = ADMIN_TOKEN
+    ) -> None:
+        given = ["--admin-token", token] if token is not None else []
         self.proc = idfra_popen(
-            "survey", "serve", str(pairs_file), "--db", str(db), "--port", "0",
-            "--admin-token", ADMIN_TOKEN, *options,
+            "survey", "serve", str(pairs_file), "--db", str(db), "--port", "0", *given, *options,
         )  # fmt: skip
         self.said: list[str] = []  # what it printed on stderr before it listened
         self.port = self._port()
