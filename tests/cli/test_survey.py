@@ -126,3 +126,35 @@ def test_a_sixteen_character_token_is_taken_and_not_printed(pairs_file: Path, tm
     finally:
         rest = server.kill()
     assert "sixteen-chars-ok" not in "".join(server.said) + rest
+
+
+@pytest.mark.parametrize("image", ["images/a\u0000b.png", "images/\ud800.png"])
+def test_a_nul_or_undecodable_image_path_exits_2_with_one_line(
+    image: str, pairs_file: Path, tmp_path: Path
+):
+    data = json.loads(pairs_file.read_text())
+    data["pairs"][0]["left"]["image"] = image
+    pairs_file.write_text(json.dumps(data))
+    done = idfra("survey", "serve", str(pairs_file), "--db", str(tmp_path / "v.sqlite"))
+    assert "pairs.0.left.image" in one_error_line(done)
+
+
+def test_identical_pairs_are_reported_and_left_out_unless_allowed(pairs_file: Path, tmp_path: Path):
+    pair = json.loads(pairs_file.read_text())["pairs"][0]
+    folder = pairs_file.parent
+    (folder / pair["right"]["image"]).write_bytes((folder / pair["left"]["image"]).read_bytes())
+    for options, served, kept in [
+        ((), 5, "left out (--allow-identical serves it)"),
+        (("--allow-identical",), 6, "served anyway (--allow-identical)"),
+    ]:
+        server = ServerProcess(pairs_file, tmp_path / f"v{served}.sqlite", *options)
+        try:
+            client = Client(server.port)
+            assert client.request("GET", "/healthz").body == {"pairs": served}
+            client.close()
+        finally:
+            server.kill()
+        warning = [line for line in server.said if line.startswith("warning:")]
+        assert warning == [
+            f"warning: pair {pair['id']!r} shows the same image on both sides; {kept}\n"
+        ]

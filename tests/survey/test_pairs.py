@@ -50,3 +50,66 @@ def test_images_are_keyed_by_content_not_by_path(pair_set):
     assert len(keys) == 2 * len(pair_set.pairs)
     assert all("/" not in key and "idfra" not in key and "bloxnet" not in key for key in keys)
     assert set(pair_set.images) == keys
+
+
+@pytest.mark.parametrize(
+    ("image", "message"),
+    [
+        ("images/a\x00b.png", r"pairs\.0\.left\.image: Value error, contains a NUL character"),
+        ("images/\ud800.png", r"pairs\.0\.left\.image: Input should be a valid string"),
+        ("images/\udcff.png", r"pairs\.0\.left\.image: Input should be a valid string"),
+    ],
+)
+def test_a_nul_or_undecodable_image_path_is_bad_input(pairs_file: Path, image: str, message: str):
+    edit_pairs(pairs_file, lambda p: p[0]["left"].update(image=image))
+    with pytest.raises(InputError, match=message):
+        load_pairs(pairs_file)
+
+
+@pytest.mark.parametrize("field", ["id", "target"])
+def test_a_lone_surrogate_in_a_pair_s_text_is_bad_input(pairs_file: Path, field: str):
+    edit_pairs(pairs_file, lambda p: p[2].update({field: "x\ud800"}))
+    with pytest.raises(InputError, match=rf"pairs\.2\.{field}"):
+        load_pairs(pairs_file)
+
+
+def test_a_pairs_file_that_is_not_utf8_or_nested_too_deeply_is_bad_input(tmp_path: Path):
+    (tmp_path / "p.json").write_bytes(b'{"pairs": "\xff"}')
+    with pytest.raises(InputError, match="not UTF-8 text"):
+        load_pairs(tmp_path / "p.json")
+    (tmp_path / "p.json").write_text("[" * 100_000)
+    with pytest.raises(InputError, match="nested too deeply"):
+        load_pairs(tmp_path / "p.json")
+
+
+def make_identical(pairs_file: Path, pair_index: int) -> str:
+    """Give pair ``pair_index`` the same picture on both sides; its id."""
+    pair = json.loads(pairs_file.read_text())["pairs"][pair_index]
+    folder = pairs_file.parent
+    (folder / pair["right"]["image"]).write_bytes((folder / pair["left"]["image"]).read_bytes())
+    return pair["id"]
+
+
+def test_a_pair_of_byte_identical_images_is_left_out_unless_allowed(pairs_file: Path):
+    same = make_identical(pairs_file, 3)
+    served = load_pairs(pairs_file)
+    assert served.identical == [same]
+    assert [p.id for p in served.pairs] == [
+        "giraffe-0",
+        "giraffe-1",
+        "house-0",
+        "shark-0",
+        "shark-1",
+    ]
+    assert len(served.images) == 10
+    kept = load_pairs(pairs_file, allow_identical=True)
+    assert kept.identical == [same]
+    assert len(kept.pairs) == 6 and len(kept.images) == 11  # the shared picture once
+
+
+def test_a_pairs_file_of_only_identical_pairs_is_bad_input(pairs_file: Path):
+    for n in range(6):
+        make_identical(pairs_file, n)
+    with pytest.raises(InputError, match="every pair shows the same image on both sides"):
+        load_pairs(pairs_file)
+    assert len(load_pairs(pairs_file, allow_identical=True).pairs) == 6

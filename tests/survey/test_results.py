@@ -65,6 +65,14 @@ def test_results_count_votes_per_target_and_overall(pairs_file: Path, tmp_path: 
     assert by_target["giraffe"]["win_rate"]["idfra"]["low"] == pytest.approx(low)
     assert by_target["giraffe"]["win_rate"]["idfra"]["high"] == pytest.approx(high)
     assert by_target["shark"]["votes"] == {"idfra": 0, "bloxnet": 0}
+    nothing = {"rate": 0.0, "low": 0.0, "high": 1.0}  # no vote: every rate is possible
+    assert by_target["shark"]["win_rate"] == {"idfra": nothing, "bloxnet": nothing}
+    assert by_target["house"]["win_rate"]["bloxnet"] == {
+        "rate": 1.0, "low": pytest.approx(0.2065493, abs=1e-7), "high": 1.0
+    }  # fmt: skip
+    assert by_target["house"]["win_rate"]["idfra"] == {
+        "rate": 0.0, "low": 0.0, "high": pytest.approx(0.7934507, abs=1e-7)
+    }  # fmt: skip
     assert results["overall"]["votes"] == {"idfra": 2, "bloxnet": 2}
     assert results["overall"]["win_rate"]["bloxnet"]["rate"] == 0.5
     rows = list(csv.DictReader(io.StringIO(text)))

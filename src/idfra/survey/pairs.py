@@ -30,18 +30,15 @@ IMAGE_SUFFIXES = {
 IMAGE_KEY_CHARS = 20  # hex digits of the content hash that names an image in URLs
 
 
-def _text(value: str) -> str:
-    """Text that can reach a file system, SQLite and a web page: UTF-8, no NUL."""
+def _no_nul(value: str) -> str:
+    """Text that can reach a file system and SQLite (pydantic itself refuses lone
+    surrogates: text that is not Unicode)."""
     if "\x00" in value:
         raise ValueError("contains a NUL character")
-    try:
-        value.encode("utf-8")
-    except UnicodeEncodeError:
-        raise ValueError("is not valid Unicode text (a lone surrogate)") from None
     return value
 
 
-Text = Annotated[str, AfterValidator(_text)]
+Text = Annotated[str, AfterValidator(_no_nul)]
 
 
 class Side(BaseModel):

@@ -94,7 +94,11 @@ def serving_warnings(host: str, settings: ServeSettings) -> list[str]:
 
 
 def pair_warnings(pairs: PairSet, settings: ServeSettings) -> list[str]:
-    kept = "served anyway (--allow-identical)" if settings.allow_identical else "left out"
+    kept = (
+        "served anyway (--allow-identical)"
+        if settings.allow_identical
+        else "left out (--allow-identical serves it)"
+    )
     return [
         f"warning: pair {pair_id!r} shows the same image on both sides; {kept}"
         for pair_id in pairs.identical
