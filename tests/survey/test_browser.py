@@ -82,3 +82,70 @@ def test_arrow_keys_vote_left_and_right(server, pair_set, browser):
         assert log.errors == []
     finally:
         page.context.close()
+
+
+def test_the_page_runs_under_its_policy_without_unsafe_inline(server, pair_set, browser):
+    context = browser.new_context()
+    page = context.new_page()
+    errors: list[str] = []
+    page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+    try:
+        response = page.goto(server.url + "/", wait_until="load")
+        policy = response.headers["content-security-policy"]
+        assert "'sha256-" in policy and "unsafe-inline" not in policy
+        page.click("#start")  # the inline script runs: it starts the survey
+        wait_for_pair(page, 1, len(pair_set.pairs))
+        assert page.locator(".choices").evaluate("e => getComputedStyle(e).display") == "grid"
+        assert errors == []  # no "Refused to execute inline script"
+    finally:
+        context.close()
+
+
+def test_another_origin_cannot_frame_the_survey(server, browser):
+    context = browser.new_context()
+    page = context.new_page()
+    try:
+        page.set_content(f'<iframe src="{server.url}/"></iframe>', wait_until="load")
+        frames = [f for f in page.frames if f != page.main_frame]
+        assert len(frames) == 1
+        assert frames[0].query_selector("#start") is None  # the page was not shown in it
+    finally:
+        context.close()
+
+
+def test_an_invitation_link_starts_the_survey_once(make_server, pair_set, browser):
+    server = make_server(invites=True)
+    (code,) = server.db.add_invites(1)
+    pages = []
+    try:
+        page, log = open_page(browser, f"{server.url}/?invite={code}")
+        pages.append(page)
+        assert page.locator("#invite").input_value() == code
+        assert page.url == server.url + "/"  # the code left the address bar
+        page.click("#start")
+        wait_for_pair(page, 1, len(pair_set.pairs))
+        assert log.errors == []
+        assert server.db.invite_counts() == (1, 1)
+        again, _ = open_page(browser, f"{server.url}/?invite={code}")
+        pages.append(again)
+        again.click("#start")
+        again.wait_for_function(
+            "() => document.getElementById('error').textContent.includes('already been used')"
+        )
+        assert again.locator("#survey").is_hidden()
+        blank, _ = open_page(browser, server.url + "/")
+        pages.append(blank)
+        assert blank.locator("#invite-row").is_visible()
+        blank.click("#start")
+        assert blank.locator("#error").inner_text() == "Please enter your invitation code."
+    finally:
+        for opened in pages:
+            opened.context.close()
+
+
+def test_without_invites_the_code_field_is_hidden(server, browser):
+    page, _ = open_page(browser, server.url + "/")
+    try:
+        assert page.locator("#invite-row").is_hidden()
+    finally:
+        page.context.close()
