@@ -6,6 +6,7 @@ import csv
 import io
 import json
 import socket
+import sqlite3
 import subprocess
 from pathlib import Path
 
@@ -158,3 +159,29 @@ def test_identical_pairs_are_reported_and_left_out_unless_allowed(pairs_file: Pa
         assert warning == [
             f"warning: pair {pair['id']!r} shows the same image on both sides; {kept}\n"
         ]
+
+
+def test_codes_made_while_serving_join_and_an_online_backup_holds_the_votes(
+    pairs_file: Path, tmp_path: Path
+):
+    db = tmp_path / "votes.sqlite"
+    server = ServerProcess(pairs_file, db, "--invites")
+    try:
+        made = idfra("survey", "invite", "--db", str(db), "--n", "2")
+        assert made.returncode == 0, made.stderr
+        codes = made.stdout.split()
+        client = Client(server.port)
+        participant = client.join(codes[0])
+        pair = client.next(participant).body["pair"]
+        assert client.vote(participant, pair, "left").status == 201
+        served = client.results().body
+        client.close()
+        backup = tmp_path / "backup.sqlite"
+        with sqlite3.connect(db) as source, sqlite3.connect(backup) as copy:
+            source.backup(copy)  # while the server holds the database open
+    finally:
+        server.kill()
+    assert "by invitation: 0 of 0 codes unused" in "".join(server.said)
+    offline = idfra("survey", "results", "--db", str(backup), "--json")
+    assert offline.returncode == 0, offline.stderr
+    assert json.loads(offline.stdout) == served and served["total_votes"] == 1

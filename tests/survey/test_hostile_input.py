@@ -7,6 +7,7 @@ from __future__ import annotations
 import http.client
 import json
 import os
+import socket
 from pathlib import Path
 
 import pytest
@@ -109,6 +110,13 @@ def test_no_hostile_request_leaves_a_traceback_in_the_log(tmp_path: Path):
         for path in HOSTILE_QUERIES:
             statuses.append(client.request("GET", path).status)
         client.close()
+        for _ in range(3):  # a client that leaves halfway through its body
+            with socket.create_connection(("127.0.0.1", server.port), timeout=5) as sock:
+                sock.sendall(
+                    b"POST /api/votes HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+                    b"Content-Length: 100\r\n\r\n{"
+                )
+        assert Client(server.port).request("GET", "/healthz").status == 200
     finally:
         log = server.kill()
     assert all(400 <= status < 500 for status in statuses), statuses

@@ -13,6 +13,7 @@ import asyncio
 import json
 import time
 
+from starlette.requests import ClientDisconnect
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 
@@ -98,6 +99,8 @@ class BodyCap:
 
         try:
             await self.app(scope, capped_receive, watched_send)
+        except ClientDisconnect:
+            return  # the client left before its body was in: nobody to answer
         except _Refused as refused:
             if started:  # the app answered before reading all of its body: nothing to add
                 return

@@ -152,10 +152,10 @@ def serve(
     bound_port = sock.getsockname()[1]
     for line in pair_warnings(pairs, settings) + serving_warnings(host, settings):
         say(line)
-    say(f"survey of {len(pairs.pairs)} pairs at http://{host}:{bound_port}/ (votes in {db_path})")
     if settings.invites:
         made, used = db.invite_counts()
         say(f"by invitation: {made - used} of {made} codes unused (idfra survey invite adds more)")
+    say(f"survey of {len(pairs.pairs)} pairs at http://{host}:{bound_port}/ (votes in {db_path})")
     if admin_token is None:
         say(f"admin token for /api/results: {token}")
     try:
