@@ -114,3 +114,56 @@ def test_forget_removes_a_lesson_and_its_evidence(tmp_path: Path) -> None:
 def test_default_path_follows_the_environment(tmp_path: Path) -> None:
     assert default_lessons_path() == Path(os.environ["IDFRA_LESSONS"])
     assert not str(default_lessons_path()).startswith(str(Path.home() / ".idfra"))
+
+
+def test_evidence_keeps_the_newest_50_and_the_count_every_iteration(tmp_path: Path) -> None:
+    store = LessonStore(tmp_path / "l.sqlite")
+    for i in range(53):
+        assert store.record([_observation("k", "r", i)]) == 1
+    (lesson,) = store.lessons()
+    shown = store.get(lesson.id)
+    assert lesson.count == 53 and shown is not None
+    assert [e.iteration for e in shown.evidence] == list(range(3, 53))
+    assert store.record([]) == 0
+
+
+def test_avoided_placements_are_placement_kinds_seen_at_least_twice(tmp_path: Path) -> None:
+    store = LessonStore(tmp_path / "l.sqlite")
+    missing = Observation("missing|x", "missing", "t", "p-missing", (),
+                          Evidence("giraffe", "r", 0, 0, "b", "missing"))  # fmt: skip
+    for i in range(3):
+        store.record([_observation("thrice", "r", i), missing])
+    store.record([_observation("twice", "r", 0)])
+    store.record([_observation("twice", "r", 1)])
+    store.record([_observation("once", "r", 0)])
+    assert store.avoided_placements() == {"thrice", "twice"}
+    assert store.avoided_placements(min_count=3) == {"thrice"}
+    assert [(x.key, x.count) for x in store.lessons()] == [
+        ("thrice", 3), ("missing|x", 3), ("twice", 2), ("once", 1),
+    ]  # fmt: skip
+
+
+def test_export_and_forget_all_name_every_lesson(tmp_path: Path) -> None:
+    store = LessonStore(tmp_path / "l.sqlite")
+    store.record([_observation("a", "r", 4)])
+    exported = store.export()
+    assert exported["path"] == str(tmp_path / "l.sqlite") and exported["schema_version"] == 1
+    (lesson,) = exported["lessons"]
+    assert lesson["key"] == "a" and lesson["block_types"] == ["25x25x50-cuboid"]
+    assert lesson["blocksets"] == ["giraffe"] and lesson["count"] == 1
+    (proof,) = lesson["evidence"]
+    assert {k: v for k, v in proof.items() if k != "seen"} == {
+        "blockset": "giraffe", "run": "r", "iteration": 4, "block": 0, "block_name": "neck",
+        "event": "toppled",
+    }  # fmt: skip
+    store.record([_observation("b", "r", 0)])
+    assert store.forget_all() == 2 and store.lessons() == []
+
+
+def test_a_database_of_a_newer_schema_is_set_aside(tmp_path: Path) -> None:
+    path = tmp_path / "l.sqlite"
+    with sqlite3.connect(path) as raw:
+        raw.execute("PRAGMA user_version=7")
+    warnings: list[str] = []
+    LessonStore(path, warn=warnings.append).close()
+    assert len(warnings) == 1 and "schema version 7, expected 1" in warnings[0]
