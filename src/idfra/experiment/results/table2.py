@@ -11,11 +11,14 @@ import io
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from idfra.experiment.results.designs import Design
 from idfra.experiment.spec import target_key
 from idfra.storage import write_bytes_atomic
+
+if TYPE_CHECKING:
+    from idfra.sim.trials import TrialsResult
 
 CSV_FILE = "table2.csv"
 MD_FILE = "table2.md"
@@ -45,7 +48,7 @@ def feasibility(
 
     wanted = [target_key(t) for t in targets]
     methods = list(dict.fromkeys(d.method for d in designs))
-    rows: list[dict[str, Any]] = []
+    built: list[tuple[str, str, list[TrialsResult]]] = []
     for method in methods:
         for key in wanted:
             mine = [d for d in designs if d.method == method and target_key(d.target) == key]
@@ -63,32 +66,39 @@ def feasibility(
                         workers=workers,
                     )
                 )
-            rows.append(
-                {
-                    "method": method,
-                    "target": mine[0].target,
-                    "blocks_correct_pct": round(
-                        sum(r.blocks_correct_pct for r in results) / len(results), 2
-                    ),
-                    "success_pct": round(sum(r.success_pct for r in results) / len(results), 2),
-                    "trials": sum(r.trials for r in results),
-                }
-            )
+            built.append((method, mine[0].target, results))
+    return table_of(built)
+
+
+def table_of(built: Sequence[tuple[str, str, Sequence[TrialsResult]]]) -> Table2:
+    """The rows (method, target, its runs' builds averaged) and one mean row per method."""
+    rows: list[dict[str, Any]] = []
+    for method, target, results in built:
+        rows.append(
+            {
+                "method": method,
+                "target": target,
+                "blocks_correct_pct": round(
+                    sum(r.blocks_correct_pct for r in results) / len(results), 2
+                ),
+                "success_pct": round(sum(r.success_pct for r in results) / len(results), 2),
+                "trials": sum(r.trials for r in results),
+            }
+        )
     means = []
-    for method in methods:
+    for method in dict.fromkeys(method for method, _, _ in built):
         own = [r for r in rows if r["method"] == method]
-        if own:
-            means.append(
-                {
-                    "method": method,
-                    "target": MEAN,
-                    "blocks_correct_pct": round(
-                        sum(r["blocks_correct_pct"] for r in own) / len(own), 2
-                    ),
-                    "success_pct": round(sum(r["success_pct"] for r in own) / len(own), 2),
-                    "trials": sum(r["trials"] for r in own),
-                }
-            )
+        means.append(
+            {
+                "method": method,
+                "target": MEAN,
+                "blocks_correct_pct": round(
+                    sum(r["blocks_correct_pct"] for r in own) / len(own), 2
+                ),
+                "success_pct": round(sum(r["success_pct"] for r in own) / len(own), 2),
+                "trials": sum(r["trials"] for r in own),
+            }
+        )
     return Table2(rows=rows, means=means)
 
 
