@@ -95,3 +95,20 @@ def test_a_yawed_block_plans_its_footprint_box_and_spans_from_its_centre():
     assert post.extents == pytest.approx((40, 20, 60))
     assert post.span(0) == pytest.approx((80, 120)) and post.span(1) == pytest.approx((40, 60))
     assert (post.bottom, post.top) == pytest.approx((0, 60))
+
+
+def test_a_square_post_and_a_slab_tip_by_the_angle_over_the_right_side():
+    square = {"name": "post", "shape": "cuboid", "dimensions": [20, 20, 60], "position": [0, 0]}
+    plan = AssemblyPlan.model_validate({"blocks": [square]})
+    (post,) = poses_from_build(plan, [outcome(0, "post", (0, 0, 30), (0, 0, 30), turned_rad=0.5)])
+    c, s = math.cos(0.5), math.sin(0.5)
+    assert post.extents == pytest.approx((20 * c + 60 * s, 20, 60 * c + 20 * s))
+    (slab,) = poses_from_build(_slab(), [outcome(0, "slab", (0, 0, 5), (0, 0, 5), turned_rad=0.5)])
+    assert slab.extents == pytest.approx((60, 20 * c + 10 * s, 10 * c + 20 * s))
+
+
+def test_an_outcome_without_an_index_is_left_out():
+    class Report:
+        final_mm = (0.0, 0.0, 30.0)
+
+    assert poses_from_build(_post(), [Report()]) == []

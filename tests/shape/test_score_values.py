@@ -331,3 +331,24 @@ def test_free_blocks_that_fit_are_offered_for_an_absent_optional_part_most_plent
     assert suggestions(result, SPEC, "stool", free=[(post, 0), (cube, 5)]) == []
     with_back = score_shape(SPEC, [*legs(), seat(), box("back", (0, 0, 55), (10, 20, 30))])
     assert suggestions(with_back, SPEC, "stool", free=[(post, 2)]) == []
+
+
+@pytest.mark.parametrize("order", [(0, 1, 2), (1, 0, 2), (2, 1, 0)])
+@pytest.mark.parametrize(
+    ("sides", "fit", "ok"),
+    [
+        ((31, 20, 20), "small", False),  # one side too long, whichever it is
+        ((30, 14, 20), "small", False),  # one side more than twice the thinnest
+        ((20, 9, 20), "small", False),
+        ((30, 20, 20), "small", True),
+    ],
+)
+def test_a_small_block_is_small_whichever_way_it_is_turned(order, sides, fit, ok):
+    extents = tuple(float(sides[i]) for i in order)
+    assert fits(block_type(extents), fit) is ok
+
+
+@pytest.mark.parametrize("extents", [(30, 25, 25), (25, 30, 25), (25, 25, 30), (25, 20, 25)])
+def test_a_cuboid_with_one_different_side_is_not_a_cube(extents):
+    x, y, z = extents
+    assert block_noun(block_type(extents), 1) == f"{x}x{y}x{z} block"
