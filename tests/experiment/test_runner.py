@@ -14,8 +14,12 @@ from idfra.experiment.tasks import TaskOutcome
 class ScriptedBackend:
     """Outcomes per task key, one per attempt, in order."""
 
-    def __init__(self, script: dict[str, list[str]]) -> None:
+    def __init__(
+        self, script: dict[str, list[str]], *, capacity: int = 64, cost_usd: float = 0.25
+    ) -> None:
         self.script = script
+        self.slots = capacity
+        self.cost_usd = cost_usd
         self.queue: list[Submission] = []
         self.attempts: list[tuple[str, int]] = []
         self.closed = False
@@ -30,10 +34,14 @@ class ScriptedBackend:
         self.attempts.append((submission.task.key, submission.attempt))
         status = self.script[submission.task.key].pop(0)
         error = None if status == "completed" else f"boom {submission.attempt}"
-        return submission, TaskOutcome(status, 1.5, "host-a", 42, 0.25, error)  # type: ignore[arg-type]
+        outcome = TaskOutcome(status, 1.5, "host-a", 42, self.cost_usd, error, node_id="n1")  # type: ignore[arg-type]
+        return submission, outcome
 
     def pending(self) -> int:
         return len(self.queue)
+
+    def capacity(self) -> int:
+        return self.slots
 
     def close(self) -> None:
         self.closed = True
@@ -69,7 +77,7 @@ def test_a_failed_task_is_retried_once_then_recorded_and_the_rest_goes_on(tmp_pa
     assert saved == record.model_dump(mode="json")
     idfra, bloxnet = saved["tasks"]
     assert idfra["status"] == "completed" and idfra["attempts"] == 2 and idfra["error"] is None
-    assert idfra["worker"] == {"host": "host-a", "pid": 42, "max_rss_mb": None}
+    assert idfra["worker"] == {"host": "host-a", "pid": 42, "max_rss_mb": None, "node_id": "n1"}
     assert idfra["cost_usd"] == 0.25
     assert idfra["run_dir"] == "runs/idfra/giraffe/0" and idfra["seconds"] == 1.5
     assert bloxnet["status"] == "failed" and bloxnet["error"] == "boom 2"
@@ -100,3 +108,62 @@ def test_address_forms_are_checked_before_anything_starts():
         check_address(good)
     with pytest.raises(InputError, match=r"--address must be auto, ray://HOST:PORT"):
         check_address("ray:/head")
+
+
+def test_the_cost_guard_starts_no_task_once_spend_and_in_flight_estimates_reach_the_cap(
+    tmp_path: Path,
+):
+    import pytest
+
+    from idfra.experiment.budget import BudgetReached, task_estimates_usd
+
+    body = {"targets": ["giraffe", "house"], "methods": ["idfra"], "runs": 2, "agent": "llm",
+            "base_url": "http://127.0.0.1:9/v1", "model": "gpt-4o", "idfra": {"iterations": 2}}  # fmt: skip
+    each = task_estimates_usd(parse_spec(body))["idfra"]
+    assert each > 0
+    keys = ["idfra/giraffe/0", "idfra/giraffe/1", "idfra/house/0", "idfra/house/1"]
+    # every task costs its estimate; two run at once; the cap is 2.5 tasks' worth:
+    # 1 starts (0 + 0), 2 starts (0 + 1 in flight), 1 ends, 3 starts (1 spent + 1 in flight),
+    # 2 ends; 4 waits (2 spent + 1 in flight = 3 >= 2.5); 3 ends: 3 spent, 4 never starts
+    backend = ScriptedBackend({k: ["completed"] for k in keys}, capacity=2, cost_usd=each)
+    capped = parse_spec({**body, "max_cost_usd": 2.5 * each})
+    with pytest.raises(BudgetReached, match=r"1 of 4 tasks not started; raise max_cost_usd"):
+        run_experiment(capped, tmp_path, backend=backend)  # type: ignore[arg-type]
+    assert backend.attempts == [(k, 1) for k in keys[:3]] and backend.closed
+    saved = json.loads((tmp_path / "experiment.json").read_text())
+    assert [t["status"] for t in saved["tasks"]] == ["completed"] * 3 + ["pending"]
+    assert saved["spec"]["max_cost_usd"] == 2.5 * each
+    # a higher cap resumes the same experiment: only the held-back task runs (the scripted
+    # tasks left no run directories: they are made here, as a real worker would have)
+    from idfra.experiment import plan_tasks
+    from tests.experiment.helpers import idfra_run
+
+    for task in plan_tasks(capped)[:3]:
+        idfra_run(task.run_dir(tmp_path), task.target, task.blocks, [(0, True, True)])
+    again = ScriptedBackend({k: ["completed"] for k in keys}, capacity=2, cost_usd=each)
+    record = run_experiment(
+        parse_spec({**body, "max_cost_usd": 10 * each}), tmp_path, backend=again  # type: ignore[arg-type]
+    )
+    assert again.attempts == [(keys[3], 1)]
+    assert [t.status for t in record.tasks] == ["completed"] * 4
+    assert json.loads((tmp_path / "experiment.json").read_text())["spec"]["max_cost_usd"] == (
+        10 * each
+    )
+    # without a cap every task starts at once
+    free = ScriptedBackend({k: ["completed"] for k in keys}, capacity=2, cost_usd=each)
+    run_experiment(parse_spec(body), tmp_path / "free", backend=free)  # type: ignore[arg-type]
+    assert free.attempts == [(k, 1) for k in keys]
+
+
+def test_the_task_estimates_split_the_spec_estimate_by_method():
+    from idfra.experiment import estimate
+    from idfra.experiment.budget import task_estimates_usd
+
+    spec = parse_spec({"targets": ["giraffe", "house"], "runs": 3, "agent": "llm",
+                       "base_url": "http://127.0.0.1:9/v1", "model": "gpt-4o"})  # fmt: skip
+    each = task_estimates_usd(spec)
+    total = estimate(spec, evaluator=False).cost_usd
+    assert each["idfra"] > 0 and each["bloxnet"] > 0
+    assert round(6 * (each["idfra"] + each["bloxnet"]), 2) == total
+    offline = task_estimates_usd(parse_spec({"targets": ["giraffe"], "agent": "offline"}))
+    assert offline == {"idfra": 0.0, "bloxnet": 0.0}

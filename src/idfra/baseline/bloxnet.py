@@ -154,10 +154,21 @@ class BloxNet:
         return self.root / "candidates" / f"{index:02d}"
 
     def run(
-        self, candidates: int, corrections: int
+        self, candidates: int, corrections: int, *, parallel: int = 1
     ) -> tuple[list[CandidateResult], int | None, str]:
-        """Every candidate, then the selection: (results, selected index or None, reason)."""
-        results = [self.candidate(k, corrections) for k in range(candidates)]
+        """Every candidate, then the selection: (results, selected index or None, reason).
+
+        ``parallel`` candidates are worked on at once, in threads (each has its own designer,
+        folder and simulator; a shared LLM client is thread-safe): a model-bound run waits for
+        several answers at a time. The results are in candidate order either way.
+        """
+        if parallel > 1 and candidates > 1:
+            from concurrent.futures import ThreadPoolExecutor
+
+            with ThreadPoolExecutor(max_workers=min(parallel, candidates)) as pool:
+                results = list(pool.map(lambda k: self.candidate(k, corrections), range(candidates)))
+        else:
+            results = [self.candidate(k, corrections) for k in range(candidates)]
         designed = [r for r in results if r.plan is not None and r.report is not None]
         if not designed:
             return results, None, "no candidate produced a design"

@@ -1,12 +1,17 @@
 """Where tasks run: in this process (``--workers 1``), or as Ray tasks on a local Ray with K
-CPUs (``--workers K``) or on an existing cluster (``--address auto|ray://HOST:10001``).
+CPUs (``--workers K``) or on an existing cluster (``--address auto|HOST:PORT|ray://HOST:10001``).
 
-A backend takes task submissions and hands back outcomes in the order they finish.
+A backend takes task submissions and hands back outcomes in the order they finish; its
+``capacity()`` is how many tasks it runs at once. An offline task takes one CPU. A task of
+``agent = "llm"`` mostly waits for answers, so it takes a fraction of a CPU: as many tasks run at
+once as ``max_concurrent_requests`` (or as CPUs, if more), and the request limiter is the only
+bound on the requests in flight.
 """
 
 from __future__ import annotations
 
 import logging
+import math
 import os
 import time
 from dataclasses import dataclass
@@ -22,6 +27,9 @@ RAY_BIND_ADDRESS = "127.0.0.1"  # a local Ray listens on loopback only
 # binds every server to it (else it swaps 127.0.0.1 for the host's address and listens on all)
 RAY_SINGLE_MACHINE_ENV = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"
 SLOTS_DIR = ".request-slots"
+OFFLINE_TASK_CPUS = 1.0  # an offline task computes all the time
+RAY_RESOURCE_UNITS = 10_000  # Ray counts fractional resources in 1/10000ths
+LOOPBACK_HOSTS = ("127.0.0.1", "localhost", "::1", "[::1]")
 
 
 @dataclass(frozen=True)
@@ -39,6 +47,8 @@ class Backend(Protocol):
     def next_finished(self) -> tuple[Submission, TaskOutcome]: ...
 
     def pending(self) -> int: ...
+
+    def capacity(self) -> int: ...
 
     def close(self) -> None: ...
 
@@ -63,16 +73,21 @@ class InProcessBackend:
     def pending(self) -> int:
         return len(self._queue)
 
+    def capacity(self) -> int:
+        return 1
+
     def close(self) -> None:
         self._queue.clear()
 
 
 class RayBackend:
-    """Ray tasks, one CPU each. Starts (and stops) a local Ray, or joins a cluster.
+    """Ray tasks, one CPU each (a fraction for LLM tasks). Starts (and stops) a local Ray, or
+    joins a cluster.
 
     Args:
         workers: CPUs of the local Ray (ignored with ``address``).
-        address: "auto" or "ray://host:10001" to join a running cluster.
+        address: "auto" (RAY_ADDRESS, else the cluster started last on this machine),
+            "HOST:PORT" or "ray://host:10001" to join a running cluster.
     """
 
     def __init__(
@@ -84,7 +99,7 @@ class RayBackend:
         workers: int,
         address: str | None,
     ) -> None:
-        if address is None:
+        if address is None or _on_this_machine(address):
             _single_machine_ray()
         try:
             import ray
@@ -114,9 +129,19 @@ class RayBackend:
         if address is None:
             self.limiter: RequestLimiter = FileSlots(root / SLOTS_DIR, max_requests)
         else:  # workers on other hosts share no disk: an actor counts the slots
-            counter = ray.remote(num_cpus=0)(SlotCounter).remote(max_requests)
+            from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
+
+            # on the driver's node: a lost worker node must not take the count with it
+            here = NodeAffinitySchedulingStrategy(
+                ray.get_runtime_context().get_node_id(), soft=True
+            )
+            actor: Any = ray.remote(num_cpus=0)(SlotCounter)
+            counter = actor.options(scheduling_strategy=here).remote(max_requests)
             self.limiter = ActorSlots(counter)
-        self._remote: Any = ray.remote(num_cpus=1, max_retries=0)(_ray_task)
+        cpus = float(ray.cluster_resources().get("CPU", 0.0)) if address else float(workers)
+        self.task_cpus = task_cpus(settings.agent, cpus, max_requests)
+        self._cpus = cpus
+        self._remote: Any = ray.remote(num_cpus=self.task_cpus, max_retries=0)(_ray_task)
         self._running: dict[Any, Submission] = {}
 
     def submit(self, submission: Submission) -> None:
@@ -134,6 +159,7 @@ class RayBackend:
         except Exception as exc:  # the worker died (killed, out of memory): a failed attempt
             outcome = TaskOutcome(
                 status="failed",
+                node_id=None,
                 seconds=0.0,
                 host="?",
                 pid=0,
@@ -145,6 +171,15 @@ class RayBackend:
     def pending(self) -> int:
         return len(self._running)
 
+    def capacity(self) -> int:
+        """Tasks that fit the cluster's CPUs now (nodes come and go), at least one."""
+        import ray
+
+        cpus = (
+            float(ray.cluster_resources().get("CPU", 0.0)) if not self._owns_cluster else self._cpus
+        )
+        return max(1, int(cpus / self.task_cpus + 1e-9))
+
     def close(self) -> None:
         import ray
 
@@ -152,6 +187,23 @@ class RayBackend:
             ray.cancel(ref, force=True)
         self._running.clear()
         ray.shutdown()
+
+
+def task_cpus(agent: str, cpus: float, max_requests: int) -> float:
+    """The CPUs one task asks Ray for: one offline; an LLM task a share small enough that
+    ``max_requests`` tasks (or one per CPU, if more) run at once."""
+    if agent != "llm" or cpus <= 0:
+        return OFFLINE_TASK_CPUS
+    share = math.floor(RAY_RESOURCE_UNITS * cpus / max(max_requests, cpus)) / RAY_RESOURCE_UNITS
+    return min(OFFLINE_TASK_CPUS, max(share, 1 / RAY_RESOURCE_UNITS))
+
+
+def _on_this_machine(address: str) -> bool:
+    """Whether ``--address`` (or RAY_ADDRESS, for "auto") names a cluster on loopback."""
+    if address == "auto":
+        address = os.environ.get("RAY_ADDRESS", "")
+    host = address.removeprefix("ray://").rsplit(":", 1)[0]
+    return host in LOOPBACK_HOSTS
 
 
 def _single_machine_ray() -> None:
@@ -167,8 +219,13 @@ def _single_machine_ray() -> None:
 def _ray_task(
     task: Task, settings: TaskSettings, root: str, limiter: RequestLimiter
 ) -> TaskOutcome:
+    import dataclasses
+
+    import ray
+
     os.environ.setdefault("PYTHONHASHSEED", "0")
-    return execute_task(task, settings, Path(root), limiter)
+    outcome = execute_task(task, settings, Path(root), limiter)
+    return dataclasses.replace(outcome, node_id=ray.get_runtime_context().get_node_id())
 
 
 def open_backend(

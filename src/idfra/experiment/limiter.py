@@ -4,6 +4,10 @@
 holds an exclusive ``flock`` on one of them. It works across threads, processes and Ray
 workers of one host, with or without Ray. `ActorSlots` does the same through a Ray actor,
 for a cluster whose workers share no disk. Both are picklable, so a task carries its limiter.
+
+Both also pause everyone at once: a request that the server answers with 429 and Retry-After
+calls ``pause(seconds)`` on the slot it held, and no slot is handed out to any worker until
+that time has passed (the retrying worker waits the same time in its own backoff).
 """
 
 from __future__ import annotations
@@ -22,6 +26,37 @@ from idfra.storage import make_dirs
 
 SLOT_WAIT_MAX_S = 900.0  # a request that finds no free slot this long fails (never hangs)
 SLOT_POLL_S = 0.02
+PAUSE_FILE = "paused-until"  # FileSlots: the wall-clock time no request may start before
+
+
+def _sleep_until_resumed(paused_until: float, deadline: float) -> None:
+    """Wait out a shared pause, but no longer than the caller's deadline allows."""
+    wait = min(paused_until, time.time() + max(0.0, deadline - time.monotonic())) - time.time()
+    if wait > 0:
+        time.sleep(wait)
+
+
+@dataclass
+class FileHold:
+    """One held FileSlots slot: its index, and the way to pause every holder's next request."""
+
+    directory: Path
+    index: int
+
+    def pause(self, seconds: float) -> None:
+        """No slot of this directory is handed out for ``seconds`` (a longer pause stays)."""
+        from idfra.storage import write_bytes_atomic
+
+        until = time.time() + seconds
+        if until > _read_pause(self.directory):
+            write_bytes_atomic(self.directory / PAUSE_FILE, f"{until:.6f}".encode())
+
+
+def _read_pause(directory: Path) -> float:
+    try:
+        return float((directory / PAUSE_FILE).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return 0.0
 
 
 class RequestLimiter(Protocol):
@@ -43,13 +78,14 @@ class FileSlots:
             raise ValueError(f"FileSlots needs count >= 1, got {self.count}")
 
     @contextmanager
-    def slot(self) -> Iterator[int]:
-        """Hold one slot (its index) until the block ends."""
+    def slot(self) -> Iterator[FileHold]:
+        """Hold one slot until the block ends (after any shared pause has passed)."""
         directory = Path(self.directory)
         make_dirs(directory)
         deadline = time.monotonic() + self.wait_max_s
         start = os.getpid() % self.count  # spread first tries over the slots
         while True:
+            _sleep_until_resumed(_read_pause(directory), deadline)
             for offset in range(self.count):
                 index = (start + offset) % self.count
                 fd = os.open(directory / f"slot-{index}.lock", os.O_RDWR | os.O_CREAT, 0o600)
@@ -59,7 +95,7 @@ class FileSlots:
                     os.close(fd)
                     continue
                 try:
-                    yield index
+                    yield FileHold(directory, index)
                 finally:
                     fcntl.flock(fd, fcntl.LOCK_UN)
                     os.close(fd)
@@ -73,15 +109,20 @@ class FileSlots:
 
 
 class SlotCounter:
-    """The state of `ActorSlots`: the body of a Ray actor (plain methods, no Ray here)."""
+    """The state of `ActorSlots`: the body of a Ray actor (plain methods, no Ray here).
+
+    ``wait_acquire`` waits inside the actor (an async actor), so a waiting request costs one
+    call, not one per poll.
+    """
 
     def __init__(self, count: int) -> None:
         self.count = count
         self.held = 0
         self.most_held = 0
+        self.paused_until = 0.0  # wall-clock time
 
     def acquire(self) -> bool:
-        if self.held >= self.count:
+        if self.held >= self.count or time.time() < self.paused_until:
             return False
         self.held += 1
         self.most_held = max(self.most_held, self.held)
@@ -93,6 +134,30 @@ class SlotCounter:
     def peak(self) -> int:
         return self.most_held
 
+    def pause(self, seconds: float) -> None:
+        self.paused_until = max(self.paused_until, time.time() + seconds)
+
+    async def wait_acquire(self, wait_s: float) -> bool:
+        """A slot within ``wait_s`` (True), else False."""
+        import asyncio
+
+        deadline = time.monotonic() + wait_s
+        while not self.acquire():
+            if time.monotonic() > deadline:
+                return False
+            await asyncio.sleep(SLOT_POLL_S)
+        return True
+
+
+@dataclass(frozen=True)
+class ActorHold:
+    """One held ActorSlots slot."""
+
+    actor: Any
+
+    def pause(self, seconds: float) -> None:
+        self.actor.pause.remote(seconds)
+
 
 @dataclass(frozen=True)
 class ActorSlots:
@@ -102,15 +167,12 @@ class ActorSlots:
     wait_max_s: float = SLOT_WAIT_MAX_S
 
     @contextmanager
-    def slot(self) -> Iterator[None]:
+    def slot(self) -> Iterator[ActorHold]:
         import ray
 
-        deadline = time.monotonic() + self.wait_max_s
-        while not ray.get(self.actor.acquire.remote()):
-            if time.monotonic() > deadline:
-                raise LLMError(f"no model request slot free within {self.wait_max_s:g} s")
-            time.sleep(SLOT_POLL_S)
+        if not ray.get(self.actor.wait_acquire.remote(self.wait_max_s)):
+            raise LLMError(f"no model request slot free within {self.wait_max_s:g} s")
         try:
-            yield
+            yield ActorHold(self.actor)
         finally:
             self.actor.release.remote()

@@ -20,6 +20,7 @@ class WorkerInfo(BaseModel):
     host: str
     pid: int
     max_rss_mb: float | None = None  # the worker's peak resident memory after the task
+    node_id: str | None = None  # the Ray node that ran the task (None: no Ray)
 
 
 class TaskRecord(BaseModel):

@@ -13,6 +13,7 @@ from typing import Any
 
 from idfra.errors import InputError
 from idfra.experiment.backends import Backend, Submission, open_backend
+from idfra.experiment.budget import BudgetReached, CostGuard
 from idfra.experiment.record import (
     RECORD_FILE,
     ExperimentRecord,
@@ -27,6 +28,7 @@ from idfra.experiment.tasks import Task, TaskOutcome, TaskSettings, is_complete,
 from idfra.storage import make_dirs
 
 MAX_ATTEMPTS = 2  # a failed task is retried once
+RESUMABLE_KEYS = frozenset({"max_cost_usd"})  # a rerun may change these and still resume
 
 
 def prepare_record(spec: ExperimentSpec, root: Path) -> ExperimentRecord:
@@ -40,15 +42,17 @@ def prepare_record(spec: ExperimentSpec, root: Path) -> ExperimentRecord:
     if not (root / RECORD_FILE).is_file():
         return ExperimentRecord(spec=spec_json(spec), tasks=fresh)
     record = load_record(root)
-    if record.spec != spec_json(spec):
-        changed = sorted(
-            k for k in {*record.spec, *spec_json(spec)}
-            if record.spec.get(k) != spec_json(spec).get(k)
-        )  # fmt: skip
+    wanted = spec_json(spec)
+    changed = sorted(
+        k for k in {*record.spec, *wanted}
+        if k not in RESUMABLE_KEYS and record.spec.get(k) != wanted.get(k)
+    )  # fmt: skip
+    if changed:
         raise InputError(
             f"{root}: holds an experiment of another spec (differs in: {', '.join(changed)}); "
             "rerun with the same spec or choose another --out"
         )
+    record.spec = wanted  # a new cost cap is the one recorded
     known = {t.run_dir: t for t in record.tasks}
     record.tasks = [known.get(t.run_dir, t) for t in fresh]
     return record
@@ -119,10 +123,13 @@ def run_experiment(
 ) -> ExperimentRecord:
     """Every task of ``spec`` into ``root``; returns the final record.
 
-    ``backend`` replaces the one ``workers`` and ``address`` choose (tests script outcomes).
+    At most ``backend.capacity()`` tasks are in flight, and none starts while the cost guard
+    (``max_cost_usd``) holds it back. ``backend`` replaces the one ``workers`` and ``address``
+    choose (tests script outcomes).
 
     Raises:
         InputError: the directory holds another spec; bad ``--workers`` / ``--address``.
+        BudgetReached: the cost guard held back tasks (the record says which are pending).
     """
     root = Path(root)
     make_dirs(root)
@@ -153,16 +160,28 @@ def run_experiment(
     )
     if backend.started_s:
         say(f"ray: started in {backend.started_s:.1f} s")
+    guard = CostGuard.of(spec)
+    queue = [Submission(task, 1) for task in todo]
+    running: list[Task] = []
     sink.start(len(tasks), done)
     try:
-        for task in todo:
-            backend.submit(Submission(task, 1))
-        while backend.pending():
+        while queue or running:
+            while queue and len(running) < backend.capacity():
+                if not guard.allows(
+                    _spent_usd(record), _in_flight_usd(guard, record, running, root)
+                ):
+                    break
+                submission = queue.pop(0)
+                backend.submit(submission)
+                running.append(submission.task)
+            if not running:
+                break  # the cost guard holds back what is left
             submission, outcome = backend.next_finished()
+            running.remove(submission.task)
             line = _record_outcome(record.find(submission.task, root), submission, outcome)
             if outcome.status == "failed" and submission.attempt < MAX_ATTEMPTS:
                 sink.finished(f"{line}: retrying")
-                backend.submit(Submission(submission.task, submission.attempt + 1))
+                queue.insert(0, Submission(submission.task, submission.attempt + 1))
             else:
                 sink.finished(line)
                 sink.advance()
@@ -170,13 +189,31 @@ def run_experiment(
     finally:
         sink.stop()
         backend.close()
+    if queue:
+        raise BudgetReached(
+            f"{root}: max_cost_usd ${spec.max_cost_usd:g} reached (${_spent_usd(record):.4f} "
+            f"recorded): {len(queue)} of {len(tasks)} tasks not started; raise max_cost_usd "
+            "in the spec and rerun the command to go on"
+        )
     return record
+
+
+def _spent_usd(record: ExperimentRecord) -> float:
+    return sum(t.cost_usd for t in record.tasks)
+
+
+def _in_flight_usd(
+    guard: CostGuard, record: ExperimentRecord, running: list[Task], root: Path
+) -> float:
+    return guard.in_flight_usd([(t.method, record.find(t, root).cost_usd) for t in running])
 
 
 def _record_outcome(entry: TaskRecord, submission: Submission, outcome: TaskOutcome) -> str:
     entry.status = outcome.status
     entry.seconds = outcome.seconds
-    entry.worker = WorkerInfo(host=outcome.host, pid=outcome.pid, max_rss_mb=outcome.max_rss_mb)
+    entry.worker = WorkerInfo(
+        host=outcome.host, pid=outcome.pid, max_rss_mb=outcome.max_rss_mb, node_id=outcome.node_id
+    )
     entry.cost_usd = outcome.cost_usd
     entry.attempts = submission.attempt
     entry.error = outcome.error

@@ -142,6 +142,7 @@ class ExperimentSpec(_Section):
     model: str = DEFAULT_MODEL
     base_url: str | None = None
     max_concurrent_requests: int = Field(default=DEFAULT_MAX_CONCURRENT_REQUESTS, ge=1, le=256)
+    max_cost_usd: float | None = Field(default=None, gt=0)  # the cost guard; None: no cap
     # frozen sections: one default instance is safe to share
     idfra: IdfraSettings = IdfraSettings()
     bloxnet: BloxnetSettings = BloxnetSettings()

@@ -124,6 +124,7 @@ class TaskOutcome:
     cost_usd: float
     error: str | None = None
     max_rss_mb: float | None = None  # the worker process's peak resident memory so far
+    node_id: str | None = None  # the Ray node it ran on (None: no Ray)
 
 
 def execute_task(
@@ -253,7 +254,9 @@ def _run_bloxnet(
             rater=None,
             root=folder,
         )
-    results, selected, reason = run.run(settings.candidates, settings.corrections)
+    # an LLM run waits on answers: its candidates are asked for at once (the limiter bounds it)
+    parallel = settings.candidates if settings.agent == "llm" else 1
+    results, selected, reason = run.run(settings.candidates, settings.corrections, parallel=parallel)
     run.write_summary(
         results,
         selected,

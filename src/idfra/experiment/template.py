@@ -26,6 +26,7 @@ agent = "{agent}"                 # "llm" or "offline" (rule-based agents, no mo
 model = "gpt-4o"                 # the designer; base_url = "http://..." for another server
                                  # the key is read only from OPENAI_API_KEY
 max_concurrent_requests = {concurrency}      # model requests in flight across all workers
+# max_cost_usd = 50.0            # no new task starts once spend + in-flight estimate reach it
 
 [idfra]
 iterations = {iterations}                # iteration 0 is the initial design

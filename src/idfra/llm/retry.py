@@ -8,8 +8,17 @@ import threading
 from collections.abc import Mapping
 from datetime import UTC, datetime
 from email.utils import parsedate_to_datetime
+from typing import Protocol, runtime_checkable
 
 RETRY_AFTER_STATUSES = frozenset({429, 503})
+
+
+@runtime_checkable
+class SharedPause(Protocol):
+    """A held request slot that can hold back every sharer's next request (a server's
+    Retry-After applies to all its clients, not only to the one it answered)."""
+
+    def pause(self, seconds: float) -> None: ...
 
 
 class Backoff:

@@ -19,7 +19,13 @@ import openai
 from idfra.config import LLM_LOCAL_API_KEY
 from idfra.errors import ConfigError, LLMError
 from idfra.llm.deadline import DeadlineTransport
-from idfra.llm.retry import Backoff, retryable
+from idfra.llm.retry import (
+    RETRY_AFTER_STATUSES,
+    Backoff,
+    SharedPause,
+    retry_after_seconds,
+    retryable,
+)
 from idfra.llm.secrets import Redactor, redact_url
 from idfra.llm.wire import (
     Completion,
@@ -151,8 +157,9 @@ class ChatServer:
                 self._sleep(delay)
             tries += 1
             refused: LLMError | None = None
+            held: object = None
             try:
-                with self._request_slot() if self._request_slot else nullcontext():
+                with self._request_slot() if self._request_slot else nullcontext() as held:
                     raw = self._sdk.chat.completions.with_raw_response.create(**request)
                     body = raw.content
                 return parse_completion(body), retry
@@ -171,6 +178,10 @@ class ChatServer:
                 else:
                     problem = f"HTTP {status}"
                     delay = self._backoff.delay(retry, status, err.response.headers)
+                    asked = retry_after_seconds(err.response.headers)
+                    asked_to_wait = status in RETRY_AFTER_STATUSES and asked is not None
+                    if asked_to_wait and isinstance(held, SharedPause):
+                        held.pause(delay)  # every sharer of the limit waits, not this one only
             except (openai.APITimeoutError, httpx2.TimeoutException):
                 problem = (
                     f"no complete answer within {self.request_timeout_s:g} s "
