@@ -78,6 +78,7 @@ class Recorded:
     path: str
     headers: dict[str, str]  # names lower-cased
     body: dict[str, Any]
+    at: float = 0.0  # time.monotonic() when it arrived
 
 
 class FakeOpenAIServer:
@@ -163,7 +164,7 @@ class FakeOpenAIServer:
 
     def _record(self, path: str, headers: dict[str, str], body: dict[str, Any]) -> None:
         with self._lock:
-            self.received.append(Recorded(path, headers, body))
+            self.received.append(Recorded(path, headers, body, time.monotonic()))
 
     def _enter(self) -> None:
         with self._lock:
@@ -349,6 +350,21 @@ def image_details(request: dict[str, Any]) -> list[str | None]:
         for part in message["content"]
         if part.get("type") == "image_url"
     ]
+
+
+# -- a whole Blox-Net run, by request content (safe for concurrent runs) ------------------------
+def bloxnet_replies(request: dict[str, Any]) -> str:
+    """Every answer of an LLM Blox-Net giraffe run, chosen by the request alone: the design
+    dialogue by its length (description, plan, order, positions), then guesses and the rating.
+    The same request always gets the same answer, whatever runs beside it."""
+    from tests.cli.test_baseline import design_dialogue, positions
+
+    if request.get("temperature") == 0.5:
+        dialogue = design_dialogue(positions(32.5))
+        return dialogue[min(len(request.get("messages", [])) // 2 - 1, len(dialogue) - 1)]
+    if "1 to 5" in last_user_text(request):
+        return json.dumps({"reason": "a long neck", "rating": 4})
+    return json.dumps({"description": "legs under a slab", "guesses": ["giraffe", "table"]})
 
 
 # -- the recognition test (Table I) ----------------------------------------------------------

@@ -118,7 +118,8 @@ def test_the_cost_guard_starts_no_task_once_spend_and_in_flight_estimates_reach_
     from idfra.experiment.budget import BudgetReached, task_estimates_usd
 
     body = {"targets": ["giraffe", "house"], "methods": ["idfra"], "runs": 2, "agent": "llm",
-            "base_url": "http://127.0.0.1:9/v1", "model": "gpt-4o", "idfra": {"iterations": 2}}  # fmt: skip
+            "base_url": "http://127.0.0.1:9/v1", "model": "gpt-4o",
+            "idfra": {"iterations": 2}}  # fmt: skip
     each = task_estimates_usd(parse_spec(body))["idfra"]
     assert each > 0
     keys = ["idfra/giraffe/0", "idfra/giraffe/1", "idfra/house/0", "idfra/house/1"]
@@ -142,7 +143,9 @@ def test_the_cost_guard_starts_no_task_once_spend_and_in_flight_estimates_reach_
         idfra_run(task.run_dir(tmp_path), task.target, task.blocks, [(0, True, True)])
     again = ScriptedBackend({k: ["completed"] for k in keys}, capacity=2, cost_usd=each)
     record = run_experiment(
-        parse_spec({**body, "max_cost_usd": 10 * each}), tmp_path, backend=again  # type: ignore[arg-type]
+        parse_spec({**body, "max_cost_usd": 10 * each}),
+        tmp_path,
+        backend=again,  # type: ignore[arg-type]
     )
     assert again.attempts == [(keys[3], 1)]
     assert [t.status for t in record.tasks] == ["completed"] * 4

@@ -166,7 +166,9 @@ class BloxNet:
             from concurrent.futures import ThreadPoolExecutor
 
             with ThreadPoolExecutor(max_workers=min(parallel, candidates)) as pool:
-                results = list(pool.map(lambda k: self.candidate(k, corrections), range(candidates)))
+                results = list(
+                    pool.map(lambda k: self.candidate(k, corrections), range(candidates))
+                )
         else:
             results = [self.candidate(k, corrections) for k in range(candidates)]
         designed = [r for r in results if r.plan is not None and r.report is not None]

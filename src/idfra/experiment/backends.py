@@ -10,6 +10,7 @@ bound on the requests in flight.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 import os
@@ -145,8 +146,15 @@ class RayBackend:
         self._running: dict[Any, Submission] = {}
 
     def submit(self, submission: Submission) -> None:
-        ref = self._remote.remote(submission.task, self.settings, str(self.root), self.limiter)
+        ref = self._remote.remote(
+            submission.task, self.settings, str(self.root), self._limiter_for(submission)
+        )
         self._running[ref] = submission
+
+    def _limiter_for(self, submission: Submission) -> RequestLimiter:
+        if isinstance(self.limiter, ActorSlots):
+            return dataclasses.replace(self.limiter, holder=_holder(submission))
+        return self.limiter
 
     def next_finished(self) -> tuple[Submission, TaskOutcome]:
         import ray
@@ -157,6 +165,8 @@ class RayBackend:
         try:
             outcome: TaskOutcome = ray.get(ref)
         except Exception as exc:  # the worker died (killed, out of memory): a failed attempt
+            if isinstance(self.limiter, ActorSlots):  # it may have died holding slots
+                self.limiter.actor.release_holder.remote(_holder(submission))
             outcome = TaskOutcome(
                 status="failed",
                 node_id=None,
@@ -189,6 +199,10 @@ class RayBackend:
         ray.shutdown()
 
 
+def _holder(submission: Submission) -> str:
+    return f"{submission.task.key}#{submission.attempt}"
+
+
 def task_cpus(agent: str, cpus: float, max_requests: int) -> float:
     """The CPUs one task asks Ray for: one offline; an LLM task a share small enough that
     ``max_requests`` tasks (or one per CPU, if more) run at once."""
@@ -219,8 +233,6 @@ def _single_machine_ray() -> None:
 def _ray_task(
     task: Task, settings: TaskSettings, root: str, limiter: RequestLimiter
 ) -> TaskOutcome:
-    import dataclasses
-
     import ray
 
     os.environ.setdefault("PYTHONHASHSEED", "0")

@@ -120,16 +120,24 @@ class SlotCounter:
         self.held = 0
         self.most_held = 0
         self.paused_until = 0.0  # wall-clock time
+        self.holders: dict[str, int] = {}  # slots held by each task attempt
 
-    def acquire(self) -> bool:
+    def acquire(self, holder: str = "") -> bool:
         if self.held >= self.count or time.time() < self.paused_until:
             return False
         self.held += 1
+        self.holders[holder] = self.holders.get(holder, 0) + 1
         self.most_held = max(self.most_held, self.held)
         return True
 
-    def release(self) -> None:
-        self.held = max(0, self.held - 1)
+    def release(self, holder: str = "") -> None:
+        if self.holders.get(holder, 0) > 0:
+            self.holders[holder] -= 1
+            self.held -= 1
+
+    def release_holder(self, holder: str) -> None:
+        """Give back every slot of a task attempt whose worker died holding them."""
+        self.held -= self.holders.pop(holder, 0)
 
     def peak(self) -> int:
         return self.most_held
@@ -137,12 +145,12 @@ class SlotCounter:
     def pause(self, seconds: float) -> None:
         self.paused_until = max(self.paused_until, time.time() + seconds)
 
-    async def wait_acquire(self, wait_s: float) -> bool:
+    async def wait_acquire(self, wait_s: float, holder: str = "") -> bool:
         """A slot within ``wait_s`` (True), else False."""
         import asyncio
 
         deadline = time.monotonic() + wait_s
-        while not self.acquire():
+        while not self.acquire(holder):
             if time.monotonic() > deadline:
                 return False
             await asyncio.sleep(SLOT_POLL_S)
@@ -161,18 +169,23 @@ class ActorHold:
 
 @dataclass(frozen=True)
 class ActorSlots:
-    """A slot limiter over a Ray actor running `SlotCounter` (a cluster without shared disk)."""
+    """A slot limiter over a Ray actor running `SlotCounter` (a cluster without shared disk).
+
+    ``holder`` names the task attempt that holds slots, so that the slots of a worker that
+    died holding them can be given back (a lock file's slot is freed by the kernel instead).
+    """
 
     actor: Any
     wait_max_s: float = SLOT_WAIT_MAX_S
+    holder: str = ""
 
     @contextmanager
     def slot(self) -> Iterator[ActorHold]:
         import ray
 
-        if not ray.get(self.actor.wait_acquire.remote(self.wait_max_s)):
+        if not ray.get(self.actor.wait_acquire.remote(self.wait_max_s, self.holder)):
             raise LLMError(f"no model request slot free within {self.wait_max_s:g} s")
         try:
             yield ActorHold(self.actor)
         finally:
-            self.actor.release.remote()
+            self.actor.release.remote(self.holder)

@@ -256,7 +256,9 @@ def _run_bloxnet(
         )
     # an LLM run waits on answers: its candidates are asked for at once (the limiter bounds it)
     parallel = settings.candidates if settings.agent == "llm" else 1
-    results, selected, reason = run.run(settings.candidates, settings.corrections, parallel=parallel)
+    results, selected, reason = run.run(
+        settings.candidates, settings.corrections, parallel=parallel
+    )
     run.write_summary(
         results,
         selected,
