@@ -79,6 +79,7 @@ class Recorded:
     headers: dict[str, str]  # names lower-cased
     body: dict[str, Any]
     at: float = 0.0  # time.monotonic() when it arrived
+    client_port: int = 0  # the sender's TCP port (which process sent it: see tests/ray_cluster)
 
 
 class FakeOpenAIServer:
@@ -162,9 +163,11 @@ class FakeOpenAIServer:
             reply = reply(body)
         return Text(reply) if isinstance(reply, str) else reply
 
-    def _record(self, path: str, headers: dict[str, str], body: dict[str, Any]) -> None:
+    def _record(
+        self, path: str, headers: dict[str, str], body: dict[str, Any], port: int = 0
+    ) -> None:
         with self._lock:
-            self.received.append(Recorded(path, headers, body, time.monotonic()))
+            self.received.append(Recorded(path, headers, body, time.monotonic(), port))
 
     def _enter(self) -> None:
         with self._lock:
@@ -194,7 +197,7 @@ class _Handler(BaseHTTPRequestHandler):
             self._send(400, {"error": {"message": "body is not JSON", "type": "invalid_request"}})
             return
         headers = {name.lower(): value for name, value in self.headers.items()}
-        self.fake._record(self.path, headers, body)
+        self.fake._record(self.path, headers, body, self.client_address[1])
         self.fake._enter()
         try:
             self._answer(body)
@@ -364,6 +367,8 @@ def bloxnet_replies(request: dict[str, Any]) -> str:
         return dialogue[min(len(request.get("messages", [])) // 2 - 1, len(dialogue) - 1)]
     if "1 to 5" in last_user_text(request):
         return json.dumps({"reason": "a long neck", "rating": 4})
+    if shown_names(request):  # Table I: the names shown, in alphabetical order
+        return json.dumps({"ranking": sorted(shown_names(request), key=str.casefold)})
     return json.dumps({"description": "legs under a slab", "guesses": ["giraffe", "table"]})
 
 

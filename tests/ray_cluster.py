@@ -127,6 +127,15 @@ class RayCluster:
         kill_processes_naming(str(self.temp_dir))
         shutil.rmtree(self.temp_dir, ignore_errors=True)
 
+    def node_of_process(self, pid: int) -> str | None:
+        """The worker node whose raylet started ``pid`` (a Ray worker process), if any."""
+        raylets = {n["raylet_pid"]: n["node_id"] for n in self.nodes}
+        while pid > 1:
+            if pid in raylets:
+                return str(raylets[pid])
+            pid = parent_pid(pid)
+        return None
+
     def processes(self) -> list[int]:
         """The pids of every live process whose command line names the cluster's directory."""
         return processes_naming(str(self.temp_dir))
@@ -146,6 +155,37 @@ def processes_naming(text: str) -> list[int]:
         if text in cmdline and state != "Z":
             found.append(int(entry.name))
     return found
+
+
+def pid_of_local_port(port: int) -> int | None:
+    """The process that owns this machine's TCP socket bound to ``port`` (a client's port)."""
+    inodes = set()
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+        try:
+            lines = Path(table).read_text().splitlines()[1:]
+        except OSError:
+            continue
+        for line in lines:
+            fields = line.split()
+            if int(fields[1].rsplit(":", 1)[1], 16) == port:
+                inodes.add(f"socket:[{fields[9]}]")
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            links = {os.readlink(fd) for fd in (entry / "fd").iterdir()}
+        except OSError:
+            continue
+        if links & inodes:
+            return int(entry.name)
+    return None
+
+
+def parent_pid(pid: int) -> int:
+    try:
+        return int((Path("/proc") / str(pid) / "stat").read_text().split(") ", 1)[1].split()[1])
+    except (OSError, IndexError, ValueError):
+        return 0
 
 
 def kill_processes_naming(text: str) -> None:
