@@ -208,3 +208,53 @@ def test_a_killed_experiment_resumes_without_redoing_complete_work(tmp_path: Pat
     assert [t["status"] for t in record["tasks"]] == ["completed"] * 4
     resumed = json.loads((out / "runs" / "idfra" / "tower" / "1" / "run.json").read_text())
     assert [i["index"] for i in resumed["iterations"]] == [0, 1, 2]
+
+
+COSTLY = """
+name = "capped"
+targets = ["giraffe"]
+methods = ["bloxnet"]
+runs = 2
+agent = "llm"
+model = "gpt-4o"
+base_url = "URL"
+max_concurrent_requests = 1
+max_cost_usd = CAP
+[bloxnet]
+candidates = 1
+corrections = 0
+[recognition]
+n = [5]
+trials = 1
+[feasibility]
+targets = []
+"""
+
+
+@pytest.mark.slow
+def test_the_cost_guard_stops_with_exit_1_and_a_higher_cap_resumes(tmp_path: Path):
+    from tests.cli_runner import idfra as idfra_process
+    from tests.fake_openai_server import FakeOpenAIServer, bloxnet_replies
+
+    out = tmp_path / "exp"
+    with FakeOpenAIServer(default=bloxnet_replies) as server:
+        spec = tmp_path / "capped.toml"
+        spec.write_text(COSTLY.replace("URL", server.url).replace("CAP", "0.000001"))
+        stopped = idfra_process("experiment", "run", str(spec), "--out", str(out), timeout=300)
+        assert stopped.returncode == 1, stopped.stderr[-3000:]
+        assert "Traceback" not in stopped.stderr
+        last = stopped.stderr.strip().splitlines()[-1]
+        assert "max_cost_usd $1e-06 reached" in last and "1 of 2 tasks not started" in last
+        assert "raise max_cost_usd in the spec and rerun the command" in last
+        assert len(server.requests) == 6  # one task: 4 design calls, guesses, rating
+        record = json.loads((out / "experiment.json").read_text())
+        assert [t["status"] for t in record["tasks"]] == ["completed", "pending"]
+        assert not (out / "results").exists()  # not evaluated
+        spec.write_text(COSTLY.replace("URL", server.url).replace("CAP", "100.0"))
+        resumed = idfra_process("experiment", "run", str(spec), "--out", str(out), timeout=300)
+        assert resumed.returncode == 0, resumed.stderr[-3000:]
+        assert "1 of 2 tasks already complete: skipped" in resumed.stderr
+        assert len(server.requests) == 6 + 6 + 2  # the second task, then Table I's rankings
+    record = json.loads((out / "experiment.json").read_text())
+    assert [t["status"] for t in record["tasks"]] == ["completed", "completed"]
+    assert record["spec"]["max_cost_usd"] == 100.0

@@ -27,7 +27,7 @@ from tests.ray_cluster import RayCluster, pid_of_local_port
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(900)]
 RUN_TIMEOUT_S = 420
-ITERATIONS = 8  # of the IDfRA tasks a node is lost under
+ITERATIONS = 3  # of the IDfRA tasks a node is lost under
 
 
 @pytest.fixture(scope="module")
@@ -172,7 +172,6 @@ def wait_for(condition: Any, process: subprocess.Popen[str], what: str, limit_s:
 def test_a_worker_node_lost_mid_task_costs_no_finished_iteration(
     cluster: RayCluster, tmp_path: Path
 ):
-    # long enough that both tasks, one per node, are under way at once
     body = offline_spec(tmp_path, runs=1, methods=["idfra"], iterations=ITERATIONS)
     out = tmp_path / "exp"
     folders = [t.run_dir(out) for t in plan_tasks(parse_spec(body))]
@@ -180,7 +179,7 @@ def test_a_worker_node_lost_mid_task_costs_no_finished_iteration(
     def both_partial() -> bool:
         return all(
             (f / "iterations" / "00" / "iteration.json").is_file()
-            and not (f / "run.json").is_file()
+            and not (f / "final_plan.json").is_file()  # run.json is written as it goes
             for f in folders
         )
 

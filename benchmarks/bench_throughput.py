@@ -1,0 +1,178 @@
+"""Throughput of an LLM experiment bound by the model server: a scripted server answers every
+call after a fixed delay, and the wall time is set against the bound
+max(calls x delay / max_concurrent_requests, CPU work / cores).
+
+The spec: 4 targets x 2 methods (IDfRA, Blox-Net) x 2 runs, IDfRA with 3 iterations, Blox-Net
+with 2 candidates and no corrections, on a three-block set (quick robot builds), ``agent =
+"llm"``, on a local Ray of ``--workers`` CPUs (2). Each setting runs in a fresh Python process;
+"CPU work" is the CPU time that process and every process it started (Ray, its workers) used,
+measured, not assumed. The same script runs main's code for the "before" column:
+``PYTHONPATH=/path/to/main/src python benchmarks/bench_throughput.py``.
+
+Run: .venv/bin/python benchmarks/bench_throughput.py [--delay 1] [--requests 2 8 16]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+TARGETS = ("tower", "table", "bench", "stool")
+SMALL_SET = {
+    "small-25x25x25-cuboid": {
+        "dimensions": {"x": 25, "y": 25, "z": 25}, "shape": "cuboid", "number_available": 2,
+    },
+    "large-90x70x20-cuboid": {
+        "dimensions": {"x": 90, "y": 70, "z": 20}, "shape": "cuboid", "number_available": 1,
+    },
+}  # fmt: skip
+FEEDBACK = {
+    "unavailable_blocks": "none",
+    "missing_block_impact": "none",
+    "resemblance": "a slab on two legs",
+    "suggestions": ["widen the legs"],
+    "shape_score": 0.5,
+}
+
+
+def design(with_z: bool) -> str:
+    """Two cubes as legs under the slab (stable, three blocks)."""
+
+    def block(name: str, size: tuple[int, int, int], x: float, z: float) -> dict[str, Any]:
+        dims = dict(zip("xyz", size, strict=True))
+        where = {"x": x, "y": 0, **({"z": z} if with_z else {})}
+        return {"name": name, "shape": "cuboid", "dimensions": dims,
+                "color": [0.6, 0.4, 0.2, 1], "position": where, "yaw": 0}  # fmt: skip
+
+    blocks = [block("left leg", (25, 25, 25), -30, 12.5),
+              block("right leg", (25, 25, 25), 30, 12.5),
+              block("top", (90, 70, 20), 0, 35)]  # fmt: skip
+    return json.dumps({"checks": [], "blocks": blocks})
+
+
+def answer(request: dict[str, Any]) -> str:
+    """Every answer of both methods, by the request alone (concurrent runs get the same)."""
+    from tests.fake_openai_server import last_user_text
+
+    temperature = request.get("temperature")
+    schema = json.dumps(request.get("response_format") or {})
+    if temperature == 0.5:
+        return design(with_z=False)
+    if temperature == 0.25:
+        return design(with_z=True)
+    if temperature == 0.4:
+        return json.dumps(FEEDBACK)
+    if "WinnerAnswer" in schema:
+        return '{"winner": "A"}'
+    if "1 to 5" in last_user_text(request):
+        return json.dumps({"reason": "a flat top", "rating": 4})
+    return json.dumps({"description": "a slab on legs", "guesses": ["table", "bench"]})
+
+
+def spec_body(blocks: Path, base_url: str, max_requests: int) -> dict[str, Any]:
+    return {
+        "name": "throughput",
+        "targets": [{"target": t, "blocks": str(blocks)} for t in TARGETS],
+        "methods": ["idfra", "bloxnet"],
+        "runs": 2,
+        "agent": "llm",
+        "model": "gpt-4o",
+        "base_url": base_url,
+        "max_concurrent_requests": max_requests,
+        "idfra": {"iterations": 3, "gif": False},
+        "bloxnet": {"candidates": 2, "corrections": 0},
+    }
+
+
+def child(max_requests: int, workers: int, delay_s: float, out: Path, result: Path) -> None:
+    """Runs in a fresh process: the tasks (no evaluation), against the scripted server."""
+    sys.path.insert(0, str(ROOT))
+    from tests.fake_openai_server import FakeOpenAIServer, Text
+
+    from idfra.experiment import parse_spec, run_experiment
+
+    blocks = out.parent / "small.json"
+    blocks.write_text(json.dumps(SMALL_SET))
+    os.environ["OPENAI_API_KEY"] = "sk-bench"
+    with FakeOpenAIServer(default=lambda r: Text(answer(r), delay_s=delay_s)) as server:
+        spec = parse_spec(spec_body(blocks, server.url, max_requests))
+        started = time.perf_counter()
+        record = run_experiment(spec, out, workers=workers)
+        wall = time.perf_counter() - started
+        calls, peak = len(server.requests), server.max_in_flight
+    failed = [t.error for t in record.tasks if t.status != "completed"]
+    if failed:
+        raise SystemExit(f"tasks failed: {failed}")
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)  # Ray and its workers, once reaped
+    cpu = own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+    figures = {"max_concurrent_requests": max_requests, "workers": workers, "tasks":
+               len(record.tasks), "calls": calls, "most_in_flight": peak,
+               "wall_s": round(wall, 1), "cpu_s": round(cpu, 1)}  # fmt: skip
+    result.write_text(json.dumps(figures))  # a file: the simulator may hold this stdout
+
+
+def measure(max_requests: int, workers: int, delay_s: float) -> dict[str, Any]:
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("OPENAI_", "RAY_ADDRESS"))}
+    with tempfile.TemporaryDirectory() as scratch:
+        result = Path(scratch) / "result.json"
+        done = subprocess.run(
+            [sys.executable, __file__, "--child", str(max_requests), "--workers", str(workers),
+             "--delay", str(delay_s), "--out", str(Path(scratch) / "exp"),
+             "--result", str(result)],
+            capture_output=True, text=True, timeout=3600, env=env,
+        )  # fmt: skip
+        if done.returncode != 0 or not result.is_file():
+            raise SystemExit(
+                f"max_concurrent_requests {max_requests} failed:\n{done.stderr[-3000:]}"
+            )
+        figures: dict[str, Any] = json.loads(result.read_text())
+    cores = os.cpu_count() or 1
+    bound = max(figures["calls"] * delay_s / max_requests, figures["cpu_s"] / cores)
+    figures["bound_s"] = round(bound, 1)
+    figures["wall_over_bound"] = round(figures["wall_s"] / bound, 2)
+    return figures
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
+    parser.add_argument("--delay", type=float, default=1.0, help="the server's seconds per answer")
+    parser.add_argument("--requests", type=int, nargs="+", default=[2, 8, 16])
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--child", type=int, help=argparse.SUPPRESS)
+    parser.add_argument("--out", type=Path, help=argparse.SUPPRESS)
+    parser.add_argument("--result", type=Path, help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.child is not None:
+        child(args.child, args.workers, args.delay, args.out, args.result)
+        return
+    import idfra
+
+    print(f"code: {Path(idfra.__file__).parents[1]}  cpus: {os.cpu_count()}  "
+          f"load average before: {os.getloadavg()}", flush=True)  # fmt: skip
+    rows = []
+    for max_requests in args.requests:
+        figures = measure(max_requests, args.workers, args.delay)
+        print(json.dumps(figures), flush=True)
+        rows.append(figures)
+    print("\n| max_concurrent_requests | calls | most in flight | CPU work s | bound s | wall s "
+          "| wall / bound |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|")
+    for r in rows:
+        cells = ("max_concurrent_requests", "calls", "most_in_flight", "cpu_s", "bound_s",
+                 "wall_s", "wall_over_bound")  # fmt: skip
+        print("| " + " | ".join(str(r[c]) for c in cells) + " |")
+    print(f"load average after: {os.getloadavg()}")
+
+
+if __name__ == "__main__":
+    main()
