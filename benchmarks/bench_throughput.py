@@ -5,9 +5,10 @@ max(calls x delay / max_concurrent_requests, CPU work / cores).
 The spec: 4 targets x 2 methods (IDfRA, Blox-Net) x 2 runs, IDfRA with 3 iterations, Blox-Net
 with 2 candidates and no corrections, on a three-block set (quick robot builds), ``agent =
 "llm"``, on a local Ray of ``--workers`` CPUs (2). Each setting runs in a fresh Python process;
-"CPU work" is the CPU time that process and every process it started (Ray, its workers) used,
-measured, not assumed. The same script runs main's code for the "before" column:
-``PYTHONPATH=/path/to/main/src python benchmarks/bench_throughput.py``.
+"CPU work" is measured, not assumed: the CPU time of one more run of the same spec in a
+single process (``--workers 1``, no Ray) against a server that answers at once (or
+``--cpu-s`` from an earlier run). The same script runs main's code for the "before" column:
+``PYTHONPATH=/path/to/main/src python benchmarks/bench_throughput.py --cpu-s S``.
 
 Run: .venv/bin/python benchmarks/bench_throughput.py [--delay 1] [--requests 2 8 16]
 """
@@ -113,15 +114,14 @@ def child(max_requests: int, workers: int, delay_s: float, out: Path, result: Pa
     if failed:
         raise SystemExit(f"tasks failed: {failed}")
     own = resource.getrusage(resource.RUSAGE_SELF)
-    kids = resource.getrusage(resource.RUSAGE_CHILDREN)  # Ray and its workers, once reaped
-    cpu = own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+    cpu = own.ru_utime + own.ru_stime  # all of the work with --workers 1 (in this process)
     figures = {"max_concurrent_requests": max_requests, "workers": workers, "tasks":
                len(record.tasks), "calls": calls, "most_in_flight": peak,
                "wall_s": round(wall, 1), "cpu_s": round(cpu, 1)}  # fmt: skip
     result.write_text(json.dumps(figures))  # a file: the simulator may hold this stdout
 
 
-def measure(max_requests: int, workers: int, delay_s: float) -> dict[str, Any]:
+def measure(max_requests: int, workers: int, delay_s: float, cpu_s: float) -> dict[str, Any]:
     env = {k: v for k, v in os.environ.items() if not k.startswith(("OPENAI_", "RAY_ADDRESS"))}
     with tempfile.TemporaryDirectory() as scratch:
         result = Path(scratch) / "result.json"
@@ -136,8 +136,11 @@ def measure(max_requests: int, workers: int, delay_s: float) -> dict[str, Any]:
                 f"max_concurrent_requests {max_requests} failed:\n{done.stderr[-3000:]}"
             )
         figures: dict[str, Any] = json.loads(result.read_text())
+    if cpu_s <= 0:
+        return figures
+    figures["cpu_s"] = cpu_s
     cores = os.cpu_count() or 1
-    bound = max(figures["calls"] * delay_s / max_requests, figures["cpu_s"] / cores)
+    bound = max(figures["calls"] * delay_s / max_requests, cpu_s / cores)
     figures["bound_s"] = round(bound, 1)
     figures["wall_over_bound"] = round(figures["wall_s"] / bound, 2)
     return figures
@@ -148,6 +151,7 @@ def main() -> None:
     parser.add_argument("--delay", type=float, default=1.0, help="the server's seconds per answer")
     parser.add_argument("--requests", type=int, nargs="+", default=[2, 8, 16])
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--cpu-s", type=float, help="CPU work of the spec, measured before")
     parser.add_argument("--child", type=int, help=argparse.SUPPRESS)
     parser.add_argument("--out", type=Path, help=argparse.SUPPRESS)
     parser.add_argument("--result", type=Path, help=argparse.SUPPRESS)
@@ -159,9 +163,13 @@ def main() -> None:
 
     print(f"code: {Path(idfra.__file__).parents[1]}  cpus: {os.cpu_count()}  "
           f"load average before: {os.getloadavg()}", flush=True)  # fmt: skip
+    if args.cpu_s is None:
+        reference = measure(args.requests[0], 1, 0.0, 0.0)
+        print("CPU work (in process, no delay):", json.dumps(reference), flush=True)
+        args.cpu_s = float(reference["cpu_s"])
     rows = []
     for max_requests in args.requests:
-        figures = measure(max_requests, args.workers, args.delay)
+        figures = measure(max_requests, args.workers, args.delay, args.cpu_s)
         print(json.dumps(figures), flush=True)
         rows.append(figures)
     print("\n| max_concurrent_requests | calls | most in flight | CPU work s | bound s | wall s "

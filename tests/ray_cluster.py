@@ -51,7 +51,9 @@ class RayCluster:
 
     def __enter__(self) -> RayCluster:
         env = {k: v for k, v in os.environ.items() if not k.startswith("RAY_")}
-        env.update(RAY_AUTH_MODE="token", RAY_AUTH_TOKEN=self.token)
+        # RAY_TMPDIR: Ray's "current cluster" file goes here too, not to /tmp/ray where any
+        # other Ray on this machine (a test's local one) would take it for its own
+        env.update(RAY_AUTH_MODE="token", RAY_AUTH_TOKEN=self.token, RAY_TMPDIR=str(self.temp_dir))
         env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")])
         self._process = subprocess.Popen(
             [sys.executable, "-m", "tests.ray_cluster", str(self.temp_dir),

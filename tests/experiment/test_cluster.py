@@ -10,6 +10,8 @@ started is checked gone).
 from __future__ import annotations
 
 import json
+import os
+import signal
 import subprocess
 import threading
 import time
@@ -201,7 +203,8 @@ def test_a_worker_node_lost_mid_task_costs_no_finished_iteration(
             process.kill()
         cluster.add_node()  # two worker nodes again for the module's other tests
     assert code == 0, stderr[-3000:]
-    assert json.loads(stdout)["tasks"] == {"total": 2, "completed": 2, "failed": 0}
+    summary = json.loads((out / "results" / "summary.json").read_text())
+    assert summary["tasks"] == {"total": 2, "completed": 2, "failed": 0}, stdout[-2000:]
     tasks = record_of(out)["tasks"]
     assert sorted(t["attempts"] for t in tasks) == [1, 2]  # the lost one ran again, once
     assert {t["worker"]["node_id"] for t in tasks} == {kept}  # elsewhere: the node that is left
@@ -243,6 +246,7 @@ def test_a_worker_node_lost_mid_request_asks_no_paid_answer_again(
             assert sender is not None
             lost = cluster.node_of_process(sender)
             assert lost is not None, "the held request came from no worker node"
+            os.kill(sender, signal.SIGKILL)  # a worker outlives its raylet while it waits
             cluster.remove_node(lost)
             release.set()
             code, _, stderr = finish(process)

@@ -114,6 +114,7 @@ class RayBackend:
         try:
             if address is None:
                 ray.init(
+                    address="local",  # a Ray of its own, whatever RAY_ADDRESS or other Rays say
                     num_cpus=workers,
                     include_dashboard=False,
                     logging_level=logging.ERROR,
