@@ -44,6 +44,7 @@ class RayCluster:
         self.workers = workers
         self.cpus = cpus
         self.temp_dir = Path(tempfile.mkdtemp(prefix="idfra-ray-", dir="/tmp"))
+        (self.temp_dir / "ray").mkdir()  # RAY_TMPDIR's "ray" folder: Ray writes, not makes, it
         self.address = ""
         self.token = secrets.token_hex(32)  # the cluster's Ray auth token (never a file in ~)
         self.nodes: list[dict[str, Any]] = []
