@@ -11,6 +11,8 @@ import socket
 from pathlib import Path
 from typing import Any
 
+import pytest
+
 from idfra.experiment import parse_spec, plan_tasks, run_experiment
 from idfra.experiment.tasks import TaskSettings, execute_task, is_complete
 from tests.cli.test_experiment import SMALL_SET
@@ -34,6 +36,7 @@ def stamps(folder: Path) -> dict[Path, int]:
     return {p: p.stat().st_mtime_ns for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
+@pytest.mark.slow
 def test_execute_task_runs_a_task_leaves_a_complete_one_alone_and_finishes_a_partial_one(
     tmp_path: Path,
 ):
@@ -64,6 +67,7 @@ def test_execute_task_runs_a_task_leaves_a_complete_one_alone_and_finishes_a_par
     assert [i["index"] for i in summary["iterations"]] == [0, 1, 2]
 
 
+@pytest.mark.slow
 def test_a_failing_task_is_an_outcome_and_a_new_command_runs_failed_and_removed_tasks_again(
     tmp_path: Path,
 ):
