@@ -78,6 +78,8 @@ class Recorded:
     path: str
     headers: dict[str, str]  # names lower-cased
     body: dict[str, Any]
+    at: float = 0.0  # time.monotonic() when it arrived
+    client_port: int = 0  # the sender's TCP port (which process sent it: see tests/ray_cluster)
 
 
 class FakeOpenAIServer:
@@ -161,9 +163,11 @@ class FakeOpenAIServer:
             reply = reply(body)
         return Text(reply) if isinstance(reply, str) else reply
 
-    def _record(self, path: str, headers: dict[str, str], body: dict[str, Any]) -> None:
+    def _record(
+        self, path: str, headers: dict[str, str], body: dict[str, Any], port: int = 0
+    ) -> None:
         with self._lock:
-            self.received.append(Recorded(path, headers, body))
+            self.received.append(Recorded(path, headers, body, time.monotonic(), port))
 
     def _enter(self) -> None:
         with self._lock:
@@ -193,7 +197,7 @@ class _Handler(BaseHTTPRequestHandler):
             self._send(400, {"error": {"message": "body is not JSON", "type": "invalid_request"}})
             return
         headers = {name.lower(): value for name, value in self.headers.items()}
-        self.fake._record(self.path, headers, body)
+        self.fake._record(self.path, headers, body, self.client_address[1])
         self.fake._enter()
         try:
             self._answer(body)
@@ -349,6 +353,23 @@ def image_details(request: dict[str, Any]) -> list[str | None]:
         for part in message["content"]
         if part.get("type") == "image_url"
     ]
+
+
+# -- a whole Blox-Net run, by request content (safe for concurrent runs) ------------------------
+def bloxnet_replies(request: dict[str, Any]) -> str:
+    """Every answer of an LLM Blox-Net giraffe run, chosen by the request alone: the design
+    dialogue by its length (description, plan, order, positions), then guesses and the rating.
+    The same request always gets the same answer, whatever runs beside it."""
+    from tests.cli.test_baseline import design_dialogue, positions
+
+    if request.get("temperature") == 0.5:
+        dialogue = design_dialogue(positions(32.5))
+        return dialogue[min(len(request.get("messages", [])) // 2 - 1, len(dialogue) - 1)]
+    if "1 to 5" in last_user_text(request):
+        return json.dumps({"reason": "a long neck", "rating": 4})
+    if shown_names(request):  # Table I: the names shown, in alphabetical order
+        return json.dumps({"ranking": sorted(shown_names(request), key=str.casefold)})
+    return json.dumps({"description": "legs under a slab", "guesses": ["giraffe", "table"]})
 
 
 # -- the recognition test (Table I) ----------------------------------------------------------
