@@ -40,6 +40,11 @@ def test_offline_run_report_is_one_file_with_every_image_inlined(offline_run: Pa
     assert "https://" not in html and "http://" not in html.replace("http://www.w3.org", "")
     assert "IDfRA run: giraffe" in html and "The Selector's bracket" in html
     assert "THREE" in html and '"scenes"' in html
+    check = json.loads((folder / "check.json").read_text())
+    assert (
+        f"statics: tilt margin {check['tilt_margin_deg']:.1f}° · least placement margin "
+        f"{check['placement_margin_mm']:.1f} mm</p>" in html
+    )
 
 
 def test_llm_run_report_shows_model_cost_missing_block_and_shape_score(
