@@ -6,6 +6,7 @@ import csv
 import io
 import json
 import socket
+import sqlite3
 import subprocess
 from pathlib import Path
 
@@ -77,3 +78,110 @@ def test_serving_on_a_port_in_use_is_bad_input(pairs_file: Path, tmp_path: Path)
         done = idfra("survey", "serve", str(pairs_file), "--db", str(tmp_path / "v.sqlite"),
                      "--port", str(port))  # fmt: skip
     assert "cannot listen" in one_error_line(done)
+
+
+@pytest.mark.parametrize(
+    ("token", "message"),
+    [
+        ("", "--admin-token: empty"),
+        ("   ", "--admin-token: empty"),
+        ("x", "1 characters; at least 16"),
+        ("fifteen-chars-x", "15 characters; at least 16"),
+    ],
+)
+def test_an_empty_or_short_admin_token_is_refused(
+    token: str, message: str, pairs_file: Path, tmp_path: Path
+):
+    serve = ["survey", "serve", str(pairs_file), "--db", str(tmp_path / "v.sqlite"), "--port", "0"]
+    assert message in one_error_line(idfra(*serve, "--admin-token", token))
+    if token:  # an empty variable is no variable: a token is generated and printed
+        from_env = idfra(*serve, env={"IDFRA_SURVEY_ADMIN_TOKEN": token}, timeout=30)
+        assert message in one_error_line(from_env)
+
+
+def test_a_generated_admin_token_is_printed_and_opens_the_results(pairs_file: Path, tmp_path: Path):
+    server = ServerProcess(pairs_file, tmp_path / "v.sqlite", token=None)
+    try:
+        client = Client(server.port)
+        said = "".join(server.said)
+        while "admin token" not in said:  # printed after the address line
+            line = server.proc.stderr.readline()
+            assert line, said
+            said += line
+        token = said.split("admin token for /api/results: ", 1)[1].split()[0]
+        assert len(token) == 32
+        answer = client.request("GET", "/api/results", headers={"Authorization": f"Bearer {token}"})
+        assert answer.status == 200 and answer.body["total_votes"] == 0
+        client.close()
+    finally:
+        server.kill()
+
+
+def test_a_sixteen_character_token_is_taken_and_not_printed(pairs_file: Path, tmp_path: Path):
+    server = ServerProcess(pairs_file, tmp_path / "v.sqlite", token="sixteen-chars-ok")
+    try:
+        client = Client(server.port)
+        headers = {"Authorization": "Bearer sixteen-chars-ok"}
+        assert client.request("GET", "/api/results", headers=headers).status == 200
+        client.close()
+    finally:
+        rest = server.kill()
+    assert "sixteen-chars-ok" not in "".join(server.said) + rest
+
+
+@pytest.mark.parametrize("image", ["images/a\u0000b.png", "images/\ud800.png"])
+def test_a_nul_or_undecodable_image_path_exits_2_with_one_line(
+    image: str, pairs_file: Path, tmp_path: Path
+):
+    data = json.loads(pairs_file.read_text())
+    data["pairs"][0]["left"]["image"] = image
+    pairs_file.write_text(json.dumps(data))
+    done = idfra("survey", "serve", str(pairs_file), "--db", str(tmp_path / "v.sqlite"))
+    assert "pairs.0.left.image" in one_error_line(done)
+
+
+def test_identical_pairs_are_reported_and_left_out_unless_allowed(pairs_file: Path, tmp_path: Path):
+    pair = json.loads(pairs_file.read_text())["pairs"][0]
+    folder = pairs_file.parent
+    (folder / pair["right"]["image"]).write_bytes((folder / pair["left"]["image"]).read_bytes())
+    for options, served, kept in [
+        ((), 5, "left out (--allow-identical serves it)"),
+        (("--allow-identical",), 6, "served anyway (--allow-identical)"),
+    ]:
+        server = ServerProcess(pairs_file, tmp_path / f"v{served}.sqlite", *options)
+        try:
+            client = Client(server.port)
+            assert client.request("GET", "/healthz").body == {"pairs": served}
+            client.close()
+        finally:
+            server.kill()
+        warning = [line for line in server.said if line.startswith("warning:")]
+        assert warning == [
+            f"warning: pair {pair['id']!r} shows the same image on both sides; {kept}\n"
+        ]
+
+
+def test_codes_made_while_serving_join_and_an_online_backup_holds_the_votes(
+    pairs_file: Path, tmp_path: Path
+):
+    db = tmp_path / "votes.sqlite"
+    server = ServerProcess(pairs_file, db, "--invites")
+    try:
+        made = idfra("survey", "invite", "--db", str(db), "--n", "2")
+        assert made.returncode == 0, made.stderr
+        codes = made.stdout.split()
+        client = Client(server.port)
+        participant = client.join(codes[0])
+        pair = client.next(participant).body["pair"]
+        assert client.vote(participant, pair, "left").status == 201
+        served = client.results().body
+        client.close()
+        backup = tmp_path / "backup.sqlite"
+        with sqlite3.connect(db) as source, sqlite3.connect(backup) as copy:
+            source.backup(copy)  # while the server holds the database open
+    finally:
+        server.kill()
+    assert "by invitation: 0 of 0 codes unused" in "".join(server.said)
+    offline = idfra("survey", "results", "--db", str(backup), "--json")
+    assert offline.returncode == 0, offline.stderr
+    assert json.loads(offline.stdout) == served and served["total_votes"] == 1
