@@ -26,6 +26,7 @@ from idfra.physics import (
     check_stable_in_order,
 )
 from idfra.plan import AssemblyPlan
+from idfra.reach import UNREACHABLE, reachability, unreachable_detail
 from idfra.robustness import FailingJoint, Robustness, assess
 from idfra.stack_proof import StackProof, prefix_statics
 from idfra.statics import EquilibriumResult, check_equilibrium, prefix_equilibria
@@ -72,6 +73,10 @@ class CheckReport(BaseModel):
     equilibrium: bool | None = None
     unbalanced_blocks: list[int] = Field(default_factory=list)
     equilibrium_in_order: bool | None = None
+    # blocks the cup cannot lower straight down in plan order, and an order of the same
+    # blocks that is reachable and in equilibrium at every step (when one was found)
+    unreachable: list[int] = Field(default_factory=list)
+    suggested_order: list[int] | None = None
     tilt_margin_deg: float | None = None  # the whole plan; <= 0: no equilibrium
     placement_margin_mm: float | None = None  # the least over the blocks
     failing_contacts: list[FailingJoint] = Field(default_factory=list)
@@ -141,6 +146,9 @@ def check_plan(
     resolved = resolve_heights(plan)
     allocation: Allocation = allocate(resolved, blockset)
     geometry = analyse(resolved)
+    reach = reachability(resolved, suggest=physics)
+    for i in reach.unreachable:
+        geometry[i].flag(geometry[i].errors, UNREACHABLE, unreachable_detail(resolved, i, reach))
     result: StabilityResult | None = None
     prefixes: list[EquilibriumResult] | None = None
     whole: EquilibriumResult | None = None
@@ -203,6 +211,8 @@ def check_plan(
         equilibrium=equilibrium,
         unbalanced_blocks=unbalanced,
         equilibrium_in_order=all(p.equilibrium for p in prefixes) if prefixes else None,
+        unreachable=reach.unreachable,
+        suggested_order=reach.suggested_order,
         tilt_margin_deg=robust.tilt_margin_deg,
         placement_margin_mm=robust.least_placement_margin_mm,
         failing_contacts=robust.failing_contacts,

@@ -419,6 +419,43 @@ class SuctionParams(_Validated):
 SUCTION = SuctionParams()
 SUCTION_TOUCH_DISTANCE_M = 0.0005  # a contact point this close (or penetrating) is a touch
 
+# --- closed-loop placement ------------------------------------------------------------
+# after each release the robot reads the placed block's pose (with the same perception noise
+# as its picks); seen this far off its target it re-grips the block and places it again
+PLACE_CORRECT_TOL_MM = 6.0
+PLACE_CORRECT_TOL_RAD = 0.08
+PLACE_CORRECT_MAX_TRIES = 3  # corrections per block
+# a cup that does not seal is lifted, the block read again, and the pick tried again: with
+# 4 mm of noise a 16 mm cup misses a 25 mm face's 4.5 mm of margin nearly half the time, so
+# the closed-loop robot tries this many times (the open-loop one MotionParams' two)
+PICK_ATTEMPTS_CLOSED_LOOP = 8
+
+# --- reachability, clear paths and the protective stop (the robot as a real cell) ------
+# What comes down with a held block (plan frame, mm): the suction rod (the URDF's 12 mm
+# radius) above its top face, and the wrist above the flange: the wrist-2 drum (38 mm radius,
+# 80 mm long) turned any way about the tool axis sweeps sqrt(38^2 + 40^2) = 55 mm.
+REACH_ROD_RADIUS_MM = 12.0
+REACH_WRIST_RADIUS_MM = 55.0
+REACH_ORDER_MAX_SOLVES = 64  # equilibrium solves the search for a reachable order may use
+PATH_CLEARANCE_M = 0.005  # the arm and the held block keep this far from what stands
+# a descent straight down onto a target may graze a neighbour beside its column this deep
+# (blocks planned flush side by side), no deeper
+PATH_DESCENT_TOL_M = 0.002
+PATH_CHECK_STEP_M = 0.01  # a planned path is checked at waypoints this far apart (tip)
+PATH_RAISE_STEP_M = 0.05  # a blocked transit is tried again this much higher...
+PATH_MAX_RAISES = 4  # ...at most this many times
+# Protective stop. Universal Robots, UR5e User Manual (e-Series), Safety Configuration,
+# Robot Limits: the factory-default (Normal mode) limit on the force the robot exerts is
+# 150 N; a contact force above it on the tool, the held block or any link of the arm stops
+# it. (The joint motors are capped at the rated torques, UR5E_JOINT_EFFORT_NM; the simulated
+# shoulder reaches its cap in ordinary motions, so a saturated joint is no sign of a
+# collision here and only contact forces trip the stop.)
+PROTECTIVE_STOP_FORCE_N = 150.0
+PROTECTIVE_STOP_CHECK_STEPS = 2  # contact forces are read every this many physics steps
+# the safety system's force is an estimate filtered over a few milliseconds: the contact
+# force is averaged over this window, so the impulse of a touch is not a collision
+PROTECTIVE_STOP_WINDOW_S = 0.02
+
 # --- Blox-Net baseline -----------------------------------------------------------
 BLOXNET_CANDIDATES = 10  # independent designs: the release's num_structures, its Fig. 3b
 BLOXNET_CORRECTIONS = 2  # correction rounds per design
@@ -439,3 +476,18 @@ SPEC_SEED_LIMIT = 2**32  # 0 <= seed < this: the 32-bit seeds numpy and PyBullet
 # --- lessons -------------------------------------------------------------------
 LESSONS_ENV = "IDFRA_LESSONS"  # the lessons database, when set
 DEFAULT_LESSONS_PATH = "~/.idfra/lessons.sqlite"
+
+# --- survey server (what strangers on the internet may send it) -------------------
+SURVEY_MAX_BODY_BYTES = 4096  # a vote or an invitation is a few dozen bytes of JSON
+SURVEY_BODY_TIMEOUT_S = 10.0  # a body of a few KB that takes longer is a slow-read attack
+SURVEY_MAX_CONNECTIONS = 1000  # open connections at once; more get 503 (bounds coroutines)
+SURVEY_PARTICIPANTS_PER_MINUTE = 30  # per client address: a room of people joins in a minute,
+#   a script stuffing a target with new participants cannot
+SURVEY_VOTES_PER_MINUTE = 240  # per client address: a person looks at a pair for seconds
+SURVEY_RATE_TRACKED_CLIENTS = 100_000  # addresses whose budget is remembered (bounds memory)
+SURVEY_IPV6_PREFIX = 64  # one IPv6 client holds a whole /64: it is limited as one address
+SURVEY_MIN_ADMIN_TOKEN_CHARS = 16  # ~96 bits as URL-safe text: not guessable online
+SURVEY_ADMIN_TOKEN_BYTES = 24  # a generated token: 32 characters
+SURVEY_INVITE_BYTES = 9  # 72 bits (12 characters): not guessable at the participant rate
+SURVEY_MAX_INVITES = 100_000  # codes written by one `idfra survey invite`
+SURVEY_MAX_ID_CHARS = 200  # a participant token, a pair id or an invitation code in a request

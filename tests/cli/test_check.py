@@ -26,11 +26,14 @@ def test_check_json_is_one_object_with_the_contract_keys():
         "equilibrium",
         "unbalanced_blocks",
         "equilibrium_in_order",
+        "unreachable",
+        "suggested_order",
         "tilt_margin_deg",
         "placement_margin_mm",
         "failing_contacts",
         "failure",
     }
+    assert report["unreachable"] == [] and report["suggested_order"] is None
     assert report["ok"] and report["stable"] and report["stable_in_order"]
     assert report["failing_contacts"] == [] and report["failure"] == []
     assert report["tilt_margin_deg"] > 0 and report["placement_margin_mm"] > 0

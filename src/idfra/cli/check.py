@@ -87,6 +87,12 @@ def _print_check(result: Any) -> None:
         f"{report.equilibrium_in_order}   unbalanced blocks: "
         f"{', '.join(map(str, report.unbalanced_blocks)) or '-'}"
     )
+    if report.unreachable:
+        order = report.suggested_order
+        stdout.print(
+            f"unreachable blocks: {', '.join(map(str, report.unreachable))}   "
+            "suggested order: " + ("none found" if order is None else ", ".join(map(str, order)))
+        )
     if report.tilt_margin_deg is not None:
         stdout.print(
             f"tilt margin: {_number(report.tilt_margin_deg)}°   least placement margin: "

@@ -19,6 +19,10 @@ import numpy as np
 from idfra.blocks import BlockSet
 from idfra.config import (
     MOTION,
+    PICK_ATTEMPTS_CLOSED_LOOP,
+    PLACE_CORRECT_MAX_TRIES,
+    PLACE_CORRECT_TOL_MM,
+    PLACE_CORRECT_TOL_RAD,
     PLACE_TOL_MM,
     PLACE_TOL_RAD,
     SUCTION,
@@ -30,9 +34,11 @@ from idfra.errors import InputError, SimulationError
 from idfra.inventory import yaw_matrix
 from idfra.outcome import BlockOutcome, Event, ExecutionResult
 from idfra.plan import AssemblyPlan
+from idfra.sim.clearpath import PathCheck
 from idfra.sim.kinematics import rotation_angle
 from idfra.sim.layout import SpawnPose, layout_for, unused_blocks
 from idfra.sim.primitives import Arm
+from idfra.sim.protective import ProtectiveStop
 from idfra.sim.recording import Recorder
 from idfra.sim.reorient import turn
 from idfra.sim.robot import UR5e
@@ -73,6 +79,10 @@ class BuildOptions:
             sampled layout; the unused blocks are then not spawned.
         unused: the unused blocks to spawn with ``spawn_all`` (filled by ``execute_plan``).
         suction: the cup's rating.
+        open_loop: never look at a placed block again (the paper's robot); otherwise each
+            placed block is read and, seen off its target, re-gripped and placed again, and
+            a pick whose cup did not seal is tried up to ``PICK_ATTEMPTS_CLOSED_LOOP`` times
+            under perception noise.
     """
 
     pose_noise_mm: float = 0.0
@@ -81,6 +91,7 @@ class BuildOptions:
     layout: dict[str, SpawnPose] | None = None  # instance name -> pose
     unused: tuple[BlockSpec, ...] = ()
     suction: SuctionParams = SUCTION
+    open_loop: bool = False
 
     def __post_init__(self) -> None:
         for name in ("pose_noise_mm", "pose_noise_deg"):
@@ -112,14 +123,20 @@ class Build:
         self.world = World()
         robot = UR5e(self.world, self.motion)
         perceive = self._noisy_reader() if self.options.noisy else None
-        self.arm = Arm(
-            self.world,
-            robot,
-            Suction(self.world, robot, self.options.suction),
-            self.motion,
-            self.events,
-            perceive,
+        suction = Suction(self.world, robot, self.options.suction)
+        self.guard = ProtectiveStop(self.world, robot.body, lambda: suction.held)
+        robot.guard = self.guard
+        # the closed-loop robot reads a noisy block again after each pick that did not seal
+        arm_motion = (
+            self.motion
+            if self.options.open_loop or not self.options.noisy
+            else replace(
+                self.motion,
+                max_pick_attempts=max(self.motion.max_pick_attempts, PICK_ATTEMPTS_CLOSED_LOOP),
+            )
         )
+        self.arm = Arm(self.world, robot, suction, arm_motion, self.events, perceive)
+        self.arm.paths = PathCheck(self.world, robot)
         self.recorder = Recorder(self.world, self.out_dir, gif=self.gif, robot=robot.body)
         rng = np.random.default_rng(self.seed)
         present = [t for t in self.tasks if t.spec is not None]
@@ -194,6 +211,34 @@ class Build:
             return False
         return arm.place(task, body)
 
+    def _correct(self, task: BlockTask) -> bool:
+        """Read the placed block's pose; while it is seen off its target, re-grip it and place
+        it again (``PLACE_CORRECT_MAX_TRIES`` at most, each an event). Whether the last
+        placement ended well (a placement that fails ends the corrections)."""
+        assert task.target is not None and task.spec is not None
+        body = self.bodies[task.index]
+        ok = True
+        for attempt in range(1, PLACE_CORRECT_MAX_TRIES + 1):
+            seen = self.arm.perceived_pose(body)
+            off_mm = float(np.linalg.norm(seen[:3, 3] - task.target[:3, 3])) * 1000.0
+            turned = orientation_error(task.spec, seen[:3, :3], task.target[:3, :3])
+            if off_mm <= PLACE_CORRECT_TOL_MM and turned <= PLACE_CORRECT_TOL_RAD:
+                break
+            self.arm.event(
+                "correction",
+                task.index,
+                f"seen {off_mm:.1f} mm and {turned:.3f} rad off its target: re-gripped and "
+                f"placed again (correction {attempt} of {PLACE_CORRECT_MAX_TRIES})",
+            )
+            ok = self.build_block(task)
+            if self.guard.tripped is not None:
+                return False
+            self.arm.drop_held()
+            self.world.settle(max_seconds=self.motion.settle_after_place_s)
+            if not ok:
+                break
+        return ok
+
     def _check_knocked(self, current: int) -> None:
         for index, placed in self.placed.items():
             if index == current or placed.knocked:
@@ -219,23 +264,36 @@ class Build:
             if task.spec is None:
                 continue
             ok = self.build_block(task)
+            if self.guard.tripped is not None:
+                # a protective stop ends the build: the arm holds still, the cup keeps its
+                # vacuum, and every block stays where it is
+                placed_ok[task.index] = False
+                self._check_knocked(task.index)
+                self.recorder.keyframe(f"block{task.index:02d}", block_index=task.index)
+                break
             self.arm.drop_held()
-            placed_ok[task.index] = ok
             self.world.settle(max_seconds=self.motion.settle_after_place_s)
+            if ok and not self.options.open_loop and self.guard.tripped is None:
+                ok = self._correct(task)
+            placed_ok[task.index] = ok
             body = self.bodies[task.index]
             self.placed[task.index] = _Placed(body, self.world.pose(body))
             self._check_knocked(task.index)
             self.recorder.keyframe(f"block{task.index:02d}", block_index=task.index)
-        self.arm.park()
-        self.world.settle()
-        self._check_knocked(-1)
+        if self.guard.tripped is None:
+            self.arm.park()
+            self.world.settle()
+            self._check_knocked(-1)
         self.recorder.final()
         gif = self.recorder.write_gif()
         outcomes = [self._outcome(t, placed_ok.get(t.index, False)) for t in self.tasks]
         correct = sum(o.ok for o in outcomes)
         robot = self.arm.robot
         return ExecutionResult(
-            success=bool(outcomes) and correct == len(outcomes) and not missing_blocks,
+            success=bool(outcomes)
+            and correct == len(outcomes)
+            and not missing_blocks
+            and self.guard.tripped is None,
             blocks_correct=correct,
             blocks_total=len(outcomes),
             missing_blocks=list(missing_blocks),

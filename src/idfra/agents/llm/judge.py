@@ -162,6 +162,16 @@ def build_facts_text(
         if moved:
             line += f"; steps {', '.join(moved)} moved more than {PLACE_TOL_MM:g} mm"
         lines.append(line + ".")
+    if check.unreachable:
+        steps = ", ".join(str(i + 1) for i in check.unreachable)
+        line = (
+            f"- Reachability check: steps {steps} cannot be lowered straight down in the "
+            "planned order (a block placed earlier stands in their way)"
+        )
+        if check.suggested_order is not None:
+            order = ", ".join(str(i + 1) for i in check.suggested_order)
+            line += f"; the steps in the order {order} are reachable and stand at every step"
+        lines.append(line + ".")
     lines += statics_facts(record, placement_error_mm)
     return _scrub_text("\n".join(lines), semantic_names(record.plan))
 
