@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from tests.cli_runner import idfra as idfra_process
 from tests.cli_runner import idfra_in_process as idfra
 from tests.evaluation.helpers import one_error_line
 from tests.plans import cuboid
@@ -59,7 +60,8 @@ def test_a_file_name_with_a_newline_or_escape_stays_on_one_line(tmp_path):
 def test_control_characters_in_names_are_escaped_in_human_output(tmp_path):
     plan = tmp_path / "plan.json"
     plan.write_text(json.dumps([{**cuboid(0, 0, None, (25, 25, 25)), "name": "evil\x1b[31m\x00"}]))
-    done = idfra("check", str(plan), "-b", "giraffe", env={"COLUMNS": "200"})  # no wrapping
+    # a process of its own: its console reads COLUMNS when it starts, so the table is not wrapped
+    done = idfra_process("check", str(plan), "-b", "giraffe", env={"COLUMNS": "200"})
     assert done.returncode == 0, done.stderr
     assert "\x1b" not in done.stdout and "\x00" not in done.stdout
     assert "evil\\x1b[31m\\x00" in done.stdout

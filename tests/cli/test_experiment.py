@@ -3,6 +3,7 @@ task starts; an offline experiment on two Ray workers; resuming after a kill."""
 
 from __future__ import annotations
 
+import filecmp
 import json
 import os
 import signal
@@ -197,7 +198,17 @@ def test_offline_experiment_on_two_ray_workers(tmp_path: Path):
     results = out / "results"
     assert "not assessed" in (results / "table1.md").read_text()
     assert len((results / "fig5.csv").read_text().splitlines()) == 1 + 2 * 2
-    assert len(json.loads((results / "survey" / "pairs.json").read_text())["pairs"]) == 4
+    # one pair per (target, run); a pair whose two renders are byte-identical (with three blocks
+    # both methods may build the same plan) is left out of the survey
+    renders = results / "renders"
+    identical = sum(
+        filecmp.cmp(renders / "idfra" / t / f"{r}.png", renders / "bloxnet" / t / f"{r}.png", False)
+        for t in ("tower", "table")
+        for r in (0, 1)
+    )
+    served = json.loads((results / "survey" / "pairs.json").read_text())["pairs"]
+    assert len(served) == 4 - identical
+    assert done.stderr.count("renders are byte-identical") == identical  # said under --json too
     assert "done: " not in done.stderr and "tasks" not in done.stderr  # --json: quiet
 
 

@@ -3,6 +3,7 @@ for a cluster)."""
 
 from __future__ import annotations
 
+import concurrent.futures
 import threading
 import time
 from pathlib import Path
@@ -110,13 +111,18 @@ def test_the_cluster_slot_counter_pauses_and_waits_inside_the_actor():
 
     from idfra.experiment.limiter import SlotCounter
 
+    def wait_acquire(timeout_s: float) -> bool:
+        # a thread of its own: an earlier test in this worker may leave an event loop running here
+        with concurrent.futures.ThreadPoolExecutor(max_workers=1) as pool:
+            return pool.submit(asyncio.run, counter.wait_acquire(timeout_s)).result(timeout=30)
+
     counter = SlotCounter(2)
     counter.pause(0.3)
     assert not counter.acquire()  # paused: not even a free slot is handed out
     started = time.monotonic()
-    assert asyncio.run(counter.wait_acquire(5.0))
+    assert wait_acquire(5.0)
     assert time.monotonic() - started >= 0.25 and counter.held == 1
-    assert asyncio.run(counter.wait_acquire(0.0)) and not asyncio.run(counter.wait_acquire(0.1))
+    assert wait_acquire(0.0) and not wait_acquire(0.1)
 
 
 def test_the_slots_of_a_holder_that_died_are_given_back():

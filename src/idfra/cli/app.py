@@ -191,11 +191,15 @@ def model_settings(ctx: typer.Context, **options: Any) -> ModelSettings:
     return ModelSettings.layered(file=file, command_line=command_line)
 
 
+WARNING_PREFIX = "warning:"  # how every warning line begins
+
+
 def say_unless(quiet: bool) -> Any:
-    """A ``say(message)`` that prints to stderr, or does nothing under ``--json``."""
+    """A ``say(message)`` that prints to stderr; under ``--json`` only warnings are printed
+    (stdout stays one JSON object either way, and what was left out is still said)."""
 
     def say(message: str) -> None:
-        if not quiet:
+        if not quiet or message.startswith(WARNING_PREFIX):
             stderr.print(message, highlight=False)
 
     return say

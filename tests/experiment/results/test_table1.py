@@ -74,8 +74,8 @@ def test_parallel_rankings_give_the_same_lines_in_the_same_order(tmp_path: Path)
     ]  # fmt: skip
     ranker = alphabetical_ranker()
     results = []
-    for parallel in (1, 3):
-        with FakeOpenAIServer(default=lambda r: Text(ranker(r), delay_s=0.02)) as server:
+    for parallel in (1, 3):  # each answer waits long enough for 3 requests to overlap
+        with FakeOpenAIServer(default=lambda r: Text(ranker(r), delay_s=0.25)) as server:
             client = LLMClient(base_url=server.url, model="m")
             lines = rank_designs(
                 designs, client, ns=[5, 10], trials=2, seed=3, root=tmp_path, parallel=parallel
