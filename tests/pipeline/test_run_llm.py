@@ -186,6 +186,9 @@ def test_interrupted_run_resumes(fake_openai, tmp_path: Path):
         "--out",
         str(out),
         url=fake_openai.url,
+        # as at a terminal: Ctrl-C reaches it even when the suite was started where SIGINT is
+        # ignored (a background job of a shell without job control), which children inherit
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     deadline = time.monotonic() + 600
     while state["judged"] < 2 and time.monotonic() < deadline and proc.poll() is None:
