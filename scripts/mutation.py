@@ -53,6 +53,7 @@ pytest_add_cli_args_test_selection = {tests}
 pytest_add_cli_args = ["-x", "-q", "-p", "no:cacheprovider", "-m", "not slow", "-n", "0"]
 use_git_change_detection = false
 track_dependencies = false
+type_check_command = {type_check}
 """
 
 
@@ -85,22 +86,30 @@ def _scratch_copy(module: str) -> Path:
     for folder in COPIED:
         shutil.copytree(ROOT / folder, work / folder, ignore=ignore)
     pyproject = (ROOT / "pyproject.toml").read_text(encoding="utf-8")
-    section = MUTMUT_SECTION.format(only=json.dumps(only), tests=json.dumps(tests))
+    # mypy --strict is part of `make test`: a mutant it rejects is killed without a test run
+    checked = sorted(str(p.relative_to(work)) for pattern in only for p in work.glob(pattern))
+    # (mutmut marks its own lines ``type: ignore``, not all of which are needed)
+    type_check = [
+        sys.executable, "-m", "mypy", *checked, "--output", "json", "--no-warn-unused-ignores"
+    ]  # fmt: skip
+    section = MUTMUT_SECTION.format(
+        only=json.dumps(only), tests=json.dumps(tests), type_check=json.dumps(type_check)
+    )
     (work / "pyproject.toml").write_text(pyproject + section, encoding="utf-8")
     return work
 
 
 def _counts(work: Path) -> dict[str, int]:
-    subprocess.run(
-        [sys.executable, "-m", "mutmut", "export-cicd-stats"],
-        cwd=work,
-        check=False,
-        capture_output=True,
-    )
-    stats_file = work / "mutants" / "mutmut-cicd-stats.json"
-    if not stats_file.is_file():
-        return {}
-    return {k: int(v) for k, v in json.loads(stats_file.read_text()).items()}
+    """Mutants of each outcome (mutmut's names, spaces as ``_``), from its result files."""
+    from mutmut.stats import status_by_exit_code
+
+    counts: dict[str, int] = {}
+    for meta in (work / "mutants").rglob("*.py.meta"):
+        codes = json.loads(meta.read_text(encoding="utf-8"))["exit_code_by_key"]
+        for code in codes.values():
+            status = status_by_exit_code[code].replace(" ", "_")
+            counts[status] = counts.get(status, 0) + 1
+    return counts
 
 
 def run_module(module: str, max_children: int, time_limit_s: float) -> dict[str, int]:
@@ -137,11 +146,12 @@ def main() -> None:
         )
     for module in args.modules or list(MODULES):
         counts = run_module(module, args.max_children, args.time_limit)
-        killed = counts.get("killed", 0) + counts.get("timeout", 0)
+        killed = sum(counts.get(k, 0) for k in ("killed", "timeout", "caught_by_type_check"))
         tried = killed + counts.get("survived", 0)
         score = 100.0 * killed / tried if tried else 0.0
         print(
-            f"{module}: {killed} killed, {counts.get('survived', 0)} survived, "
+            f"{module}: {killed} killed ({counts.get('caught_by_type_check', 0)} by mypy), "
+            f"{counts.get('survived', 0)} survived, "
             f"{counts.get('no_tests', 0)} without tests, {counts.get('skipped', 0)} skipped; "
             f"score {score:.1f} % ({counts['seconds']} s)",
             flush=True,

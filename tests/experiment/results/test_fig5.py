@@ -11,6 +11,7 @@ from idfra.experiment.results.fig5 import (
     IterationFacts,
     ManualJudge,
     RulesJudge,
+    better_or_equal,
     cumulative_scores,
     fig5,
     read_facts,
@@ -76,3 +77,79 @@ def test_mean_and_std_are_across_targets_after_averaging_runs(tmp_path: Path):
         "b,0,2,3",
     ]
     assert (tmp_path / "fig5.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_better_or_equal_decides_by_blocks_then_stability_then_the_verdict():
+    good, missing = IterationFacts(1, 0, True), IterationFacts(0, 2, True)
+    shaky = IterationFacts(0, 0, False)
+    assert better_or_equal(good, missing) == 1 and better_or_equal(missing, good) == 0
+    assert better_or_equal(good, shaky) == 1 and better_or_equal(shaky, good) == 0
+    assert better_or_equal(good, IterationFacts(0, 0, True)) is None
+    assert better_or_equal(good, IterationFacts(0, 0, True), "earlier") == 0
+    assert better_or_equal(good, IterationFacts(0, 0, True), "later") == 1
+    assert better_or_equal(good, IterationFacts(0, 0, True), "equal") == 1
+
+
+def test_series_are_cut_to_the_shortest_and_no_series_is_an_empty_figure(tmp_path: Path):
+    figure = fig5({("a", 0): [1, 2, 3], ("b", 0): [2]})
+    assert figure.iterations == [1]
+    assert figure.per_target == {"a": [1.0], "b": [2.0]}
+    assert figure.mean == [1.5] and figure.std == [0.5]
+    assert figure.summary() == {"iterations": [1], "mean": [1.5], "std": [0.5]}
+    third = fig5({("a", 0): [1], ("a", 1): [0], ("a", 2): [0]})
+    assert third.per_target == {"a": [0.3333]} and third.mean == [0.3333]
+    empty = fig5({})
+    assert (empty.iterations, empty.per_target, empty.mean, empty.std) == ([], {}, [], [])
+    write_fig5(empty, tmp_path)
+    assert (tmp_path / "fig5.csv").read_text() == "target,run,iteration,score\n"
+    assert (tmp_path / "fig5.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_manual_verdicts_read_equal_words_and_either_index_in_any_case(tmp_path: Path):
+    verdicts = tmp_path / "v.csv"
+    verdicts.write_text(
+        "target,run,i,j,winner\n"
+        "giraffe,0,1,0, Tie \ngiraffe,0,0,2,=\ngiraffe,0,1,2,SAME\n"
+        "giraffe,1,0,1,1\ngiraffe,1,2,0,0\ngiraffe,1,1,2,2\n"
+    )
+    judge = ManualJudge(verdicts)
+    a, b, c = (IterationFacts(i, 0, True) for i in range(3))
+    assert [judge.verdict("Giraffe", 0, x, y) for x, y in ((b, a), (c, a), (c, b))] == [
+        "equal",
+        "equal",
+        "equal",
+    ]
+    assert [judge.verdict("giraffe", 1, x, y) for x, y in ((b, a), (c, a), (c, b))] == [
+        "later",
+        "earlier",
+        "later",
+    ]
+    assert cumulative_scores("giraffe", 1, [a, b, c], judge) == [1, 1]
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (
+            "target,run,i,winner\ngiraffe,0,0,0\n",
+            r"v\.csv: needs the columns target,run,i,j,winner",
+        ),
+        ("", r"v\.csv: needs the columns target,run,i,j,winner"),
+        ("target,run,i,j,winner\ngiraffe,x,0,1,0\n", r"v\.csv:2: run, i and j must be integers"),
+        ("target,run,i,j,winner\ng,0,0,1,0\ng,0,1\n", r"v\.csv:3: run, i and j must be integers"),
+        ("target,run,i,j,winner\ng,0,1,2\n", r"v\.csv:2: winner must be 1, 2 or equal, got None"),
+        (
+            "target,run,i,j,winner\ngiraffe,0,0,1,\n",
+            r"v\.csv:2: winner must be 0, 1 or equal, got ''",
+        ),
+    ],
+)
+def test_a_manual_verdicts_file_that_cannot_be_read_says_where(tmp_path: Path, text, message):
+    (tmp_path / "v.csv").write_text(text)
+    with pytest.raises(InputError, match=message):
+        ManualJudge(tmp_path / "v.csv")
+
+
+def test_a_missing_manual_verdicts_file_is_bad_input(tmp_path: Path):
+    with pytest.raises(InputError, match=r"^iterations\.judge: cannot read .*nope\.csv \("):
+        ManualJudge(tmp_path / "nope.csv")

@@ -77,3 +77,19 @@ def test_a_pair_of_byte_identical_renders_is_reported_and_left_out_unless_allowe
     kept = survey_pairs(designs, tmp_path / "b", seed=7, allow_identical=True, say=said.append)
     assert [p["id"] for p in kept["pairs"]] == ["giraffe-0", "giraffe-1"]
     assert len(said) == 1 and said[0].endswith("; kept (--allow-identical)")
+
+
+def test_the_sides_are_a_fixed_draw_of_the_seed_the_target_and_the_run(tmp_path: Path):
+    draws = [left_first(seed, "giraffe", run) for seed in range(3) for run in range(3)]
+    assert draws == [True, True, True, False, True, False, False, False, True]
+    # the target is read as its slug: the same pair in any spelling keeps its sides
+    assert [left_first(1, "Giraffe!", run) for run in range(3)] == [False, True, False]
+    designs = [design(tmp_path, m, "Giraffe", 1) for m in ("bloxnet", "idfra")]
+    (pair,) = survey_pairs(designs, tmp_path / "results", seed=2, say=print)["pairs"]
+    assert pair == {
+        "id": "giraffe-1",
+        "target": "Giraffe",
+        "run": 1,
+        "left": {"method": "bloxnet", "image": "images/giraffe-1-bloxnet.png"},
+        "right": {"method": "idfra", "image": "images/giraffe-1-idfra.png"},
+    }
