@@ -2,14 +2,16 @@
 
 Each module is mutated in its own scratch copy of the repository under
 ``.mutation/<module>/`` with a generated ``[tool.mutmut]`` section, so runs do not share
-state and each mutant is tried only against the tests listed for its module. Prints one
-line per module: killed, survived, other outcomes and the score.
+state and each mutant is tried only against the tests listed for its module. A mutant that
+mypy --strict rejects (part of ``make test``) counts as killed without a test run. Prints one
+line per module: killed, survived, other outcomes and the score; the survivors' names are in
+``.mutation/<module>/survivors.txt`` (``mutmut show NAME`` there shows one).
 
 A MODULE is a name of the table below, or any module or package of ``src/idfra`` written as a
 path without ``.py`` (``sim/timing``, ``experiment/results``): a module ``a/b`` is tried against
 ``tests/a/test_b.py``, a package ``a/b`` (every module under it) against ``tests/a/b/``.
 
-Usage: python scripts/mutation.py [MODULE ...] [--max-children N] [--time-limit S]
+Usage: python scripts/mutation.py [MODULE ...] [--max-children N] [--time-limit S] [--no-mypy]
 """
 
 from __future__ import annotations
@@ -34,7 +36,10 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
     ),
     "evaluation": (["src/idfra/evaluation/*.py"], ["tests/evaluation"]),
     "baseline": (["src/idfra/baseline/*.py"], ["tests/baseline", "tests/cli/test_baseline.py"]),
-    "statics": (["src/idfra/statics.py"], ["tests/test_statics.py"]),
+    "statics": (
+        ["src/idfra/statics.py"],
+        ["tests/test_statics.py", "tests/test_statics_contacts.py"],
+    ),
     "experiment/runner": (
         ["src/idfra/experiment/runner.py"],
         ["tests/experiment/test_runner.py", "tests/experiment/test_backends.py"],
@@ -74,7 +79,7 @@ def targets(module: str) -> tuple[list[str], list[str]] | None:
     return files, tests
 
 
-def _scratch_copy(module: str) -> Path:
+def _scratch_copy(module: str, mypy: bool) -> Path:
     found = targets(module)
     assert found is not None
     only, tests = found
@@ -87,11 +92,13 @@ def _scratch_copy(module: str) -> Path:
         shutil.copytree(ROOT / folder, work / folder, ignore=ignore)
     pyproject = (ROOT / "pyproject.toml").read_text(encoding="utf-8")
     # mypy --strict is part of `make test`: a mutant it rejects is killed without a test run
-    checked = sorted(str(p.relative_to(work)) for pattern in only for p in work.glob(pattern))
     # (mutmut marks its own lines ``type: ignore``, not all of which are needed)
-    type_check = [
-        sys.executable, "-m", "mypy", *checked, "--output", "json", "--no-warn-unused-ignores"
-    ]  # fmt: skip
+    checked = sorted(str(p.relative_to(work)) for pattern in only for p in work.glob(pattern))
+    type_check = (
+        [sys.executable, "-m", "mypy", *checked, "--output", "json", "--no-warn-unused-ignores"]
+        if mypy
+        else []
+    )
     section = MUTMUT_SECTION.format(
         only=json.dumps(only), tests=json.dumps(tests), type_check=json.dumps(type_check)
     )
@@ -99,21 +106,31 @@ def _scratch_copy(module: str) -> Path:
     return work
 
 
-def _counts(work: Path) -> dict[str, int]:
-    """Mutants of each outcome (mutmut's names, spaces as ``_``), from its result files."""
+def _outcomes(work: Path) -> dict[str, str]:
+    """Each mutant's outcome (mutmut's names, spaces as ``_``), from its result files."""
     from mutmut.stats import status_by_exit_code
 
-    counts: dict[str, int] = {}
-    for meta in (work / "mutants").rglob("*.py.meta"):
+    outcomes: dict[str, str] = {}
+    for meta in sorted((work / "mutants").rglob("*.py.meta")):
         codes = json.loads(meta.read_text(encoding="utf-8"))["exit_code_by_key"]
-        for code in codes.values():
-            status = status_by_exit_code[code].replace(" ", "_")
-            counts[status] = counts.get(status, 0) + 1
+        for name, code in codes.items():
+            outcomes[name] = status_by_exit_code[code].replace(" ", "_")
+    return outcomes
+
+
+def _counts(work: Path) -> dict[str, int]:
+    """Mutants of each outcome; the survivors' names go to ``survivors.txt`` in ``work``."""
+    outcomes = _outcomes(work)
+    survivors = [name for name, status in outcomes.items() if status == "survived"]
+    (work / "survivors.txt").write_text("".join(f"{n}\n" for n in survivors), encoding="utf-8")
+    counts: dict[str, int] = {}
+    for status in outcomes.values():
+        counts[status] = counts.get(status, 0) + 1
     return counts
 
 
-def run_module(module: str, max_children: int, time_limit_s: float) -> dict[str, int]:
-    work = _scratch_copy(module)
+def run_module(module: str, max_children: int, time_limit_s: float, mypy: bool) -> dict[str, int]:
+    work = _scratch_copy(module, mypy)
     started = time.monotonic()
     try:
         subprocess.run(
@@ -137,6 +154,13 @@ def main() -> None:
     )
     parser.add_argument("--max-children", type=int, default=1)
     parser.add_argument("--time-limit", type=float, default=1800.0, help="seconds per module")
+    parser.add_argument(
+        "--no-mypy",
+        dest="mypy",
+        action="store_false",
+        help="do not count the mutants mypy --strict rejects as killed before any test runs "
+        "(one mypy run over the mutated files: minutes; it rejects about a fifth of them)",
+    )
     args = parser.parse_args()
     unknown = [m for m in args.modules if targets(m) is None]
     if unknown:
@@ -145,7 +169,7 @@ def main() -> None:
             f"{', '.join(MODULES)}, or a module or package of src/idfra such as sim/timing"
         )
     for module in args.modules or list(MODULES):
-        counts = run_module(module, args.max_children, args.time_limit)
+        counts = run_module(module, args.max_children, args.time_limit, args.mypy)
         killed = sum(counts.get(k, 0) for k in ("killed", "timeout", "caught_by_type_check"))
         tried = killed + counts.get("survived", 0)
         score = 100.0 * killed / tried if tried else 0.0

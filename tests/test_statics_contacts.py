@@ -1,0 +1,174 @@
+"""The statics' rigid blocks and contacts with exact values: masses and frames in SI units,
+where each contact's points lie and which way it pushes (no LP where none is needed)."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from idfra.config import PHYSICS
+from idfra.errors import SimulationError
+from idfra.statics import (
+    GROUND_BODY,
+    EquilibriumResult,
+    check_equilibrium,
+    plan_contacts,
+    plan_frames,
+    prefix_equilibria,
+    solve_equilibrium,
+)
+from tests.plans import cuboid, cylinder, plan
+
+CUBE = (25, 25, 25)
+
+
+def side_contacts(*blocks: dict) -> list[tuple[int, int, list[float], list[list[float]]]]:
+    """(body, other, normal, points in mm) of every contact between two blocks."""
+    _, contacts = plan_contacts(plan(*blocks))
+    return [
+        (c.body, c.other, c.normal.round(6).tolist(), (c.points_m * 1000).round(6).tolist())
+        for c in contacts
+        if c.other != GROUND_BODY
+    ]
+
+
+def test_rigid_blocks_are_in_kilograms_and_metres_sized_by_their_longest_side():
+    frames = plan_frames(
+        plan(
+            cuboid(10, -20, 15, (40, 20, 30)),
+            cuboid(-5, 30, 45, (20, 40, 30)),
+            cuboid(0, 0, 80, (20, 30, 40)),
+            cylinder(60, 0, 10, 10, 20),
+        )
+    )
+    masses = [b.mass_kg for b in frames.blocks]
+    density = PHYSICS.density_kg_m3
+    cubic = density * 0.04 * 0.02 * 0.03
+    assert masses == pytest.approx([cubic, cubic, cubic, density * np.pi * 0.01**2 * 0.02])
+    assert [b.size_m for b in frames.blocks] == pytest.approx([0.04, 0.04, 0.04, 0.02])
+    assert frames.blocks[0].com_m.tolist() == pytest.approx([0.01, -0.02, 0.015])
+    assert frames.bottoms.tolist() == [0.0, 30.0, 60.0, 0.0]
+    assert frames.tops.tolist() == [30.0, 60.0, 100.0, 20.0]
+    assert frames.centres.tolist() == [[10, -20], [-5, 30], [0, 0], [60, 0]]
+    assert frames.curved == [False, False, False, True]
+    assert frames.friction == 0.25
+
+
+def test_a_block_without_a_height_is_refused_by_name():
+    with pytest.raises(SimulationError, match=r"^block 'block' has no height: resolve heights"):
+        plan_frames(plan(cuboid(0, 0, None, CUBE)))
+
+
+def test_a_block_on_the_table_is_pushed_up_at_its_footprints_corners():
+    _, contacts = plan_contacts(plan(cuboid(10, 0, 12.5, CUBE)))
+    (ground,) = contacts
+    assert (ground.body, ground.other, ground.friction) == (0, GROUND_BODY, 0.25)
+    assert ground.normal.tolist() == [0.0, 0.0, 1.0]
+    corners = sorted(map(tuple, (ground.points_m * 1000).round(6).tolist()))
+    assert corners == [(-2.5, -12.5, 0), (-2.5, 12.5, 0), (22.5, -12.5, 0), (22.5, 12.5, 0)]
+
+
+def test_the_table_supports_a_bottom_up_to_the_contact_tolerance_above_it():
+    assert len(plan_contacts(plan(cuboid(0, 0, 14.5, CUBE)))[1]) == 1  # 2 mm up
+    assert plan_contacts(plan(cuboid(0, 0, 14.6, CUBE)))[1] == []
+
+
+def test_a_support_within_the_tolerance_acts_midway_between_the_two_faces():
+    # the upper bottom 2 mm above the lower top: pushed up at z = 26 mm
+    assert side_contacts(cuboid(0, 0, 12.5, CUBE), cuboid(0, 0, 39.5, CUBE)) == [
+        (1, 0, [0.0, 0.0, 1.0], [[12.5, -12.5, 26], [-12.5, -12.5, 26], [-12.5, 12.5, 26],
+                                 [12.5, 12.5, 26]]),
+    ]  # fmt: skip
+    assert side_contacts(cuboid(0, 0, 12.5, CUBE), cuboid(0, 0, 39.6, CUBE)) == []
+
+
+def test_footprints_overlapping_by_1_mm2_are_an_edge_touch_not_a_support():
+    # corner on corner, one on the other: neither a support nor a side contact
+    assert side_contacts(cuboid(0, 0, 12.5, CUBE), cuboid(24, 24, 37.5, CUBE)) == []
+    # the same corners side by side: they push through the sides they share
+    assert side_contacts(cuboid(0, 0, 12.5, CUBE), cuboid(24, 24, 12.5, CUBE)) == [
+        (0, 1, [-1.0, 0.0, 0.0], [[12, 13, 0], [12, 13, 25], [12, 11, 0], [12, 11, 25]]),
+    ]
+
+
+def test_side_faces_push_apart_along_their_shared_rectangle():
+    # x = 12.5, y over the face and the tolerance, from the bottom to the lower top
+    assert side_contacts(cuboid(0, 0, 12.5, CUBE), cuboid(25, 0, 12.5, CUBE)) == [
+        (0, 1, [-1.0, 0.0, 0.0], [[12.5, 13, 0], [12.5, 13, 25], [12.5, -13, 0], [12.5, -13, 25]]),
+    ]
+    assert side_contacts(cuboid(0, 0, 12.5, CUBE), cuboid(0, 25, 22.5, (25, 25, 45))) == [
+        (0, 1, [0.0, -1.0, 0.0], [[13, 12.5, 0], [13, 12.5, 25], [-13, 12.5, 0], [-13, 12.5, 25]]),
+    ]
+
+
+def test_turned_side_faces_push_along_their_common_normal():
+    c, s = np.cos(np.pi / 6), np.sin(np.pi / 6)
+    ((body, other, normal, points),) = side_contacts(
+        cuboid(0, 0, 12.5, CUBE, yaw=30), cuboid(25 * c, 25 * s, 12.5, CUBE, yaw=30)
+    )
+    assert (body, other) == (0, 1)
+    assert normal == pytest.approx([-c, -s, 0.0])
+    # the segment along the shared face, its ends at the bottom and the lower top
+    assert np.asarray(points) == pytest.approx(
+        np.array(
+            [[17.32532, -5.00833, 0], [17.32532, -5.00833, 25],
+             [4.32532, 17.50833, 0], [4.32532, 17.50833, 25]]
+        ),
+        abs=1e-5,
+    )  # fmt: skip
+
+
+def test_a_cylinder_touches_a_side_face_along_one_vertical_line():
+    # the cylinder's polygon reaches 0.3 µm short of its radius
+    ((body, other, normal, points),) = side_contacts(
+        cylinder(0, 0, 10, 10, 20), cuboid(22.5, 0, 12.5, CUBE)
+    )
+    assert (body, other, normal) == (0, 1, [-1.0, 0.0, 0.0])
+    assert np.asarray(points) == pytest.approx(
+        np.array([[9.9997, 0, 0], [9.9997, 0, 20]]), abs=1e-5
+    )
+
+
+def test_sides_a_sliver_apart_touch_within_the_tolerance():
+    # 0.97 mm apart: the two 0.5 mm margins overlap by a 0.03 mm sliver (under 1 mm²)
+    ((body, other, normal, points),) = side_contacts(
+        cuboid(0, 0, 12.5, CUBE), cuboid(25.97, 0, 12.5, CUBE)
+    )
+    assert (body, other, normal) == (0, 1, [-1.0, 0.0, 0.0])
+    assert [p[0] for p in points] == pytest.approx([12.985] * 4)
+    assert side_contacts(cuboid(0, 0, 12.5, CUBE), cuboid(26.1, 0, 12.5, CUBE)) == []
+
+
+def test_a_thin_plate_is_pushed_away_from_its_neighbour():
+    # the plate's centre is 0.75 mm from the shared face
+    assert side_contacts(cuboid(0, 0, 12.5, (1.5, 25, 25)), cuboid(13.25, 0, 12.5, CUBE)) == [
+        (0, 1, [-1.0, 0.0, 0.0], [[0.75, 13, 0], [0.75, 13, 25], [0.75, -13, 0], [0.75, -13, 25]]),
+    ]
+
+
+def test_sides_that_share_no_more_than_the_tolerance_in_height_do_not_touch():
+    # one cube on the table, the other raised: 1 mm, 2 mm and 2.1 mm of shared height
+    assert side_contacts(cuboid(0, 0, 12.5, CUBE), cuboid(25, 0, 36.5, CUBE)) == []
+    assert side_contacts(cuboid(0, 0, 12.5, CUBE), cuboid(25, 0, 35.5, CUBE)) == []
+    ((_, _, _, points),) = side_contacts(cuboid(0, 0, 12.5, CUBE), cuboid(25, 0, 35.4, CUBE))
+    assert sorted({p[2] for p in points}) == pytest.approx([22.9, 25.0])
+
+
+def test_no_blocks_are_in_equilibrium():
+    assert solve_equilibrium([], []) == EquilibriumResult(True, [], [])
+
+
+def test_the_plans_gravity_and_friction_are_the_ones_checked():
+    resting = plan(cuboid(0, 0, 12.5, CUBE))
+    upwards = replace(PHYSICS, gravity=9.81)  # nothing holds a block down to the table
+    assert check_equilibrium(resting).equilibrium
+    assert check_equilibrium(resting, upwards).unbalanced == [0]
+    assert [r.equilibrium for r in prefix_equilibria(resting, upwards)] == [False]
+    lean = plan(
+        cuboid(0, 0, 12.5, CUBE), cuboid(40, 0, 25, (25, 25, 50)), cuboid(15, 0, 37.5, CUBE)
+    )
+    slippery = replace(PHYSICS, lateral_friction=0.2)
+    assert [r.equilibrium for r in prefix_equilibria(lean)] == [True, True, True]
+    assert [r.equilibrium for r in prefix_equilibria(lean, slippery)] == [True, True, False]
