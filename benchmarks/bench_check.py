@@ -28,7 +28,12 @@ from idfra.blocks import load_blockset
 from idfra.check import check_plan
 from idfra.config import PHYSICS
 from idfra.geometry import analyse, resolve_heights
-from idfra.physics import StabilityWorld, check_stability, check_stable_in_order
+from idfra.physics import (
+    PLACE_TOLERANCE,
+    StabilityWorld,
+    check_stability,
+    check_stable_in_order,
+)
 from idfra.plan import AssemblyPlan, parse_plan
 
 BLOXNET_DT = 1.0 / 240.0
@@ -68,12 +73,12 @@ def bloxnet_check(plan: AssemblyPlan) -> bool:
     """Blox-Net: each prefix in a reset world, 500 steps at 1/240 s, the newest block judged."""
     params = replace(PHYSICS, dt=BLOXNET_DT)
     for k in range(len(plan.blocks)):
-        with StabilityWorld(params) as world:
+        with StabilityWorld(params, tolerance=PLACE_TOLERANCE) as world:
             for block in plan.blocks[: k + 1]:
                 world.add(block)
             for _ in range(BLOXNET_STEPS):
                 world.client.stepSimulation()
-            if not world.drifts()[k].stayed:
+            if not world.drifts()[k].within(PLACE_TOLERANCE):
                 return False
     return True
 

@@ -1,9 +1,18 @@
 import pytest
 
+from idfra.baseline import first_unstable
 from idfra.blocks import load_blockset
 from idfra.check import check_plan
-from idfra.config import PHYSICS
-from idfra.physics import StabilityWorld, check_stability, check_stable_in_order
+from idfra.config import CHECK_TOL_MM, CHECK_TOL_RAD, PHYSICS, PLACE_TOL_MM, PLACE_TOL_RAD
+from idfra.physics import (
+    CHECK_TOLERANCE,
+    PLACE_TOLERANCE,
+    BlockDrift,
+    StabilityWorld,
+    check_stability,
+    check_stable_in_order,
+)
+from idfra.plan import AssemblyPlan
 from idfra.sim.world import World
 from tests.plans import cuboid, cylinder, plan
 
@@ -19,6 +28,40 @@ def test_cube_past_its_supports_edge_falls():
     result = check_stability(plan(cuboid(0, 0, 12.5, CUBE), cuboid(17, 0, 37.5, CUBE)))
     assert not result.stable
     assert result.drifts[1].displacement_mm > 10
+
+
+def leaning_cube(offset: float) -> AssemblyPlan:
+    """A cube ``offset`` mm out on a cube, leaning on a 40 mm post beside it: statics holds it
+    at its planned pose up to 17.5 mm out (friction at its base carries the post's push)."""
+    return plan(
+        cuboid(0, 0, 12.5, CUBE),
+        cuboid(offset + 25, 0, 20, (25, 25, 40)),
+        cuboid(offset, 0, 37.5, CUBE),
+    )
+
+
+def test_a_cube_that_turns_a_few_degrees_to_wedge_against_a_post_does_not_stand():
+    held = check_stability(leaning_cube(17.0))
+    assert held.stable
+    assert held.drifts[2].rotation_change_rad < CHECK_TOL_RAD / 5
+    wedged = check_stability(leaning_cube(18.0))
+    assert not wedged.stable
+    cube = wedged.drifts[2]
+    # it came to rest a few degrees off its pose: within Blox-Net's tolerance, not the check's
+    assert CHECK_TOL_RAD < cube.rotation_change_rad < PLACE_TOL_RAD
+    assert cube.displacement_mm < CHECK_TOL_MM
+    assert cube.within(PLACE_TOLERANCE)
+    # Blox-Net's check (the baseline) keeps its own 10 mm / 0.1 rad and lets it stand
+    assert first_unstable(leaning_cube(18.0)) is None
+    assert first_unstable(leaning_cube(22.0)) is not None
+
+
+def test_a_drift_is_within_a_tolerance_only_in_both_distance_and_turn():
+    assert BlockDrift(CHECK_TOL_MM, CHECK_TOL_RAD).within(CHECK_TOLERANCE)
+    assert not BlockDrift(CHECK_TOL_MM + 0.01, 0.0).within(CHECK_TOLERANCE)
+    assert not BlockDrift(0.0, CHECK_TOL_RAD + 0.001).within(CHECK_TOLERANCE)
+    assert BlockDrift(PLACE_TOL_MM, PLACE_TOL_RAD).within(PLACE_TOLERANCE)
+    assert not BlockDrift(PLACE_TOL_MM, PLACE_TOL_RAD + 0.001).within(PLACE_TOLERANCE)
 
 
 def test_counterweighted_cantilever_is_stable_but_not_in_order():

@@ -16,7 +16,7 @@ from typing import Any
 from pydantic import BaseModel, Field
 
 from idfra.blocks import BlockSet
-from idfra.config import PROVEN_MARGIN_MM, PROVEN_SETTLE_SECONDS
+from idfra.config import CHECK_TOL_MM, CHECK_TOL_RAD, PROVEN_MARGIN_MM, PROVEN_SETTLE_SECONDS
 from idfra.geometry import analyse, resolve_heights
 from idfra.inventory import Allocation, allocate
 from idfra.physics import (
@@ -62,6 +62,13 @@ class BlockCheck(BaseModel):
     # statics margins: the structure built up to this block (``idfra.margins``)
     tilt_margin_deg: float | None = None
     placement_margin_mm: float | None = None
+
+    @property
+    def left_its_place(self) -> bool:
+        """The simulation moved or turned it beyond the check's tolerance."""
+        moved = self.displacement_mm is not None and self.displacement_mm > CHECK_TOL_MM
+        turned = self.rotation_change_rad is not None and self.rotation_change_rad > CHECK_TOL_RAD
+        return moved or turned
 
 
 class CheckReport(BaseModel):

@@ -107,8 +107,18 @@ TABLE_RGBA = (0.2, 0.2, 0.2, 1.0)  # the robot world's table (paper)
 RENDER_TABLE_RGBA = (0.78, 0.78, 0.76, 1.0)  # plan renders: planned colours stand out on it
 
 # --- tolerances for "it stayed where it was planned" ---------------------------
+# the robot's build and Blox-Net's check (reference §2.3): a placed block within 10 mm and
+# 0.1 rad of its pose
 PLACE_TOL_MM = 10.0
 PLACE_TOL_RAD = 0.1
+# the stability check (``physics``: blocks spawned exactly at their planned poses): the
+# calibrated contact model settles every plan that stands there to within 0.13 mm and
+# 0.0022 rad (contacts take up the load, a tall stack compresses; benchmarks/statics_vs_sim.py,
+# the offline designs of every paper target: 0.1 mm, 0.0007 rad), so a block past 1 mm or
+# 0.01 rad (0.6°) has found another pose, such as a cube that turned 1-5° to wedge against a
+# neighbour: it does not rest where it was planned
+CHECK_TOL_MM = 1.0
+CHECK_TOL_RAD = 0.01
 
 
 @dataclass(frozen=True)

@@ -4,9 +4,10 @@ An empty PyBullet world per check (DESIGN §7: no global simulator state) with t
 parameters (DESIGN §4) and the calibrated contact model (``sim.contact``). A closed world's
 client is reset and kept for the thread's next world (connecting costs more than a short
 check); a world owns its client alone while it is open. A plan is ``stable`` iff after
-settling every block stayed within ``PLACE_TOL_MM`` and ``PLACE_TOL_RAD`` of where it
-started; ``stable_in_order`` iff every prefix of the build order is stable on its own (what
-the robot meets while building).
+settling every block stayed within ``CHECK_TOL_MM`` and ``CHECK_TOL_RAD`` of where it
+started (``CHECK_TOLERANCE``; Blox-Net's check keeps its looser ``PLACE_TOLERANCE``);
+``stable_in_order`` iff every prefix of the build order is stable on its own (what the
+robot meets while building).
 """
 
 from __future__ import annotations
@@ -19,6 +20,8 @@ from dataclasses import dataclass
 from idfra.blocks import volume_m3
 from idfra.bullet import BulletClient, pybullet
 from idfra.config import (
+    CHECK_TOL_MM,
+    CHECK_TOL_RAD,
     PHYSICS,
     PLACE_TOL_MM,
     PLACE_TOL_RAD,
@@ -62,13 +65,24 @@ def _give_back(client: BulletClient) -> None:
 
 
 @dataclass(frozen=True)
+class PoseTolerance:
+    """How far a block may end from its planned pose and still count as resting there."""
+
+    mm: float
+    rad: float
+
+
+CHECK_TOLERANCE = PoseTolerance(CHECK_TOL_MM, CHECK_TOL_RAD)  # idfra's stability check
+PLACE_TOLERANCE = PoseTolerance(PLACE_TOL_MM, PLACE_TOL_RAD)  # Blox-Net's check, the robot
+
+
+@dataclass(frozen=True)
 class BlockDrift:
     displacement_mm: float
     rotation_change_rad: float
 
-    @property
-    def stayed(self) -> bool:
-        return self.displacement_mm <= PLACE_TOL_MM and self.rotation_change_rad <= PLACE_TOL_RAD
+    def within(self, tolerance: PoseTolerance) -> bool:
+        return self.displacement_mm <= tolerance.mm and self.rotation_change_rad <= tolerance.rad
 
 
 @dataclass(frozen=True)
@@ -97,12 +111,20 @@ def block_mass_kg(block: PlacedBlock, density: float) -> float:
 class StabilityWorld:
     """A PyBullet world with a ground plane (the table top at z = 0) and plan blocks."""
 
-    def __init__(self, params: PhysicsParams = PHYSICS, *, visual: bool = False) -> None:
+    def __init__(
+        self,
+        params: PhysicsParams = PHYSICS,
+        *,
+        visual: bool = False,
+        tolerance: PoseTolerance = CHECK_TOLERANCE,
+    ) -> None:
         """Args:
         visual: give bodies visual shapes in their planned colours (for renders).
+        tolerance: how far a block may end from its planned pose and still stand.
         """
         self.params = params
         self.visual = visual
+        self.tolerance = tolerance
         self.client = _take_client()
         self._open = True
         configure_solver(self.client, params)
@@ -159,7 +181,7 @@ class StabilityWorld:
         ``params.settle_seconds``) runs out."""
 
         def left_tolerance() -> bool:
-            return not all(d.stayed for d in self.drifts())
+            return not all(d.within(self.tolerance) for d in self.drifts())
 
         outcome = settle(
             self.client,
@@ -170,7 +192,9 @@ class StabilityWorld:
             stop=left_tolerance if stop_when_unstable else None,
         )
         drifts = self.drifts()
-        return StabilityResult(all(d.stayed for d in drifts), drifts, outcome.seconds)
+        return StabilityResult(
+            all(d.within(self.tolerance) for d in drifts), drifts, outcome.seconds
+        )
 
     def _step(self, n: int) -> None:
         for _ in range(n):

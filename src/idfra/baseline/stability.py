@@ -15,7 +15,7 @@ import numpy as np
 
 from idfra.config import PHYSICS, PhysicsParams
 from idfra.geometry import resolve_heights
-from idfra.physics import MAX_PREFIX_CHECK_BLOCKS, StabilityWorld
+from idfra.physics import MAX_PREFIX_CHECK_BLOCKS, PLACE_TOLERANCE, StabilityWorld
 from idfra.plan import AssemblyPlan
 
 
@@ -49,7 +49,7 @@ def first_unstable(plan: AssemblyPlan, params: PhysicsParams = PHYSICS) -> Insta
     Plans longer than ``MAX_PREFIX_CHECK_BLOCKS`` are checked on that many first blocks.
     """
     plan = resolve_heights(plan)
-    with StabilityWorld(params) as world:
+    with StabilityWorld(params, tolerance=PLACE_TOLERANCE) as world:
         for i, block in enumerate(plan.blocks[:MAX_PREFIX_CHECK_BLOCKS]):
             world.add(block)
             world.reset_to_plan()
@@ -57,7 +57,7 @@ def first_unstable(plan: AssemblyPlan, params: PhysicsParams = PHYSICS) -> Insta
                 continue
             # let the fall finish, so the displacement is where the block came to rest
             drifts = world.settle(stop_when_unstable=False).drifts
-            moved = [j for j, d in enumerate(drifts) if not d.stayed]
+            moved = [j for j, d in enumerate(drifts) if not d.within(PLACE_TOLERANCE)]
             j = i if i in moved or not moved else moved[0]
             now, _ = world.client.getBasePositionAndOrientation(world.bodies[j])
             delta = 1000.0 * (np.asarray(now) - np.asarray(world.poses[j][0]))

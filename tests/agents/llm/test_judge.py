@@ -22,7 +22,9 @@ from tests.agents.llm.builders import (
     record,
     texts,
 )
+from tests.agents.offline.blocksets import cuboids
 from tests.fake_openai_server import image_urls
+from tests.plans import cuboid
 
 
 def test_judge_sees_keyframes_missing_blocks_and_no_semantic_names(fake_openai, client, ctx):
@@ -144,3 +146,21 @@ def test_judge_is_told_the_margins_against_the_placement_error(fake_openai, clie
     )
     assert expected + "more than the robot's placement error of 2 mm." in first
     assert expected + "less than the robot's placement error of 12 mm." in second
+
+
+def test_build_facts_name_the_step_that_turned_in_the_check():
+    blockset = cuboids(cube=(25, 25, 25, 2), post=(25, 25, 40, 1))
+    blocks = [
+        cuboid(0, 0, 12.5, (25, 25, 25)),
+        cuboid(43, 0, 20, (25, 25, 40)),
+        cuboid(18, 0, 37.5, (25, 25, 25)),  # wedges against the post, 4.8° off its pose
+    ]
+    plan = parse_plan({"target": "t", "blocks": blocks}, source="test")
+    record = IterationRecord(
+        index=0, plan=plan, check=check_plan(plan, blockset).report, build=None
+    )
+    line = next(x for x in build_facts_text(record).splitlines() if "Physics check" in x)
+    assert line.endswith(
+        "it does not stand; the largest displacement was 0.5 mm; steps 3 moved more than "
+        "1 mm or turned more than 0.01 rad."
+    )

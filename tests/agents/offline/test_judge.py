@@ -4,11 +4,12 @@ from __future__ import annotations
 
 from idfra.agents.base import Context, IterationRecord
 from idfra.agents.offline import OfflineJudge
-from idfra.agents.offline.diagnosis import parse_suggestion
+from idfra.agents.offline.diagnosis import UNSTABLE, diagnose, parse_suggestion
 from idfra.blocks import load_blockset
 from idfra.check import check_plan
 from idfra.plan import parse_plan
 from tests.agents.builds import build_of, outcome
+from tests.agents.offline.blocksets import cuboids
 from tests.plans import cuboid
 
 GIRAFFE = load_blockset("giraffe")
@@ -73,3 +74,28 @@ def test_a_sound_plan_is_told_to_keep_its_structure():
     feedback = OfflineJudge().judge(Context("giraffe", GIRAFFE), record_of(blocks))
     assert feedback.unavailable_blocks.startswith("None")
     assert feedback.suggestions[0].startswith("keep the structure")
+
+
+def test_a_block_that_turned_to_wedge_in_the_check_is_told_to_be_steadied():
+    blockset = cuboids(cube=(25, 25, 25, 2), post=(25, 25, 40, 1))
+
+    def leaning(offset: float) -> IterationRecord:
+        blocks = [
+            cuboid(0, 0, 12.5, (25, 25, 25), name="base"),
+            cuboid(offset + 25, 0, 20, (25, 25, 40), name="post"),
+            cuboid(offset, 0, 37.5, (25, 25, 25), name="top"),
+        ]
+        plan = parse_plan({"target": "t", "blocks": blocks}, source="test")
+        return IterationRecord(
+            index=0, plan=plan, check=check_plan(plan, blockset).report, build=None
+        )
+
+    held = leaning(17.0)
+    assert [b.left_its_place for b in held.check.blocks] == [False, False, False]
+    assert [i for i in diagnose(held, blockset) if i.kind == UNSTABLE] == []
+    wedged = leaning(18.0)  # turns 4.8° and moves 0.5 mm: within 10 mm, beyond 0.01 rad
+    assert [b.left_its_place for b in wedged.check.blocks] == [False, False, True]
+    unstable = [i for i in diagnose(wedged, blockset) if i.kind == UNSTABLE]
+    assert [(i.index, i.detail) for i in unstable] == [
+        (2, "turned 4.8° and moved 0.5 mm under gravity")
+    ]

@@ -21,6 +21,8 @@ from idfra.agents.llm.history import compact_block, missing_with_steps, number
 from idfra.agents.llm.prompts import available_blocks_json, render_prompt
 from idfra.agents.llm.schemas import FeedbackAnswer
 from idfra.config import (
+    CHECK_TOL_MM,
+    CHECK_TOL_RAD,
     DEFAULT_PLACEMENT_ERROR_MM,
     JUDGE_MAX_KEYFRAMES,
     PLACE_TOL_MM,
@@ -147,11 +149,7 @@ def build_facts_text(
         lines.append("- The robot did not build this plan.")
     check = record.check
     if check.stable is not None:
-        moved = [
-            str(b.index + 1)
-            for b in check.blocks
-            if b.displacement_mm is not None and b.displacement_mm > PLACE_TOL_MM
-        ]
+        moved = [str(b.index + 1) for b in check.blocks if b.left_its_place]
         state = "stands" if check.stable else "does not stand"
         line = (
             "- Physics check of the plan itself (every block spawned at its planned pose, "
@@ -160,7 +158,10 @@ def build_facts_text(
         if check.max_displacement_mm is not None:
             line += f"; the largest displacement was {number(check.max_displacement_mm)} mm"
         if moved:
-            line += f"; steps {', '.join(moved)} moved more than {PLACE_TOL_MM:g} mm"
+            line += (
+                f"; steps {', '.join(moved)} moved more than {CHECK_TOL_MM:g} mm or turned "
+                f"more than {CHECK_TOL_RAD:g} rad"
+            )
         lines.append(line + ".")
     if check.unreachable:
         steps = ", ".join(str(i + 1) for i in check.unreachable)

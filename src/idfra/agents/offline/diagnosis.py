@@ -8,12 +8,14 @@ away from their planned pose, and the executor's events).
 
 from __future__ import annotations
 
+import math
 import re
 from collections import Counter
 from dataclasses import asdict, dataclass
 
 from idfra.agents.base import IterationRecord
 from idfra.blocks import BlockSet
+from idfra.check import BlockCheck
 from idfra.config import PLACE_TOL_MM, PLACE_TOL_RAD
 from idfra.geometry import (
     COM_OUTSIDE_SUPPORT,
@@ -82,9 +84,8 @@ def diagnose(record: IterationRecord, blockset: BlockSet) -> list[Issue]:
             issues.append(
                 Issue(code, block.index, name, _issue_detail(code, check.suggested_order))
             )
-        drift = block.displacement_mm
-        if drift is not None and drift > PLACE_TOL_MM:
-            issues.append(Issue(UNSTABLE, block.index, name, f"moved {drift:.0f} mm under gravity"))
+        if block.left_its_place:
+            issues.append(Issue(UNSTABLE, block.index, name, _drift_detail(block)))
     if record.build is not None:
         missing_steps = {b.index for b in check.blocks if b.instance is None}
         for outcome in record.build.blocks:
@@ -111,6 +112,15 @@ def diagnose(record: IterationRecord, blockset: BlockSet) -> list[Issue]:
             )
     issues.extend(unused_types(record, blockset))
     return issues
+
+
+def _drift_detail(block: BlockCheck) -> str:
+    """How the stability check's simulation moved a block: a fall, else the small move."""
+    drift = block.displacement_mm or 0.0
+    if drift > PLACE_TOL_MM:
+        return f"moved {drift:.0f} mm under gravity"
+    turn = math.degrees(block.rotation_change_rad or 0.0)
+    return f"turned {turn:.1f}° and moved {drift:.1f} mm under gravity"
 
 
 def _issue_detail(code: str, suggested_order: list[int] | None) -> str:
