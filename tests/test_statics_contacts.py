@@ -8,12 +8,14 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from idfra import statics
 from idfra.config import PHYSICS
 from idfra.errors import SimulationError
 from idfra.statics import (
     GROUND_BODY,
     EquilibriumResult,
     check_equilibrium,
+    cone_edges,
     plan_contacts,
     plan_frames,
     prefix_equilibria,
@@ -172,3 +174,61 @@ def test_the_plans_gravity_and_friction_are_the_ones_checked():
     slippery = replace(PHYSICS, lateral_friction=0.2)
     assert [r.equilibrium for r in prefix_equilibria(lean)] == [True, True, True]
     assert [r.equilibrium for r in prefix_equilibria(lean, slippery)] == [True, True, False]
+
+
+def test_the_friction_pyramid_starts_across_x_and_turns_about_the_normal():
+    # normal z: the first edge leans along z × x = +y, then a third of a turn each
+    edges = cone_edges(np.array([0.0, 0.0, 1.0]), 0.5, 3)
+    h = 0.5 * np.sqrt(3) / 2
+    assert edges == pytest.approx(np.array([[0, 0.5, 1], [-h, -0.25, 1], [h, -0.25, 1]]))
+    # a normal off every axis: the first edge leans along n × x
+    diagonal = cone_edges(np.array([1.0, 1.0, 1.0]) / np.sqrt(3), 0.5, 3)
+    a, b, c = 0.57735, 0.930904, 0.223797
+    assert diagonal == pytest.approx(np.array([[a, b, c], [c, a, b], [b, c, a]]), abs=1e-6)
+    # a normal 0.9 along x: n × y instead (x would be too close to the normal)
+    near_x = cone_edges(np.array([0.9, 0.3, np.sqrt(0.1)]), 0.5, 3)
+    assert near_x == pytest.approx(
+        np.array(
+            [[0.734252, 0.3, 0.787956], [1.105433, -0.113068, 0.123426],
+             [0.860316, 0.713068, 0.037301]]
+        ),
+        abs=1e-6,
+    )  # fmt: skip
+
+
+def test_residuals_are_the_missing_force_over_the_weight_and_moment_over_weight_times_size():
+    # nothing holds a block in the air: all of its weight is missing
+    air = plan(cuboid(0, 0, 40, CUBE))
+    assert check_equilibrium(air) == EquilibriumResult(False, [0], [1.0])
+    assert prefix_equilibria(air) == [EquilibriumResult(False, [0], [1.0])]
+    # a 25 mm cube 0.2 mm past its support's edge: a moment of 0.2 mm of its weight
+    over = check_equilibrium(plan(cuboid(0, 0, 12.5, CUBE), cuboid(12.7, 0, 37.5, CUBE)))
+    assert over.unbalanced == [1]
+    assert over.residuals == pytest.approx([0.0, 0.008], abs=1e-9)
+    cantilever = plan(
+        cuboid(0, 0, 25, (25, 25, 50)),
+        cuboid(30, 0, 62.5, (100, 25, 25)),
+        cuboid(-10, 0, 87.5, (50, 25, 25)),
+    )
+    assert check_equilibrium(cantilever).residuals == pytest.approx([0.0, 0.0625, 0.0], abs=1e-9)
+
+
+def test_large_problems_assembled_sparse_give_the_dense_verdicts(monkeypatch):
+    monkeypatch.setattr(statics, "DENSE_LP_ENTRIES", 0)
+    assert check_equilibrium(plan(cuboid(0, 0, 40, CUBE))).residuals == [1.0]
+    over = check_equilibrium(plan(cuboid(0, 0, 12.5, CUBE), cuboid(12.7, 0, 37.5, CUBE)))
+    assert over.residuals == pytest.approx([0.0, 0.008], abs=1e-9)
+    # blocks of different masses: the counterweight holds the beam only once both are on
+    blocks = plan(
+        cuboid(0, 0, 25, (25, 25, 50)),
+        cuboid(30, 0, 62.5, (100, 25, 25)),
+        cuboid(-10, 0, 87.5, (50, 25, 25)),
+        cuboid(-10, 0, 112.5, (50, 25, 25)),
+    )
+    assert [r.equilibrium for r in prefix_equilibria(blocks)] == [True, False, False, True]
+
+
+def test_a_thin_tile_rests_on_the_table_and_on_nothing_else():
+    _, contacts = plan_contacts(plan(cuboid(0, 0, 1, (25, 25, 2))))
+    assert [(c.body, c.other) for c in contacts] == [(0, GROUND_BODY)]
+    assert check_equilibrium(plan(cuboid(0, 0, 1, (25, 25, 2)))).equilibrium
