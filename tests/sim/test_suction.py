@@ -42,12 +42,14 @@ def test_attach_keeps_the_blocks_pose_relative_to_the_tip():
         assert world.pose(body)[2, 3] > 0.09
 
 
-def _touch_and_grip(suction_params, offset_m=(0.0, 0.0), dims=(0.05, 0.025, 0.025)):
+def _touch_and_grip(
+    suction_params, offset_m=(0.0, 0.0), dims=(0.05, 0.025, 0.025), shape=Shape.CUBOID
+):
     """A block on the table, the cup touching its top face (offset from its centre)."""
     world = World()
     robot = UR5e(world)
     suction = Suction(world, robot, suction_params)
-    spec = BlockSpec(Shape.CUBOID, dims)
+    spec = BlockSpec(shape, dims)
     body = world.add_block(spec, (0.0, -0.5, dims[2] / 2), yaw_matrix(0.0))
     world.settle(max_seconds=0.3)
     top = np.array([offset_m[0], -0.5 + offset_m[1], dims[2]])
@@ -152,3 +154,76 @@ def test_the_cups_window_spans_its_rated_averaging_time():
         # 0.05 s at one sample every 3 steps of 1/480 s
         assert suction._loads.size == 8
         assert suction.params.load_window_s == 0.05
+
+
+# --- refusals, re-grips and releases ------------------------------------------------------
+def test_cup_refuses_a_weight_whose_moment_about_it_exceeds_the_rating():
+    # a 0.31 N slab gripped 15 mm from its centre: 0.0046 N m
+    world, _, suction, body, held = _touch_and_grip(
+        SuctionParams(rated_moment_nm=0.004), (0.015, 0)
+    )
+    world.close()
+    assert held is None
+    assert suction.refused == "the weight's moment 0.005 N m exceeds the cup's 0.004 N m"
+    world, _, suction, body, held = _touch_and_grip(
+        SuctionParams(rated_moment_nm=0.005), (0.015, 0)
+    )
+    world.close()
+    assert held == body and suction.refused is None
+
+
+def test_refusals_say_how_far_off_the_face_and_how_heavy():
+    world, _, suction, _, _ = _touch_and_grip(SUCTION, (0.0, 0.010))
+    world.close()
+    assert (
+        suction.refused == "the cup sits 10.0 mm off the face centre, 5.5 mm over the face's edge"
+    )
+    world, _, suction, _, _ = _touch_and_grip(SuctionParams(rated_force_n=0.2))
+    world.close()
+    assert suction.refused == "the block weighs 0.3 N, the cup holds 0.2 N"
+
+
+def test_a_round_top_face_leaves_less_room_off_its_diagonal_than_a_square_one():
+    # 5.1 mm off centre along the diagonal of a 25 mm top face: 7.4 mm to a round edge,
+    # 8.9 mm to a square one; the cup's radius is 8 mm
+    cube = (0.025, 0.025, 0.025)
+    world, _, suction, _, held = _touch_and_grip(SUCTION, (0.0036, 0.0036), cube, Shape.CYLINDER)
+    world.close()
+    assert held is None
+    assert suction.refused == "the cup sits 5.1 mm off the face centre, 0.6 mm over the face's edge"
+    world, _, suction, body, held = _touch_and_grip(SUCTION, (0.0036, 0.0036), cube)
+    world.close()
+    assert held == body and suction.refused is None
+
+
+def test_a_cup_that_holds_keeps_its_block_and_grips_nothing_else():
+    world, robot, suction, body, held = _touch_and_grip(SUCTION)
+    assert held == body
+    assert [(r.suction, r.body) for r in robot.log] == [(None, None), (None, None), ("on", body)]
+    assert suction.touching() is None  # the cup and its block no longer collide
+    assert suction.activate() == body and suction.activate(body + 7) == body
+    assert len(robot.log) == 3  # no second grip
+    lifted = robot.tip_pose()
+    lifted[2, 3] += 0.1
+    assert robot.move_line(lifted).status.ok
+    # carried freely: the weight (0.31 N) and the lift pull along the axis, barely across
+    assert 0.3 < suction.peak_pull_n < 0.6
+    assert suction.peak_shear_n < 0.2 and suction.peak_moment_nm < 0.005
+    assert suction.check_grasp() and suction.dropped is None
+    suction.release()
+    assert (suction.held, suction.grip, suction.constraint) == (None, None, None)
+    assert [(r.suction, r.body) for r in robot.log[3:]] == [(None, None), ("off", body)]
+    assert suction.held_offset() is None and not suction.check_grasp()
+    suction.release()
+    assert len(robot.log) == 5
+    world.close()
+
+
+def test_a_cup_touching_nothing_or_no_block_grips_nothing():
+    with World() as world:
+        robot = UR5e(world)
+        suction = Suction(world, robot)
+        assert suction.touching() is None
+        assert suction.activate() is None
+        assert suction.activate(robot.body) is None  # the arm itself is no block
+        assert suction.held is None and robot.log == []
