@@ -33,3 +33,19 @@ def test_without_a_model_table1_is_not_assessed_and_the_rest_is_written(tmp_path
     again = evaluate_experiment(root, env={})
     assert again == summary
     assert json.loads((results / "survey" / "pairs.json").read_text())["pairs"] == pairs
+    evaluation = json.loads((results / "evaluation.json").read_text())
+    assert {k: v for k, v in evaluation.items() if k != "renders"} == {
+        "evaluator_model": None,
+        "table1_assessed": False,
+        "table1_reason": "no model server configured for the evaluator (set OPENAI_API_KEY, "
+        "or give recognition.base_url or base_url in the spec)",
+        "designer_model": None,
+        "fig5_judge": "rules",
+        "evaluation_cost_usd": 0.0,
+    }
+    assert [(r["method"], r["target"], r["run"], r["image"]) for r in evaluation["renders"]] == [
+        (method, target, 0, f"results/renders/{method}/{slug}/0.png")
+        for method in ("idfra", "bloxnet")
+        for target, slug in ((FIRST, "aardvark-den"), (LAST, "zzyzx-tower"))
+    ]  # in task order
+    assert all(0.0 < r["fill"] <= 1.0 for r in evaluation["renders"])

@@ -113,3 +113,35 @@ def test_an_invalid_answer_turns_a_loss_into_equal(tmp_path: Path):
 def test_without_renders_the_judge_asks_nothing_and_calls_them_equal(tmp_path: Path):
     got, requests = scores(tmp_path, prefers_redder, render=False)
     assert got == [1, 2] and requests == []
+
+
+def test_each_question_is_recorded_as_a_fig5_sample_of_its_run_and_order(tmp_path: Path):
+    with FakeOpenAIServer(default=prefers_redder) as server:
+        client = LLMClient(
+            base_url=server.url, model="judge-model", api_key="sk-test", env={},
+            run_dir=tmp_path / "evaluation",
+        )  # fmt: skip
+        try:
+            judge = VlmJudge(client, {"giraffe": "giraffe"})
+            assert cumulative_scores("giraffe", 3, facts(tmp_path)[:2], judge) == [1]
+        finally:
+            client.close()
+    calls = (tmp_path / "evaluation" / "llm" / "calls.jsonl").read_text().splitlines()
+    entries = [json.loads(line) for line in calls]
+    assert [(e["stage"], e["sample_key"]) for e in entries] == [
+        ("evaluate.fig5", "fig5-3-1-0"),
+        ("evaluate.fig5", "fig5-3-0-1"),
+    ]
+
+
+def test_a_pair_with_one_render_missing_is_equal_without_a_question(tmp_path: Path):
+    later, earlier = facts(tmp_path)[1], IterationFacts(0, 0, True, None)
+    with FakeOpenAIServer(default=prefers_redder) as server:
+        client = LLMClient(base_url=server.url, model="judge-model", api_key="sk-test", env={})
+        try:
+            judge = VlmJudge(client, {"giraffe": "giraffe"})
+            assert judge.verdict("giraffe", 0, later, earlier) == "equal"
+            assert judge.verdict("giraffe", 0, earlier, later) == "equal"
+        finally:
+            client.close()
+        assert server.requests == []

@@ -166,3 +166,10 @@ def test_the_files_hold_every_trial_line_and_row(tmp_path: Path):
         {"method": "idfra", "n": 5, "top1": 25.0, "mean_rank": 3.5, "relative_rank": 70.0,
          "trials": 3, "failed": 1},
     ]  # fmt: skip
+
+
+def test_a_method_without_lines_at_an_n_leaves_the_others_rows():
+    lines = [line("bloxnet", "cat", 0, 5, 1)]
+    overall, per_target = aggregate(lines, ["idfra", "bloxnet"], [5], ["cat"])
+    assert [(r["method"], r["n"], r["target"]) for r in overall] == [("bloxnet", 5, "all")]
+    assert [(r["method"], r["n"], r["target"]) for r in per_target] == [("bloxnet", 5, "cat")]

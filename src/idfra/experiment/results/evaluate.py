@@ -92,16 +92,7 @@ def evaluate_experiment(
             "designer_model": spec.model if spec.agent == "llm" else None,
             "fig5_judge": spec.iterations.judge,
             "evaluation_cost_usd": round(client.usage.cost_usd, 6) if client else 0.0,
-            "renders": [
-                {
-                    "method": d.method,
-                    "target": d.target,
-                    "run": d.run,
-                    "image": str(d.render.relative_to(root)),
-                    "fill": d.fill,
-                }
-                for d in designs
-            ],
+            "renders": [_render_entry(d, root) for d in designs],
         },
     )
     return summary
