@@ -74,13 +74,13 @@ def test_parallel_rankings_give_the_same_lines_in_the_same_order(tmp_path: Path)
     ]  # fmt: skip
     ranker = alphabetical_ranker()
     results = []
-    for parallel in (1, 3):  # each answer waits long enough for 3 requests to overlap
+    for parallel in (1, 2, 3):  # each answer waits long enough for 3 requests to overlap
         with FakeOpenAIServer(default=lambda r: Text(ranker(r), delay_s=0.25)) as server:
             client = LLMClient(base_url=server.url, model="m")
             lines = rank_designs(
                 designs, client, ns=[5, 10], trials=2, seed=3, root=tmp_path, parallel=parallel
             )
             results.append((lines, server.max_in_flight))
-    (one, one_flight), (three, three_flight) = results
-    assert len(one) == 4 * 2 * 2 and one == three
-    assert one_flight == 1 and three_flight == 3
+    (one, one_flight), (two, two_flight), (three, three_flight) = results
+    assert len(one) == 4 * 2 * 2 and one == two == three
+    assert (one_flight, two_flight, three_flight) == (1, 2, 3)
