@@ -429,6 +429,16 @@ PLACE_CORRECT_MAX_TRIES = 3  # corrections per block
 # 4 mm of noise a 16 mm cup misses a 25 mm face's 4.5 mm of margin nearly half the time, so
 # the closed-loop robot tries this many times (the open-loop one MotionParams' two)
 PICK_ATTEMPTS_CLOSED_LOOP = 8
+# the closed-loop robot fuses its reads of a block (``sim.belief``): a read's noise is drawn
+# anew each time, so the mean of n reads is sqrt(n) times closer; a few more than a pick and
+# a check take, so that a block's estimate still follows the shifts no read can single out
+PERCEPTION_FUSE_MAX_READS = 8
+# a read this many standard deviations (of read minus estimate) away says the block moved
+# (three: a still block is taken for moved in about 1 read of 100)
+PERCEPTION_GATE_SIGMAS = 3.0
+# plus what a block shifts and turns as it settles after a release (measured: under 1 mm)
+PERCEPTION_GATE_FLOOR_M = 0.001
+PERCEPTION_GATE_FLOOR_RAD = 0.02
 
 # --- reachability, clear paths and the protective stop (the robot as a real cell) ------
 # What comes down with a held block (plan frame, mm): the suction rod (the URDF's 12 mm

@@ -34,6 +34,7 @@ from idfra.errors import InputError, SimulationError
 from idfra.inventory import yaw_matrix
 from idfra.outcome import BlockOutcome, Event, ExecutionResult
 from idfra.plan import AssemblyPlan
+from idfra.sim.belief import PoseBelief
 from idfra.sim.clearpath import PathCheck
 from idfra.sim.kinematics import rotation_angle
 from idfra.sim.layout import SpawnPose, layout_for, unused_blocks
@@ -136,6 +137,12 @@ class Build:
             )
         )
         self.arm = Arm(self.world, robot, suction, arm_motion, self.events, perceive)
+        if perceive is not None and not self.options.open_loop:
+            self.arm.belief = PoseBelief(
+                perceive,
+                self.options.pose_noise_mm / 1000.0,
+                float(np.radians(self.options.pose_noise_deg)),
+            )
         self.arm.paths = PathCheck(self.world, robot)
         self.recorder = Recorder(self.world, self.out_dir, gif=self.gif, robot=robot.body)
         rng = np.random.default_rng(self.seed)
@@ -211,33 +218,48 @@ class Build:
             return False
         return arm.place(task, body)
 
-    def _correct(self, task: BlockTask) -> bool:
+    def _correct(self, task: BlockTask, ok: bool, dropped: bool) -> bool:
         """Read the placed block's pose; while it is seen off its target, re-grip it and place
-        it again (``PLACE_CORRECT_MAX_TRIES`` at most, each an event). Whether the last
-        placement ended well (a placement that fails ends the corrections)."""
+        it again; a block the cup let go of on its way is read where it fell and built again
+        (``PLACE_CORRECT_MAX_TRIES`` at most, each a ``correction`` event). Whether the last
+        placement ended well (a placement that fails otherwise ends the corrections).
+
+        Args:
+            ok: whether the first placement ended well.
+            dropped: whether the cup let go of the block during it.
+        """
         assert task.target is not None and task.spec is not None
         body = self.bodies[task.index]
-        ok = True
         for attempt in range(1, PLACE_CORRECT_MAX_TRIES + 1):
-            seen = self.arm.perceived_pose(body)
-            off_mm = float(np.linalg.norm(seen[:3, 3] - task.target[:3, 3])) * 1000.0
-            turned = orientation_error(task.spec, seen[:3, :3], task.target[:3, :3])
-            if off_mm <= PLACE_CORRECT_TOL_MM and turned <= PLACE_CORRECT_TOL_RAD:
+            budget = f"(correction {attempt} of {PLACE_CORRECT_MAX_TRIES})"
+            if ok:
+                seen = self.arm.perceived_pose(body)
+                off_mm = float(np.linalg.norm(seen[:3, 3] - task.target[:3, 3])) * 1000.0
+                turned = orientation_error(task.spec, seen[:3, :3], task.target[:3, :3])
+                if off_mm <= PLACE_CORRECT_TOL_MM and turned <= PLACE_CORRECT_TOL_RAD:
+                    break
+                why = f"seen {off_mm:.1f} mm and {turned:.3f} rad off its target: re-gripped"
+                self.arm.event("correction", task.index, f"{why} and placed again {budget}")
+            elif dropped:
+                why = "dropped on its way: read where it fell and built again"
+                self.arm.event("correction", task.index, f"{why} {budget}")
+            else:
                 break
-            self.arm.event(
-                "correction",
-                task.index,
-                f"seen {off_mm:.1f} mm and {turned:.3f} rad off its target: re-gripped and "
-                f"placed again (correction {attempt} of {PLACE_CORRECT_MAX_TRIES})",
-            )
-            ok = self.build_block(task)
+            ok, dropped = self._attempt(task)
             if self.guard.tripped is not None:
                 return False
+        return ok
+
+    def _attempt(self, task: BlockTask) -> tuple[bool, bool]:
+        """Build the block once and let it settle: whether that ended well, and whether the
+        cup let go of the block on the way."""
+        mark = len(self.events)
+        ok = self.build_block(task)
+        dropped = any(e.type == "dropped" for e in self.events[mark:])
+        if self.guard.tripped is None:
             self.arm.drop_held()
             self.world.settle(max_seconds=self.motion.settle_after_place_s)
-            if not ok:
-                break
-        return ok
+        return ok, dropped
 
     def _check_knocked(self, current: int) -> None:
         for index, placed in self.placed.items():
@@ -263,7 +285,9 @@ class Build:
         for task in self.tasks:
             if task.spec is None:
                 continue
-            ok = self.build_block(task)
+            ok, dropped = self._attempt(task)
+            if not self.options.open_loop and self.guard.tripped is None:
+                ok = self._correct(task, ok, dropped)
             if self.guard.tripped is not None:
                 # a protective stop ends the build: the arm holds still, the cup keeps its
                 # vacuum, and every block stays where it is
@@ -271,10 +295,6 @@ class Build:
                 self._check_knocked(task.index)
                 self.recorder.keyframe(f"block{task.index:02d}", block_index=task.index)
                 break
-            self.arm.drop_held()
-            self.world.settle(max_seconds=self.motion.settle_after_place_s)
-            if ok and not self.options.open_loop and self.guard.tripped is None:
-                ok = self._correct(task)
             placed_ok[task.index] = ok
             body = self.bodies[task.index]
             self.placed[task.index] = _Placed(body, self.world.pose(body))

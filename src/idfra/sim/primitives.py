@@ -25,6 +25,7 @@ from idfra.config import (
     MotionParams,
 )
 from idfra.outcome import Event
+from idfra.sim.belief import PoseBelief
 from idfra.sim.clearpath import Hit, PathCheck
 from idfra.sim.robot import MotionOutcome, MotionStatus, UR5e, down_orientation, tool_yaw
 from idfra.sim.suction import Suction
@@ -57,12 +58,16 @@ class Arm:
     paths: PathCheck | None = None
     detours = 0  # transits raised above a blocked straight line
     picked_from: dict[int, np.ndarray] = field(default_factory=dict)  # body -> pose at pick
+    # the closed-loop robot's fused reads (None: each read stands alone, the paper's robot)
+    belief: PoseBelief | None = None
+    held_reads = 0  # the reads the held block's grip is known by
 
     def perceived_pose(self, body: int) -> np.ndarray:
-        """The block's pose as the robot reads it (with perception noise, if any)."""
+        """The block's pose as the robot reads it (with perception noise, if any), fused
+        with its earlier reads when the robot keeps a ``belief``."""
         if self.perceive is None:
             return self.world.pose(body)
-        self.seen[body] = self.perceive(body)
+        self.seen[body] = self.perceive(body) if self.belief is None else self.belief.observe(body)
         return self.seen[body]
 
     def believed_grip(self) -> np.ndarray | None:
@@ -224,7 +229,7 @@ class Arm:
         if back is not None and back.status.ok:
             final = start.copy()
             final[2, 3] += self.motion.release_gap_m
-            self.lower_and_release(final, index, body, grip, "put it back")
+            self.lower_and_release(final, index, body, grip, "put it back", carry=True)
         self.drop_held()
         self.rise_to_transit(index, None)
 
@@ -286,10 +291,22 @@ class Arm:
             self.suction.release()
 
     def lower_and_release(
-        self, target: np.ndarray, block: int, body: int, grip: np.ndarray, what: str
+        self,
+        target: np.ndarray,
+        block: int,
+        body: int,
+        grip: np.ndarray,
+        what: str,
+        *,
+        carry: bool = False,
     ) -> MotionOutcome:
         """Lower the held ``body`` slowly towards ``target`` (its pose) until it rests on
-        something, then release it. The outcome says whether the lowering ended well."""
+        something, then release it. The outcome says whether the lowering ended well.
+
+        Args:
+            carry: the block is set down as it is held, so the robot's belief of its pose
+                goes with it (where the arm holds it, by the grip it believes).
+        """
         outcome = self.line(
             target,
             block,
@@ -298,6 +315,8 @@ class Arm:
             attached=grip,
             stop=lambda: self.support_touch(body),
         )
+        if carry and self.belief is not None and outcome.status.ok:
+            self.belief.carried(body, self.robot.tip_com_pose() @ grip, self.held_reads)
         self.release()
         return outcome
 
@@ -345,6 +364,7 @@ class Arm:
                 self.line(hover, index, "back to hover")
                 continue
             self.picked_from[body] = self.seen.get(body, self.world.pose(body)).copy()
+            self.held_reads = 0 if self.belief is None else self.belief.lift(body)
             self.grip_belief = None
             if self.perceive is not None and body in self.seen:
                 self.grip_belief = np.linalg.inv(self.robot.tip_com_pose()) @ self.seen[body]
@@ -390,7 +410,9 @@ class Arm:
         hovered = self.line(hover, task.index, "hover above the target", attached=grip)
         if self.lost_grip(task.index) or not hovered.status.ok:
             return False
-        outcome = self.lower_and_release(final, task.index, body, grip, "lower onto the target")
+        outcome = self.lower_and_release(
+            final, task.index, body, grip, "lower onto the target", carry=True
+        )
         if self.lost_grip(task.index):
             return False
         retreat = self.robot.tip_pose()

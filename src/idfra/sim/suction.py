@@ -199,8 +199,13 @@ class Suction:
                 f"centre, {1000 * (p.cup_radius_m - room):.1f} mm over the face's edge"
             )
         moment = weight * float(np.hypot(*(pose[:2, 3] - tip[:2, 3])))
-        if moment > p.rated_moment_nm:
-            return f"the weight's moment {moment:.3f} N m exceeds the cup's {p.rated_moment_nm} N m"
+        # the rule that holds a carried block, for its weight alone: the pull leaves less
+        share = 1.0 - weight / p.rated_force_n
+        if GripLoad(pull=weight, shear=0.0, moment=moment, share=share).exceeds(p):
+            return (
+                f"the weight's moment {moment:.3f} N m exceeds the "
+                f"{p.rated_moment_nm * share:.3f} N m the cup holds under a {weight:.1f} N pull"
+            )
         return None
 
     def _touches_other(self, body: int) -> bool:
