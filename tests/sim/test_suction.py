@@ -64,6 +64,19 @@ def test_cup_refuses_a_block_heavier_than_its_rating():
     assert held is None and "weighs 0.3 N" in suction.refused
 
 
+def test_cup_refuses_a_grip_whose_weight_moment_it_could_not_carry():
+    # a 200x100x20 mm slab weighs 3.92 N: its pull leaves 1 - 3.92 / 15 of the 0.06 N m,
+    # 0.0443 N m, which its weight reaches 11.3 mm off its centre
+    slab = (0.2, 0.1, 0.02)
+    world, _, suction, _, held = _touch_and_grip(SUCTION, (0.012, 0.0), dims=slab)
+    world.close()
+    assert held is None
+    assert "0.047 N m exceeds the 0.044 N m the cup holds under a 3.9 N pull" in suction.refused
+    world, _, suction, body, held = _touch_and_grip(SUCTION, (0.010, 0.0), dims=slab)
+    world.close()
+    assert held == body and suction.refused is None
+
+
 def test_cup_over_the_face_edge_does_not_seal():
     # a 25 mm face: 10 mm off centre leaves 2.5 mm to the edge, less than the 8 mm radius
     world, _, suction, _, held = _touch_and_grip(SUCTION, (0.0, 0.010))
