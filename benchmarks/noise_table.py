@@ -14,23 +14,20 @@ builds out of N per cell, and the corrections the closed-loop builds made.
 from __future__ import annotations
 
 import argparse
+import os
+import resource
+import sys
 import time
+from collections import Counter
+from pathlib import Path
 
-from idfra.agents.base import Context
-from idfra.agents.offline import offline_agents
-from idfra.blocks import load_blockset
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from benchmarks.targets import TABLE_II, offline_designs
+
 from idfra.sim.executor import BuildOptions
 from idfra.sim.trials import run_trials
 
-# Table II's six targets (paper §IV-C), each with its own block set
-TARGETS = (
-    ("giraffe", "giraffe"),
-    ("house", "house"),
-    ("jungle", "jungle"),
-    ("robot", "robot"),
-    ("shark", "shark"),
-    ("Taj Mahal", "tajmahal"),
-)
 NOISE_MM = (0.0, 2.0, 4.0, 6.0)
 
 
@@ -43,15 +40,11 @@ def main() -> None:
     parser.add_argument("--only", nargs="+", default=None, help="block set names to run")
     parser.add_argument("--modes", nargs="+", default=["open", "closed"])
     args = parser.parse_args()
-    start = time.perf_counter()
-    designer = offline_agents().designer
+    start, cpu = time.perf_counter(), time.process_time()
     columns = [f"{mm:g} mm {mode}" for mm in args.levels for mode in args.modes]
     print(f"| target | blocks | {' | '.join(columns)} |\n|---|---|" + "---|" * len(columns))
-    for target, setname in TARGETS:
-        if args.only and setname not in args.only:
-            continue
-        blockset = load_blockset(setname)
-        plan = designer.design(Context(target=target, blockset=blockset))
+    failures = []
+    for target, _, plan, blockset in offline_designs(TABLE_II, args.only):
         cells = []
         for mm in args.levels:
             for mode in args.modes:
@@ -67,8 +60,29 @@ def main() -> None:
                 wins = sum(t.success for t in result.per_trial)
                 fixes = sum(t.events.count("correction") for t in result.per_trial)
                 cells.append(f"{wins}/{args.trials}" + (f" ({fixes} fixes)" if fixes else ""))
+                failures += [
+                    f"{target}, {mm:g} mm {mode}, seed {t.seed}: {t.blocks_correct}/"
+                    f"{t.blocks_total} blocks, events {_counts(t.events)}"
+                    for t in result.per_trial
+                    if not t.success
+                ]
         print(f"| {target} | {len(plan.blocks)} | " + " | ".join(cells) + " |", flush=True)
-    print(f"\nsuccessful builds of N (corrections made); {time.perf_counter() - start:.0f} s")
+    for line in failures:
+        print(f"failed: {line}")
+    print(
+        f"\nsuccessful builds of N (corrections made); wall {time.perf_counter() - start:.0f} s, "
+        f"CPU {time.process_time() - cpu + _children_cpu():.0f} s; load average "
+        + " ".join(f"{v:.2f}" for v in os.getloadavg())
+    )
+
+
+def _counts(events: list[str]) -> str:
+    return ", ".join(f"{kind} {n}" for kind, n in Counter(events).items()) or "none"
+
+
+def _children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 if __name__ == "__main__":

@@ -11,15 +11,18 @@ correct over N trials per level, side by side.
 from __future__ import annotations
 
 import argparse
+import sys
 import time
+from pathlib import Path
 
-from idfra.agents.base import Context
-from idfra.agents.offline import offline_agents
-from idfra.blocks import load_blockset
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from benchmarks.targets import TABLE_II, offline_designs
+
 from idfra.sim.executor import BuildOptions
 from idfra.sim.trials import run_trials
 
-TARGETS = (("giraffe", "giraffe"), ("house", "house"), ("bridge", "bridge"))
+TARGETS = (TABLE_II[0], TABLE_II[1], ("bridge", "bridge"))
 NOISE_MM = (0.0, 1.0, 2.0, 4.0)
 
 
@@ -33,12 +36,9 @@ def main() -> None:
     )
     args = parser.parse_args()
     start = time.perf_counter()
-    designer = offline_agents().designer
     header = " | ".join(f"{mm:g} mm" for mm in args.levels)
     print(f"| target | blocks | {header} |\n|---|---|" + "---|" * len(args.levels))
-    for target, setname in TARGETS:
-        blockset = load_blockset(setname)
-        plan = designer.design(Context(target=target, blockset=blockset))
+    for target, _, plan, blockset in offline_designs(TARGETS):
         cells = []
         for mm in args.levels:
             result = run_trials(

@@ -21,7 +21,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TypedDict, Unpack
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -310,16 +310,19 @@ def _is_setup(statement: object) -> bool:
     )
 
 
+class ReplayOptions(TypedDict, total=False):
+    """`replay_script`'s keyword arguments: the spawn seed or layout, the cup's output."""
+
+    seed: int
+    layout: dict[str, SpawnPose] | None
+    suction_output: int
+
+
 def verify_script(
-    path: Path,
-    plan: AssemblyPlan,
-    blockset: BlockSet,
-    *,
-    seed: int = 0,
-    layout: dict[str, SpawnPose] | None = None,
-    suction_output: int = 0,
+    path: Path, plan: AssemblyPlan, blockset: BlockSet, **options: Unpack[ReplayOptions]
 ) -> ReplayResult:
-    """Read the URScript file ``path``, parse it and replay it (see `replay_script`).
+    """Read the URScript file ``path``, parse it and replay it (see `replay_script`, which
+    takes the same ``options``).
 
     Raises:
         InputError: unreadable or not UTF-8; `ScriptError` naming the file and line.
@@ -335,6 +338,4 @@ def verify_script(
         script = parse_script(text)
     except ScriptError as exc:
         raise ScriptError(f"{path}: {exc}") from None
-    return replay_script(
-        script, plan, blockset, seed=seed, layout=layout, suction_output=suction_output
-    )
+    return replay_script(script, plan, blockset, **options)
