@@ -261,7 +261,7 @@ class UR5e:
         self.robot_seconds += timed.duration_s
         commands = resample(timed, dt_wp)
         start_steps = self.world.steps
-        measured = [previous]
+        measured: list[np.ndarray | list[float]] = [previous]
         try:
             for i, q in enumerate(commands):
                 self.command(q, (q - previous) / dt_wp)
@@ -316,12 +316,16 @@ class UR5e:
         why = self.guard.tripped if self.guard is not None else None
         return MotionOutcome(MotionStatus.PROTECTIVE_STOP, steps, detail=why or "")
 
-    def _measure_speed(self) -> np.ndarray:
+    def _measure_speed(self) -> list[float]:
+        """The measured joint positions; the peak joint speeds updated (once a waypoint:
+        plain floats)."""
         states = pybullet.getJointStates(self.body, self.joints, physicsClientId=self.cid)
-        q = np.array([st[0] for st in states])
-        speed = np.abs([st[1] for st in states])
-        np.maximum(self.peak_joint_speed, speed, out=self.peak_joint_speed)
-        return q
+        peak = self.peak_joint_speed
+        for j, state in enumerate(states):
+            speed = abs(state[1])
+            if speed > peak[j]:
+                peak[j] = speed
+        return [state[0] for state in states]
 
     def _measure_tcp(self, measured: np.ndarray, dt: float) -> None:
         if len(measured) < 2:

@@ -17,7 +17,9 @@ here and held blocks mirrored above the tip; reference §4.4).
 
 from __future__ import annotations
 
+import math
 from collections import deque
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,6 +30,17 @@ from idfra.sim.robot import MotionRecord, UR5e
 from idfra.sim.world import World, matrix_to_quat
 
 GRASP_SLIP_TOL_M = 0.005  # a held block this far from where it was gripped has slipped
+
+
+Vec3 = tuple[float, float, float]
+
+
+def _vec(values: Sequence[float] | np.ndarray) -> Vec3:
+    return (float(values[0]), float(values[1]), float(values[2]))
+
+
+def _norm(x: float, y: float, z: float) -> float:
+    return math.sqrt(x * x + y * y + z * z)
 
 
 @dataclass(frozen=True)
@@ -41,14 +54,21 @@ class GripLoad:
 
     @classmethod
     def of(
-        cls, force: np.ndarray, moment: np.ndarray, axis: np.ndarray, rated_force_n: float
+        cls,
+        force: Sequence[float] | np.ndarray,
+        moment: Sequence[float] | np.ndarray,
+        axis: Sequence[float] | np.ndarray,
+        rated_force_n: float,
     ) -> GripLoad:
-        """``force`` and ``moment`` on the block at the cup face; ``axis`` out of the cup."""
-        along = float(force @ axis)
+        """``force`` and ``moment`` on the block at the cup face; ``axis`` out of the cup
+        (3-vectors; plain floats, as this runs every few physics steps)."""
+        fx, fy, fz = _vec(force)
+        ax, ay, az = _vec(axis)
+        along = fx * ax + fy * ay + fz * az
         return cls(
             pull=max(0.0, -along),
-            shear=float(np.linalg.norm(force - along * axis)),
-            moment=float(np.linalg.norm(moment)),
+            shear=_norm(fx - along * ax, fy - along * ay, fz - along * az),
+            moment=_norm(*_vec(moment)),
             # a pull leaves less of the vacuum's hold for shear and moment, a push adds to it
             share=max(0.0, 1.0 + along / rated_force_n),
         )
@@ -66,26 +86,27 @@ class LoadWindow:
 
     def __init__(self, size: int) -> None:
         self.size = size
-        self._samples: deque[tuple[np.ndarray, np.ndarray]] = deque()
-        self._force = np.zeros(3)
-        self._moment = np.zeros(3)
+        self._samples: deque[tuple[float, ...]] = deque()
+        self._sum: tuple[float, ...] = (0.0,) * 6
 
     def clear(self) -> None:
         self._samples.clear()
-        self._force = np.zeros(3)
-        self._moment = np.zeros(3)
+        self._sum = (0.0,) * 6
 
-    def add(self, force: np.ndarray, moment: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-        self._samples.append((force, moment))
-        self._force = self._force + force
-        self._moment = self._moment + moment
+    def add(
+        self, force: Sequence[float] | np.ndarray, moment: Sequence[float] | np.ndarray
+    ) -> tuple[Vec3, Vec3] | None:
+        sample = (*_vec(force), *_vec(moment))
+        self._samples.append(sample)
+        total = tuple(a + b for a, b in zip(self._sum, sample, strict=True))
         if len(self._samples) > self.size:
-            old_force, old_moment = self._samples.popleft()
-            self._force = self._force - old_force
-            self._moment = self._moment - old_moment
+            old = self._samples.popleft()
+            total = tuple(a - b for a, b in zip(total, old, strict=True))
+        self._sum = total
         if len(self._samples) < self.size:
             return None
-        return self._force / self.size, self._moment / self.size
+        f = [v / self.size for v in total]
+        return (f[0], f[1], f[2]), (f[3], f[4], f[5])
 
 
 class Suction:
@@ -220,16 +241,27 @@ class Suction:
             # compliant cup gives way to; what it must hold is the block carried freely
             self._loads.clear()
             return
-        state = pybullet.getConstraintState(self.constraint, physicsClientId=self.cid)
-        on_block = -np.asarray(state[:3])
-        tip = self.robot.tip_com_pose()  # the tip link's frame (its COM sits at its origin)
-        arm = self.world.pose(self.held)[:3, 3] - tip[:3, 3]
-        about_cup = -np.asarray(state[3:6]) + np.cross(arm, on_block)  # at the cup face
-        mean = self._loads.add(on_block, about_cup)
+        cid = self.cid
+        state = pybullet.getConstraintState(self.constraint, physicsClientId=cid)
+        fx, fy, fz = -state[0], -state[1], -state[2]  # on the block
+        # the tip link's frame (its COM sits at its origin): where it is, and its z axis
+        link = pybullet.getLinkState(
+            self.robot.body, self.robot.tip_link, computeForwardKinematics=True, physicsClientId=cid
+        )
+        (tx, ty, tz), (qx, qy, qz, qw) = link[0], link[1]
+        bx, by, bz = pybullet.getBasePositionAndOrientation(self.held, physicsClientId=cid)[0]
+        rx, ry, rz = bx - tx, by - ty, bz - tz
+        about_cup = (  # the moment at the cup face: the constraint's, and the force's lever
+            -state[3] + ry * fz - rz * fy,
+            -state[4] + rz * fx - rx * fz,
+            -state[5] + rx * fy - ry * fx,
+        )
+        mean = self._loads.add((fx, fy, fz), about_cup)
         if mean is None:
             return
         p = self.params
-        load = GripLoad.of(mean[0], mean[1], tip[:3, 2], p.rated_force_n)  # axis into the block
+        axis = (2.0 * (qx * qz + qw * qy), 2.0 * (qy * qz - qw * qx), 1.0 - 2.0 * (qx**2 + qy**2))
+        load = GripLoad.of(mean[0], mean[1], axis, p.rated_force_n)  # axis into the block
         self.peak_pull_n = max(self.peak_pull_n, load.pull)
         self.peak_shear_n = max(self.peak_shear_n, load.shear)
         self.peak_moment_nm = max(self.peak_moment_nm, load.moment)
