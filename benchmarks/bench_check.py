@@ -6,8 +6,11 @@ steps at 1/240 s, no early stop. ``baseline`` is idfra's port of it
 (``idfra.baseline.first_unstable``: prefixes in one world, each settled with the drift rule
 and stopped early). ``check_plan`` with ``both`` proves stacks in closed form (else solves
 the statics LP of every prefix), simulates the whole plan (briefly when statics proved every
-prefix far from tipping) and simulates only the prefixes statics could not prove. Both sides
-use the same contact model (``PhysicsParams``).
+prefix far from tipping) and simulates only the prefixes statics could not prove. ``verdict``
+is ``check_plan(..., settle_falls=False)``: the same verdicts, with the simulation of a plan
+that falls stopped at the first block that leaves tolerance (``check`` lets the fall finish,
+so its displacements say where the blocks came to rest). Both sides use the same contact
+model (``PhysicsParams``).
 
 Times are CPU seconds of this process (medians), so other load on a shared machine does
 not distort the ratios.
@@ -97,24 +100,38 @@ def versus_bloxnet(sizes: tuple[int, ...], repeats: int) -> None:
     printed = load_blockset("printed")
     print(
         f"{'blocks':>6} {'plan':>8} {'bloxnet s':>10} {'baseline s':>11} {'check s':>8} "
-        f"{'vs bloxnet':>11} {'vs baseline':>12} {'verdicts':>9}"
+        f"{'verdict s':>10} {'check vs bloxnet':>17} {'verdict vs bloxnet':>19} "
+        f"{'vs baseline':>12} {'verdicts':>9}"
     )
     ratios = []
+    verdict_ratios = []
     for n in sizes:
         standing = resolve_heights(towers(n))
         for kind, plan in (("stands", standing), ("falls", with_fall(standing))):
             ours = check_plan(plan, printed, stability="both").report
+            quick = check_plan(plan, printed, stability="both", settle_falls=False).report
             verdict = bool(ours.stable and ours.stable_in_order and ours.equilibrium)
             same = verdict == bloxnet_check(plan) == (first_unstable(plan) is None)
+            fields = ("ok", "stable", "stable_in_order", "equilibrium", "equilibrium_in_order")
+            same = same and all(getattr(ours, f) == getattr(quick, f) for f in fields)
             blox = timed(lambda plan=plan: bloxnet_check(plan), repeats=repeats)
             base = timed(lambda plan=plan: first_unstable(plan), repeats=repeats)
             check = timed(lambda plan=plan: check_plan(plan, printed, stability="both"), repeats)
-            ratios.append(blox / check)
-            print(
-                f"{n:>6} {kind:>8} {blox:>10.4f} {base:>11.4f} {check:>8.4f} "
-                f"{blox / check:>10.1f}x {base / check:>11.1f}x {'same' if same else 'DIFFER':>9}"
+            fast = timed(
+                lambda plan=plan: check_plan(plan, printed, stability="both", settle_falls=False),
+                repeats,
             )
-    print(f"median speed-up against Blox-Net's check: {statistics.median(ratios):.1f}x")
+            ratios.append(blox / check)
+            verdict_ratios.append(blox / fast)
+            print(
+                f"{n:>6} {kind:>8} {blox:>10.4f} {base:>11.4f} {check:>8.4f} {fast:>10.4f} "
+                f"{blox / check:>16.1f}x {blox / fast:>18.1f}x {base / fast:>11.1f}x "
+                f"{'same' if same else 'DIFFER':>9}"
+            )
+    print(
+        f"median speed-up against Blox-Net's check: check {statistics.median(ratios):.1f}x, "
+        f"verdict {statistics.median(verdict_ratios):.1f}x"
+    )
 
 
 def main() -> None:

@@ -3,16 +3,18 @@ for plans proven far from tipping. Its verdicts must be those of the full checks
 
 import pytest
 
+from idfra import statics
 from idfra.blocks import load_blockset
 from idfra.check import check_plan
 from idfra.config import PROVEN_MARGIN_MM, PROVEN_SETTLE_SECONDS
 from idfra.geometry import resolve_heights
 from idfra.physics import check_stability, check_stable_in_order
-from idfra.stack_proof import prove_stack
+from idfra.stack_proof import prefix_statics, prove_stack
 from idfra.statics import prefix_equilibria
 from tests.plans import cuboid, cylinder, plan
 
 PRINTED = load_blockset("printed")
+CUBE = (25, 25, 25)
 
 
 def _tower(n: int, shift_mm: float, height: float = 50.0):
@@ -47,10 +49,11 @@ PLANS = {
 }
 
 
+@pytest.mark.parametrize("settle_falls", [True, False])
 @pytest.mark.parametrize("name", list(PLANS))
-def test_the_fast_check_gives_the_full_checks_verdicts(name):
+def test_the_fast_check_gives_the_full_checks_verdicts(name, settle_falls):
     blocks = resolve_heights(PLANS[name])
-    report = check_plan(blocks, PRINTED, stability="both").report
+    report = check_plan(blocks, PRINTED, stability="both", settle_falls=settle_falls).report
     lp = prefix_equilibria(blocks)
     full = check_stability(blocks)
     assert report.equilibrium is lp[-1].equilibrium
@@ -88,3 +91,41 @@ def test_a_brief_run_is_what_a_proven_plan_reports():
     assert [b.displacement_mm for b in report.blocks] == [
         round(d.displacement_mm, 3) for d in brief.drifts
     ]
+
+
+def test_a_check_that_needs_only_the_verdict_stops_a_fall_where_it_starts():
+    tower = resolve_heights(_tower(5, 5.2))
+    settled = check_plan(tower, PRINTED, stability="both").report
+    verdict = check_plan(tower, PRINTED, stability="both", settle_falls=False).report
+    assert settled.stable is verdict.stable is False
+    assert settled.stable_in_order is verdict.stable_in_order is False
+    # the fall finished: the top block came to rest far from its place
+    assert settled.max_displacement_mm is not None and settled.max_displacement_mm > 50.0
+    # stopped as the first blocks left tolerance: moved or turned just past it
+    moved = [b for b in verdict.blocks if b.left_its_place]
+    assert moved and all(b.displacement_mm is not None for b in verdict.blocks)
+    assert verdict.max_displacement_mm is not None and verdict.max_displacement_mm < 10.0
+
+
+def test_the_lp_runs_only_on_the_prefixes_the_stack_proof_misses(monkeypatch):
+    solved: list[int] = []
+    least_residual = statics._least_residual
+
+    def counted(blocks, wrenches, gravity):
+        solved.append(len(blocks))
+        return least_residual(blocks, wrenches, gravity)
+
+    monkeypatch.setattr(statics, "_least_residual", counted)
+    # a cube past its post's edge (prefix 2 unproven), then a cube on the table (still
+    # unproven: prefix 3 holds the falling cube); a proven plan solves no LP at all
+    falling = resolve_heights(
+        plan(cuboid(0, 0, 25, (25, 25, 50)), cuboid(13, 0, 62.5, CUBE), cuboid(60, 0, 12.5, CUBE))
+    )
+    prefixes, proof = prefix_statics(falling)
+    assert proof.margins_mm[0] is not None and proof.margins_mm[1:] == [None, None]
+    assert solved == [2, 3]
+    assert [p.equilibrium for p in prefixes] == [True, False, False]
+    assert [p.equilibrium for p in prefixes] == [p.equilibrium for p in prefix_equilibria(falling)]
+    solved.clear()
+    prefixes, _ = prefix_statics(resolve_heights(_tower(5, 1.0)))
+    assert solved == [] and all(p.equilibrium for p in prefixes)

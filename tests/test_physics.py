@@ -1,7 +1,8 @@
+import numpy as np
 import pytest
 
 from idfra.baseline import first_unstable
-from idfra.blocks import load_blockset
+from idfra.blocks import Shape, load_blockset
 from idfra.check import check_plan
 from idfra.config import CHECK_TOL_MM, CHECK_TOL_RAD, PHYSICS, PLACE_TOL_MM, PLACE_TOL_RAD
 from idfra.physics import (
@@ -13,7 +14,7 @@ from idfra.physics import (
     check_stable_in_order,
 )
 from idfra.plan import AssemblyPlan
-from idfra.sim.world import World
+from idfra.sim.world import BlockSpec, World
 from tests.plans import cuboid, cylinder, plan
 
 CUBE = (25, 25, 25)
@@ -140,12 +141,18 @@ def test_the_stability_world_gets_the_calibrated_contact_model():
             assert info[-1] == pytest.approx(PHYSICS.collision_margin_m)
 
 
-def test_the_robot_world_keeps_pybullets_contact_model():
+def test_the_robot_world_gets_the_same_contact_model():
     with World() as robot_world:
         engine = robot_world.client.getPhysicsEngineParameters()
-        assert engine["numSolverIterations"] == 50
-        info = robot_world.client.getDynamicsInfo(robot_world.table, -1)
-        assert info[-1] == pytest.approx(0.001)
+        assert engine["numSolverIterations"] == PHYSICS.solver_iterations
+        assert engine["fixedTimeStep"] == PHYSICS.dt
+        block = robot_world.add_block(
+            BlockSpec(Shape.CUBOID, (0.025,) * 3), (0, -0.5, 0.0125), np.eye(3)
+        )
+        for body in (block, robot_world.table):
+            info = robot_world.client.getDynamicsInfo(body, -1)
+            assert info[5] == PHYSICS.restitution
+            assert info[-1] == pytest.approx(PHYSICS.collision_margin_m)
 
 
 def test_a_pooled_world_starts_empty_and_simulates_as_a_fresh_one():

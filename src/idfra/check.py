@@ -119,7 +119,7 @@ def _in_order(
     return check_stable_in_order(resolved, proven=proven)
 
 
-def _simulate(plan: AssemblyPlan, proof: StackProof | None) -> StabilityResult:
+def _simulate(plan: AssemblyPlan, proof: StackProof | None, settle_falls: bool) -> StabilityResult:
     """The whole-plan simulation: brief where statics proved every prefix with room to
     spare, in full otherwise (and whenever the brief run saw a block move)."""
     least = proof.least_margin_mm if proof is not None else None
@@ -127,7 +127,7 @@ def _simulate(plan: AssemblyPlan, proof: StackProof | None) -> StabilityResult:
         brief = check_stability(plan, max_seconds=PROVEN_SETTLE_SECONDS)
         if brief.stable:
             return brief
-    return check_stability(plan)
+    return check_stability(plan, settle_falls=settle_falls)
 
 
 def _entry(values: list[float], index: int) -> float | None:
@@ -141,6 +141,7 @@ def check_plan(
     physics: bool = True,
     stability: Stability | str = Stability.BOTH,
     margins: bool = False,
+    settle_falls: bool = True,
 ) -> PlanCheck:
     """Allocate, analyse geometry and (unless ``physics`` is off) judge stability.
 
@@ -148,6 +149,9 @@ def check_plan(
         stability: ``sim``, ``statics`` or ``both``; ``ok`` needs every check it names.
         margins: with statics, also the tilt and placement margins (``idfra.robustness``);
             the joints that open are named whenever statics finds no equilibrium.
+        settle_falls: let a plan that falls come to rest in the simulation, so each block's
+            displacement is where it ended; False stops at the first block that leaves
+            tolerance (the same verdicts, sooner; displacements of that moment).
     """
     mode = Stability(stability)
     resolved = resolve_heights(plan)
@@ -172,7 +176,7 @@ def check_plan(
             standing = [p.equilibrium for p in prefixes] if prefixes is not None else None
             robust = assess(resolved, standing, whole.equilibrium, margins=margins)
         if mode.simulates:
-            result = _simulate(resolved, proof)
+            result = _simulate(resolved, proof, settle_falls)
         in_order = _in_order(resolved, result, prefixes, mode)
     # the blocks that move where the lowest joints open; the LP's residual if none opens
     unbalanced = robust.moving or (list(whole.unbalanced) if whole else [])

@@ -54,6 +54,7 @@ from idfra.statics import (
     RigidBlock,
     cone_edges,
     equation_scale,
+    frame_contacts,
     ground_contact,
     pair_contacts,
     plan_frames,
@@ -266,23 +267,13 @@ def tilt_margins(
         standing: per prefix, whether it is in equilibrium (``prefix_equilibria``).
     """
     frames = plan_frames(plan, params)
-    contacts = _all_contacts(frames)
+    contacts = frame_contacts(frames)
     system, owner = equations(frames.blocks, contacts, facets=facets, gravity=params.gravity)
     needs = _prefix_columns(contacts, owner)
     return [
         tilt_margin(system.columns(needs <= k, 6 * k), standing[k - 1], directions=directions)
         for k in range(1, len(frames.blocks) + 1)
     ]
-
-
-def _all_contacts(frames: PlanFrames) -> list[Contact]:
-    contacts = [c for i in range(len(frames.blocks)) if (c := ground_contact(frames, i))]
-    tree = STRtree([p.buffer(SIDE_CONTACT_TOL_MM) for p in frames.prints])
-    for i in range(len(frames.blocks)):
-        for j in (int(k) for k in tree.query(frames.prints[i].buffer(SIDE_CONTACT_TOL_MM))):
-            if j > i:
-                contacts.extend(pair_contacts(frames, i, j))
-    return contacts
 
 
 def _displaced(frames: PlanFrames, i: int, shift_mm: np.ndarray) -> PlanFrames:
@@ -306,7 +297,7 @@ class _PlacementProbe:
         self.facets = facets
         self.gravity = gravity
         self.tree = STRtree([p.buffer(SIDE_CONTACT_TOL_MM) for p in frames.prints])
-        contacts = _all_contacts(frames)
+        contacts = frame_contacts(frames)
         system, owner = equations(frames.blocks, contacts, facets=facets, gravity=gravity)
         needs = _prefix_columns(contacts, owner)
         # the blocks before ``i`` hold each other as planned, whatever ``i`` does

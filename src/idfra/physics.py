@@ -213,17 +213,24 @@ class StabilityWorld:
 
 
 def check_stability(
-    plan: AssemblyPlan, params: PhysicsParams = PHYSICS, *, max_seconds: float | None = None
+    plan: AssemblyPlan,
+    params: PhysicsParams = PHYSICS,
+    *,
+    max_seconds: float | None = None,
+    settle_falls: bool = True,
 ) -> StabilityResult:
     """The whole plan at once: does every block stay where it was planned?
 
     Args:
         max_seconds: settle at most this long (``params.settle_seconds`` when None).
+        settle_falls: let a plan that falls come to rest, so the drifts say where its blocks
+            ended; False stops as soon as a block leaves tolerance (the verdict is known;
+            the drifts are then those of that moment).
     """
     with StabilityWorld(params) as world:
         for block in plan.blocks:
             world.add(block)
-        return world.settle(stop_when_unstable=False, max_seconds=max_seconds)
+        return world.settle(stop_when_unstable=not settle_falls, max_seconds=max_seconds)
 
 
 def check_stable_in_order(

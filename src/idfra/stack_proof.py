@@ -17,7 +17,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from shapely.geometry import MultiPoint, Point
 
 from idfra.config import PHYSICS, STACK_PROOF_TOL_MM, PhysicsParams
 from idfra.plan import AssemblyPlan
@@ -26,8 +25,8 @@ from idfra.statics import (
     Contact,
     EquilibriumResult,
     RigidBlock,
+    contact_prefix_equilibria,
     plan_contacts,
-    prefix_equilibria,
 )
 
 
@@ -61,14 +60,53 @@ def _supports(contacts: list[Contact], n: int) -> list[Contact | None] | None:
     return supports
 
 
+def _convex_hull(points: np.ndarray) -> np.ndarray:
+    """The convex hull (counter-clockwise vertices) of 2-D points: Andrew's monotone chain."""
+    ordered = sorted({(float(x), float(y)) for x, y in points})
+    if len(ordered) < 3:
+        return np.array(ordered, dtype=float).reshape(-1, 2)
+
+    def half(chain: list[tuple[float, float]]) -> list[tuple[float, float]]:
+        out: list[tuple[float, float]] = []
+        for p in chain:
+            while len(out) >= 2:
+                (ax, ay), (bx, by) = out[-2], out[-1]
+                if (bx - ax) * (p[1] - ay) - (by - ay) * (p[0] - ax) > 0.0:
+                    break
+                out.pop()
+            out.append(p)
+        return out[:-1]
+
+    return np.array(half(ordered) + half(ordered[::-1]), dtype=float)
+
+
 def _hull_margin_mm(contact: Contact, com_xy: np.ndarray) -> float:
     """Signed distance (mm) of a point inside the contact's hull (negative: outside)."""
-    hull = MultiPoint([tuple(p[:2]) for p in contact.points_m]).convex_hull
-    point = Point(float(com_xy[0]), float(com_xy[1]))
-    if hull.geom_type != "Polygon":
-        return -1000.0 * float(hull.distance(point))  # a degenerate contact holds nothing
-    distance = 1000.0 * float(hull.exterior.distance(point))
-    return distance if hull.contains(point) else -distance
+    hull = _convex_hull(contact.points_m[:, :2])
+    point = np.asarray(com_xy[:2], dtype=float)
+    if len(hull) < 3:  # a degenerate contact (a point or a line) holds nothing
+        if len(hull) == 0:
+            return -float("inf")
+        return -1000.0 * _segments_distance(hull, np.roll(hull, -1, axis=0), point)
+    start, end = hull, np.roll(hull, -1, axis=0)
+    edge = end - start
+    # counter-clockwise: the point is inside iff it lies left of every edge
+    cross = edge[:, 0] * (point[1] - start[:, 1]) - edge[:, 1] * (point[0] - start[:, 0])
+    distance = 1000.0 * _segments_distance(start, end, point)
+    return distance if bool(np.all(cross > 0.0)) else -distance
+
+
+def _segments_distance(start: np.ndarray, end: np.ndarray, point: np.ndarray) -> float:
+    """The least distance from a point to segments ``start[i]``-``end[i]``."""
+    edge = end - start
+    length2 = np.einsum("ij,ij->i", edge, edge)
+    t = np.clip(
+        np.einsum("ij,ij->i", point - start, edge) / np.where(length2 > 0.0, length2, 1.0),
+        0.0,
+        1.0,
+    )
+    nearest = start + t[:, None] * edge
+    return float(np.min(np.linalg.norm(nearest - point, axis=1)))
 
 
 def _prefix_margin(
@@ -106,6 +144,10 @@ def _prefix_margin(
 def prove_stack(plan: AssemblyPlan, params: PhysicsParams = PHYSICS) -> StackProof:
     """Prove every prefix of the build order that is a stack standing inside its supports."""
     blocks, contacts = plan_contacts(plan, params)
+    return _prove(blocks, contacts)
+
+
+def _prove(blocks: list[RigidBlock], contacts: list[Contact]) -> StackProof:
     supports = _supports(contacts, len(blocks))
     if supports is None:
         return StackProof([None] * len(blocks))
@@ -115,10 +157,9 @@ def prove_stack(plan: AssemblyPlan, params: PhysicsParams = PHYSICS) -> StackPro
 def prefix_statics(
     plan: AssemblyPlan, params: PhysicsParams = PHYSICS
 ) -> tuple[list[EquilibriumResult], StackProof]:
-    """Equilibrium of every prefix: proven in closed form where the whole plan is a proven
-    stack, else by the LP (``statics.prefix_equilibria``); and the proof."""
-    proof = prove_stack(plan, params)
-    if not proof.all_proven:
-        return prefix_equilibria(plan, params), proof
-    n = len(proof.margins_mm)
-    return [EquilibriumResult(True, [], [0.0] * (k + 1)) for k in range(n)], proof
+    """Equilibrium of every prefix: in closed form where the proof holds, by the LP
+    (``statics.contact_prefix_equilibria``) for the others; and the proof."""
+    blocks, contacts = plan_contacts(plan, params)
+    proof = _prove(blocks, contacts)
+    proven = [m is not None for m in proof.margins_mm]
+    return contact_prefix_equilibria(blocks, contacts, params.gravity, proven), proof

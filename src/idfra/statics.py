@@ -361,13 +361,19 @@ def plan_contacts(
 ) -> tuple[list[RigidBlock], list[Contact]]:
     """Blocks and contacts of a plan whose heights are resolved (plan frame; metres)."""
     frames = plan_frames(plan, params)
+    return frames.blocks, frame_contacts(frames)
+
+
+def frame_contacts(frames: PlanFrames) -> list[Contact]:
+    """Every contact of blocks at their frames: with the table, and between pairs whose
+    footprints come within ``SIDE_CONTACT_TOL_MM``."""
     contacts = [c for i in range(len(frames.blocks)) if (c := ground_contact(frames, i))]
     tree = STRtree([p.buffer(SIDE_CONTACT_TOL_MM) for p in frames.prints])
     for i in range(len(frames.blocks)):
         for j in (int(k) for k in tree.query(frames.prints[i].buffer(SIDE_CONTACT_TOL_MM))):
             if j > i:
                 contacts.extend(pair_contacts(frames, i, j))
-    return frames.blocks, contacts
+    return contacts
 
 
 def check_equilibrium(plan: AssemblyPlan, params: PhysicsParams = PHYSICS) -> EquilibriumResult:
@@ -381,11 +387,35 @@ def prefix_equilibria(
 ) -> list[EquilibriumResult]:
     """Equilibrium of every prefix of the build order: entry k holds blocks 0..k."""
     blocks, contacts = plan_contacts(plan, params)
-    wrenches, owner = _wrench_matrix(blocks, contacts, FRICTION_CONE_FACETS)
+    return contact_prefix_equilibria(blocks, contacts, params.gravity)
+
+
+def contact_prefix_equilibria(
+    blocks: Sequence[RigidBlock],
+    contacts: Sequence[Contact],
+    gravity: float,
+    proven: Sequence[bool] | None = None,
+) -> list[EquilibriumResult]:
+    """``prefix_equilibria`` of blocks and their contacts.
+
+    Args:
+        proven: per prefix, True where a proof (``stack_proof``) already showed that it
+            stands: it is reported in equilibrium with no LP solved.
+    """
+    n = len(blocks)
+    results: list[EquilibriumResult | None] = [
+        EquilibriumResult(True, [], [0.0] * (k + 1)) if proven is not None and proven[k] else None
+        for k in range(n)
+    ]
+    if all(r is not None for r in results):
+        return [r for r in results if r is not None]
+    wrenches, owner = _wrench_matrix(list(blocks), list(contacts), FRICTION_CONE_FACETS)
     # a contact belongs to the prefix that holds both of its bodies
     needs = np.array([max(c.body, c.other) for c in contacts], dtype=int)
-    results = []
-    for k in range(1, len(blocks) + 1):
-        inside = np.flatnonzero(needs[owner] < k) if len(owner) else owner
-        results.append(_least_residual(blocks[:k], wrenches[: 6 * k][:, inside], params.gravity))
-    return results
+    solved = []
+    for k, known in enumerate(results, start=1):
+        if known is None:
+            inside = np.flatnonzero(needs[owner] < k) if len(owner) else owner
+            known = _least_residual(blocks[:k], wrenches[: 6 * k][:, inside], gravity)
+        solved.append(known)
+    return solved

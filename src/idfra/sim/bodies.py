@@ -1,8 +1,9 @@
 """One body factory for every world: a block's collision (and visual) shape, mass, friction.
 
 The stability check and the robot world build blocks here, so both simulate the same
-bodies: the paper's density and frictions (DESIGN §4), anchored friction, and sleeping
-only below ``PhysicsParams.sleep_speed`` (far below any topple that is still going on).
+bodies: the paper's density and frictions (DESIGN §4), the calibrated contact surface
+(``sim.contact``), anchored friction, and sleeping only below ``PhysicsParams.sleep_speed``
+(far below any topple that is still going on).
 """
 
 from __future__ import annotations
@@ -24,15 +25,11 @@ def create_block_body(
     orientation: Sequence[float],
     params: PhysicsParams,
     rgba: Sequence[float] | None = None,
-    *,
-    calibrated: bool = True,
 ) -> int:
     """A block body at a pose (m, xyzw quaternion); with a visual shape when ``rgba`` is given.
 
     Args:
         extents_m: the block's own x, y, z extents (a cylinder's x is its diameter).
-        calibrated: give it the calibrated contact surface (``sim.contact``); the robot
-            world keeps PyBullet's own, which its grasp and turn motions are tuned to.
     """
     ex, ey, ez = extents_m
     collision: dict[str, Any]
@@ -66,6 +63,5 @@ def create_block_body(
         activationState=pybullet.ACTIVATION_STATE_ENABLE_SLEEPING,
         sleepThreshold=params.sleep_speed,
     )
-    if calibrated:
-        configure_surface(client, body, params)
+    configure_surface(client, body, params)
     return body

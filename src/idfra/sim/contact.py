@@ -2,9 +2,9 @@
 
 PyBullet's defaults round every edge and leave a stack's contact forces unconverged, so a
 simulated tower tips before its centre of mass leaves the support (``PhysicsParams``
-gives each setting and its physical reason). The stability check (``physics``) and renders
-apply it; the robot world (``sim.world``) still runs on PyBullet's own contacts, which its
-grasp, turn and place motions are tuned to.
+gives each setting and its physical reason). The stability check (``physics``), renders and
+the robot world (``sim.world``: its table and blocks) apply it, so a plan the check finds
+standing is built on the same contacts.
 """
 
 from __future__ import annotations

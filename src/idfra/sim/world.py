@@ -32,6 +32,7 @@ from idfra.config import (
 from idfra.errors import SimulationError
 from idfra.inventory import yaw_matrix
 from idfra.sim.bodies import create_block_body
+from idfra.sim.contact import configure_solver, configure_surface
 from idfra.sim.settle import settle
 
 BUILD_AREA_HALF_M = BUILD_AREA_HALF_MM / 1000.0
@@ -215,8 +216,7 @@ class World:
         self.params = params
         self.client = BulletClient()
         self.cid = self.client.id
-        self.client.setGravity(0.0, 0.0, params.gravity)
-        self.client.setTimeStep(params.dt)
+        configure_solver(self.client, params)
         self.steps = 0
         self.step_hooks: list[tuple[int, StepHook]] = []
         self.blocks: dict[int, BlockBody] = {}
@@ -244,6 +244,7 @@ class World:
         centre = (TABLE_CENTER_M[0], TABLE_CENTER_M[1], -TABLE_THICKNESS_M / 2)
         body = self.client.createMultiBody(0.0, col, vis, centre)
         self.client.changeDynamics(body, -1, lateralFriction=self.params.lateral_friction)
+        configure_surface(self.client, body, self.params)
         return int(body)
 
     def add_block(
@@ -261,7 +262,6 @@ class World:
             matrix_to_quat(rotation),
             self.params,
             rgba=rgba,
-            calibrated=False,
         )
         self.blocks[body] = BlockBody(body, spec)
         return int(body)
