@@ -4,9 +4,10 @@ An empty PyBullet world per check (DESIGN §7: no global simulator state) with t
 parameters (DESIGN §4) and the calibrated contact model (``sim.contact``). A closed world's
 client is reset and kept for the thread's next world (connecting costs more than a short
 check); a world owns its client alone while it is open. A plan is ``stable`` iff after
-settling every block stayed within ``PLACE_TOL_MM`` and ``PLACE_TOL_RAD`` of where it
-started; ``stable_in_order`` iff every prefix of the build order is stable on its own (what
-the robot meets while building).
+settling every block stayed within ``CHECK_TOL_MM`` and ``CHECK_TOL_RAD`` of where it
+started (``CHECK_TOLERANCE``; Blox-Net's check keeps its looser ``PLACE_TOLERANCE``);
+``stable_in_order`` iff every prefix of the build order is stable on its own (what the
+robot meets while building).
 """
 
 from __future__ import annotations
@@ -19,6 +20,8 @@ from dataclasses import dataclass
 from idfra.blocks import volume_m3
 from idfra.bullet import BulletClient, pybullet
 from idfra.config import (
+    CHECK_TOL_MM,
+    CHECK_TOL_RAD,
     PHYSICS,
     PLACE_TOL_MM,
     PLACE_TOL_RAD,
@@ -62,13 +65,24 @@ def _give_back(client: BulletClient) -> None:
 
 
 @dataclass(frozen=True)
+class PoseTolerance:
+    """How far a block may end from its planned pose and still count as resting there."""
+
+    mm: float
+    rad: float
+
+
+CHECK_TOLERANCE = PoseTolerance(CHECK_TOL_MM, CHECK_TOL_RAD)  # idfra's stability check
+PLACE_TOLERANCE = PoseTolerance(PLACE_TOL_MM, PLACE_TOL_RAD)  # Blox-Net's check, the robot
+
+
+@dataclass(frozen=True)
 class BlockDrift:
     displacement_mm: float
     rotation_change_rad: float
 
-    @property
-    def stayed(self) -> bool:
-        return self.displacement_mm <= PLACE_TOL_MM and self.rotation_change_rad <= PLACE_TOL_RAD
+    def within(self, tolerance: PoseTolerance) -> bool:
+        return self.displacement_mm <= tolerance.mm and self.rotation_change_rad <= tolerance.rad
 
 
 @dataclass(frozen=True)
@@ -97,12 +111,20 @@ def block_mass_kg(block: PlacedBlock, density: float) -> float:
 class StabilityWorld:
     """A PyBullet world with a ground plane (the table top at z = 0) and plan blocks."""
 
-    def __init__(self, params: PhysicsParams = PHYSICS, *, visual: bool = False) -> None:
+    def __init__(
+        self,
+        params: PhysicsParams = PHYSICS,
+        *,
+        visual: bool = False,
+        tolerance: PoseTolerance = CHECK_TOLERANCE,
+    ) -> None:
         """Args:
         visual: give bodies visual shapes in their planned colours (for renders).
+        tolerance: how far a block may end from its planned pose and still stand.
         """
         self.params = params
         self.visual = visual
+        self.tolerance = tolerance
         self.client = _take_client()
         self._open = True
         configure_solver(self.client, params)
@@ -159,7 +181,7 @@ class StabilityWorld:
         ``params.settle_seconds``) runs out."""
 
         def left_tolerance() -> bool:
-            return not all(d.stayed for d in self.drifts())
+            return not all(d.within(self.tolerance) for d in self.drifts())
 
         outcome = settle(
             self.client,
@@ -170,7 +192,9 @@ class StabilityWorld:
             stop=left_tolerance if stop_when_unstable else None,
         )
         drifts = self.drifts()
-        return StabilityResult(all(d.stayed for d in drifts), drifts, outcome.seconds)
+        return StabilityResult(
+            all(d.within(self.tolerance) for d in drifts), drifts, outcome.seconds
+        )
 
     def _step(self, n: int) -> None:
         for _ in range(n):
@@ -189,17 +213,24 @@ class StabilityWorld:
 
 
 def check_stability(
-    plan: AssemblyPlan, params: PhysicsParams = PHYSICS, *, max_seconds: float | None = None
+    plan: AssemblyPlan,
+    params: PhysicsParams = PHYSICS,
+    *,
+    max_seconds: float | None = None,
+    settle_falls: bool = True,
 ) -> StabilityResult:
     """The whole plan at once: does every block stay where it was planned?
 
     Args:
         max_seconds: settle at most this long (``params.settle_seconds`` when None).
+        settle_falls: let a plan that falls come to rest, so the drifts say where its blocks
+            ended; False stops as soon as a block leaves tolerance (the verdict is known;
+            the drifts are then those of that moment).
     """
     with StabilityWorld(params) as world:
         for block in plan.blocks:
             world.add(block)
-        return world.settle(stop_when_unstable=False, max_seconds=max_seconds)
+        return world.settle(stop_when_unstable=not settle_falls, max_seconds=max_seconds)
 
 
 def check_stable_in_order(
