@@ -47,7 +47,8 @@ class RayCluster:
         (self.temp_dir / "ray").mkdir()  # RAY_TMPDIR's "ray" folder: Ray writes, not makes, it
         self.address = ""
         self.token = secrets.token_hex(32)  # the cluster's Ray auth token (never a file in ~)
-        self.nodes: list[dict[str, Any]] = []
+        self.nodes: list[dict[str, Any]] = []  # the worker nodes
+        self.head = ""  # the head node's id
         self._process: subprocess.Popen[str] | None = None
 
     def __enter__(self) -> RayCluster:
@@ -69,6 +70,7 @@ class RayCluster:
             raise
         self.address = started["address"]
         self.nodes = started["nodes"]
+        self.head = started["head"]
         return self
 
     def __exit__(self, *exc: object) -> None:
@@ -225,7 +227,8 @@ def _controller(temp_dir: str, workers: int, cpus: float) -> None:
             cluster.add_node(**worker_args)
         cluster.wait_for_nodes()
         nodes = lambda: [_node_entry(n) for n in cluster.worker_nodes]  # noqa: E731
-        print(json.dumps({"address": cluster.address, "nodes": nodes()}), flush=True)
+        head = cluster.head_node.node_id
+        print(json.dumps({"address": cluster.address, "head": head, "nodes": nodes()}), flush=True)
         for line in sys.stdin:
             command = json.loads(line)
             if "stop" in command:

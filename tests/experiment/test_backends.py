@@ -37,3 +37,13 @@ def test_zero_workers_is_bad_input(tmp_path: Path):
     spec = parse_spec({"targets": ["giraffe"], "agent": "offline"})
     with pytest.raises(InputError, match=r"--workers must be at least 1"):
         open_backend(TaskSettings.of(spec), tmp_path, 1, workers=0, address=None)
+
+
+def test_the_cluster_limiter_lives_on_the_live_head_node_else_the_drivers():
+    from idfra.experiment.backends import limiter_node
+
+    worker = {"NodeID": "w1", "Alive": True, "Resources": {"CPU": 1.0, "node:127.0.0.1": 1.0}}
+    head = {"NodeID": "h", "Alive": True, "Resources": {"node:__internal_head__": 1.0}}
+    assert limiter_node([worker, head], "w1") == "h"
+    assert limiter_node([worker, {**head, "Alive": False}], "d") == "d"  # a dead head: no
+    assert limiter_node([worker], "d") == "d"

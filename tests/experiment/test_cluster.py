@@ -1,7 +1,8 @@
 """Experiments on a real multi-node Ray cluster (a head with no CPUs and two worker nodes of one
 CPU each, on this machine): ``--address`` finds it, tasks spread over the nodes and say which
-ran them, the results equal a local run's, the request limiter holds across nodes, and a worker
-node lost in the middle of a task costs neither finished work nor a paid answer.
+ran them, the results equal a local run's, the request limiter holds across nodes (its actor on
+the head node), a worker node lost in the middle of a task costs neither finished work nor a
+paid answer, and a killed driver's command run again resumes.
 
 The cluster is made once for the module and stopped at its end (bounded; every process it
 started is checked gone).
@@ -13,6 +14,7 @@ import json
 import os
 import signal
 import subprocess
+import sys
 import threading
 import time
 from collections.abc import Iterator
@@ -163,6 +165,36 @@ def test_the_request_limiter_holds_across_the_nodes(cluster: RayCluster, tmp_pat
     assert all(t["cost_usd"] > 0 and t["attempts"] == 1 for t in tasks)
 
 
+PLACEMENTS = 4  # limiters made in a row (Ray's soft placement put one in three on a worker)
+WHERE_LIMITERS_LIVE = f"""
+import json, sys
+import ray
+from idfra.experiment import parse_spec
+from idfra.experiment.backends import RayBackend
+from idfra.experiment.tasks import TaskSettings
+
+settings = TaskSettings.of(parse_spec({{"targets": ["giraffe"], "agent": "offline"}}))
+nodes = []
+for _ in range({PLACEMENTS}):
+    backend = RayBackend(settings, __import__("pathlib").Path(sys.argv[1]), 2, workers=1,
+                         address="auto")
+    where = lambda counter: ray.get_runtime_context().get_node_id()
+    nodes.append(ray.get(backend.limiter.actor.__ray_call__.remote(where), timeout=60))
+    backend.close()
+print(json.dumps(nodes))
+"""
+
+
+def test_the_request_limiter_lives_on_the_head_node(cluster: RayCluster, tmp_path: Path):
+    """Not on a worker node, whose loss would take every task's request count with it."""
+    done = subprocess.run(
+        [sys.executable, "-c", WHERE_LIMITERS_LIVE, str(tmp_path)], capture_output=True,
+        text=True, timeout=RUN_TIMEOUT_S, env=clean_env(cluster.driver_env),
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert json.loads(done.stdout.splitlines()[-1]) == [cluster.head] * PLACEMENTS
+
+
 def wait_for(condition: Any, process: subprocess.Popen[str], what: str, limit_s: float) -> None:
     deadline = time.monotonic() + limit_s
     while not condition():
@@ -215,11 +247,44 @@ def test_a_worker_node_lost_mid_task_costs_no_finished_iteration(
         assert [i["index"] for i in summary["iterations"]] == list(range(ITERATIONS))
 
 
-@pytest.mark.xfail(
-    strict=False,
-    reason="intermittent: on one fresh-clone run of 2 the experiment ended with exit 1 after the "
-    "node kill (under investigation); the request counts below are checked whenever it completes",
-)
+def test_a_driver_killed_mid_experiment_and_run_again_resumes_on_the_cluster(
+    cluster: RayCluster, tmp_path: Path
+):
+    body = offline_spec(tmp_path, runs=1, methods=["idfra"], iterations=ITERATIONS)
+    out = tmp_path / "exp"
+    spec = spec_file(tmp_path, body)
+    folders = [t.run_dir(out) for t in plan_tasks(parse_spec(body))]
+
+    def both_partial() -> bool:
+        return all((f / "iterations" / "00" / "iteration.json").is_file() for f in folders)
+
+    process = run_cli(spec, out, "auto", cluster.driver_env)
+    try:
+        wait_for(both_partial, process, "two partial runs", RUN_TIMEOUT_S)
+    finally:
+        os.killpg(process.pid, signal.SIGKILL)  # the driver and all it started, at once
+        process.wait(timeout=30)
+    done_at_kill = {
+        p: p.stat().st_mtime_ns
+        for f in folders
+        for d in (f / "iterations").iterdir()
+        if (d / "iteration.json").is_file()
+        for p in d.iterdir()
+    }
+    assert not all((f / "final_plan.json").is_file() for f in folders)  # killed mid-way
+    code, stdout, stderr = finish(run_cli(spec, out, "auto", cluster.driver_env))
+    assert code == 0, stderr[-3000:]
+    assert json.loads(stdout)["tasks"] == {"total": 2, "completed": 2, "failed": 0}
+    tasks = record_of(out)["tasks"]
+    assert [t["attempts"] for t in tasks] == [1, 1]
+    assert {t["worker"]["node_id"] for t in tasks} <= {n["node_id"] for n in cluster.nodes}
+    # the iterations complete at the kill were kept, the rest were run once
+    assert {p: p.stat().st_mtime_ns for p in done_at_kill} == done_at_kill
+    for folder in folders:
+        summary = json.loads((folder / "run.json").read_text())
+        assert [i["index"] for i in summary["iterations"]] == list(range(ITERATIONS))
+
+
 def test_a_worker_node_lost_mid_request_asks_no_paid_answer_again(
     cluster: RayCluster, tmp_path: Path
 ):
@@ -260,7 +325,7 @@ def test_a_worker_node_lost_mid_request_asks_no_paid_answer_again(
             if process.poll() is None:
                 process.kill()
             cluster.add_node()
-        assert code == 0, (stdout + stderr)[-3000:]
+        assert code == 0, (stdout + stderr)[-3000:] + json.dumps(record_of(out)["tasks"])
         bodies = server.requests
     # 2 tasks x 2 candidates x 6 calls and 2 rankings, plus the one unanswered at the kill
     assert len(bodies) == 2 * 2 * 6 + 2 + 1

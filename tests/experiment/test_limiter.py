@@ -137,3 +137,28 @@ def test_the_slots_of_a_holder_that_died_are_given_back():
     assert counter.held == 2
     counter.release("task-b#1")
     assert counter.held == 1 and counter.holders == {"task-b#1": 0, "task-c#1": 1}
+
+
+def test_a_holder_that_died_gets_no_slot_from_a_call_still_waiting():
+    import asyncio
+
+    from idfra.experiment.limiter import SlotCounter
+
+    counter = SlotCounter(1)
+
+    async def scenario() -> tuple[bool, bool, int]:
+        assert counter.acquire("task-a#1")  # one thread of task a holds the only slot
+        late = asyncio.ensure_future(counter.wait_acquire(5.0, "task-a#1"))  # another waits
+        other = asyncio.ensure_future(counter.wait_acquire(5.0, "task-b#1"))
+        await asyncio.sleep(0.1)
+        counter.release_holder("task-a#1")  # task a's worker was lost
+        got_late, got_other = await asyncio.gather(late, other)
+        return got_late, got_other, counter.held
+
+    with concurrent.futures.ThreadPoolExecutor(max_workers=1) as pool:
+        got_late, got_other, held = pool.submit(asyncio.run, scenario()).result(timeout=30)
+    assert (got_late, got_other, held) == (False, True, 1)
+    assert counter.holders == {"task-b#1": 1}
+    assert not counter.acquire("task-a#1")  # a call that arrives after the death: none either
+    counter.release("task-b#1")
+    assert counter.acquire("task-a#2")  # the retried attempt is a holder of its own

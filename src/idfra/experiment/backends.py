@@ -31,6 +31,7 @@ SLOTS_DIR = ".request-slots"
 OFFLINE_TASK_CPUS = 1.0  # an offline task computes all the time
 RAY_RESOURCE_UNITS = 10_000  # Ray counts fractional resources in 1/10000ths
 LOOPBACK_HOSTS = ("127.0.0.1", "localhost", "::1", "[::1]")
+RAY_HEAD_RESOURCE = "node:__internal_head__"  # the resource Ray gives the head node alone
 
 
 @dataclass(frozen=True)
@@ -131,15 +132,7 @@ class RayBackend:
         if address is None:
             self.limiter: RequestLimiter = FileSlots(root / SLOTS_DIR, max_requests)
         else:  # workers on other hosts share no disk: an actor counts the slots
-            from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
-
-            # on the driver's node: a lost worker node must not take the count with it
-            here = NodeAffinitySchedulingStrategy(
-                ray.get_runtime_context().get_node_id(), soft=True
-            )
-            actor: Any = ray.remote(num_cpus=0)(SlotCounter)
-            counter = actor.options(scheduling_strategy=here).remote(max_requests)
-            self.limiter = ActorSlots(counter)
+            self.limiter = cluster_limiter(max_requests)
         cpus = float(ray.cluster_resources().get("CPU", 0.0)) if address else float(workers)
         self.task_cpus = task_cpus(settings.agent, cpus, max_requests)
         self._cpus = cpus
@@ -198,6 +191,32 @@ class RayBackend:
             ray.cancel(ref, force=True)
         self._running.clear()
         ray.shutdown()
+
+
+def cluster_limiter(max_requests: int) -> ActorSlots:
+    """The request limiter of a joined cluster: a `SlotCounter` actor on the head node.
+
+    The head holds the cluster's own state, so a worker node lost in the middle of a request
+    cannot take the count with it. The placement is hard: Ray's soft node affinity places an
+    actor of no resources on any node.
+    """
+    import ray
+    from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
+
+    nodes: list[dict[str, Any]] = ray.nodes()  # type: ignore[no-untyped-call]
+    node = limiter_node(nodes, ray.get_runtime_context().get_node_id())
+    actor: Any = ray.remote(num_cpus=0)(SlotCounter)
+    on_node = NodeAffinitySchedulingStrategy(node, soft=False)
+    return ActorSlots(actor.options(scheduling_strategy=on_node).remote(max_requests))
+
+
+def limiter_node(nodes: list[dict[str, Any]], driver_node: str) -> str:
+    """The live head node of ``nodes`` (``ray.nodes()``), else the driver's own node (a driver
+    outlives no node it runs on)."""
+    for node in nodes:
+        if node.get("Alive") and RAY_HEAD_RESOURCE in node.get("Resources", {}):
+            return str(node["NodeID"])
+    return driver_node
 
 
 def _holder(submission: Submission) -> str:

@@ -121,9 +121,12 @@ class SlotCounter:
         self.most_held = 0
         self.paused_until = 0.0  # wall-clock time
         self.holders: dict[str, int] = {}  # slots held by each task attempt
+        # task attempts whose worker died: a call of theirs still waiting here, or sent before
+        # the death and arriving after it, must not take a slot nobody would give back
+        self.dead: set[str] = set()
 
     def acquire(self, holder: str = "") -> bool:
-        if self.held >= self.count or time.time() < self.paused_until:
+        if holder in self.dead or self.held >= self.count or time.time() < self.paused_until:
             return False
         self.held += 1
         self.holders[holder] = self.holders.get(holder, 0) + 1
@@ -136,8 +139,10 @@ class SlotCounter:
             self.held -= 1
 
     def release_holder(self, holder: str) -> None:
-        """Give back every slot of a task attempt whose worker died holding them."""
+        """Give back every slot of a task attempt whose worker died, and give it no more."""
         self.held -= self.holders.pop(holder, 0)
+        if holder:
+            self.dead.add(holder)
 
     def peak(self) -> int:
         return self.most_held
@@ -151,7 +156,7 @@ class SlotCounter:
 
         deadline = time.monotonic() + wait_s
         while not self.acquire(holder):
-            if time.monotonic() > deadline:
+            if holder in self.dead or time.monotonic() > deadline:
                 return False
             await asyncio.sleep(SLOT_POLL_S)
         return True
