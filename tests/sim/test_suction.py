@@ -177,7 +177,9 @@ def test_cup_refuses_a_weight_whose_moment_about_it_exceeds_the_rating():
     )
     world.close()
     assert held is None
-    assert suction.refused == "the weight's moment 0.005 N m exceeds the cup's 0.004 N m"
+    assert suction.refused == (
+        "the weight's moment 0.005 N m exceeds the 0.004 N m the cup holds under a 0.3 N pull"
+    )
     world, _, suction, body, held = _touch_and_grip(
         SuctionParams(rated_moment_nm=0.005), (0.015, 0)
     )
