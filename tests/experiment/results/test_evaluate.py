@@ -10,7 +10,11 @@ from idfra.experiment import evaluate_experiment
 from tests.experiment.helpers import FIRST, LAST, experiment_dir, two_target_spec
 
 
-def test_without_a_model_table1_is_not_assessed_and_the_rest_is_written(tmp_path: Path):
+def test_without_a_model_table1_is_not_assessed_and_the_rest_is_written(
+    tmp_path: Path, monkeypatch
+):
+    # the environment given decides, not the process's own
+    monkeypatch.setenv("OPENAI_API_KEY", "sk-not-given")
     root = experiment_dir(
         tmp_path / "exp", two_target_spec(None, 1), [(0, True, True), (1, True, True)]
     )

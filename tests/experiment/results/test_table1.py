@@ -38,6 +38,10 @@ def test_table1_counts_an_answer_that_stays_invalid_as_rank_n(tmp_path: Path):
     assert [line["candidates"] for line in lines] == [shown_names(r) for r in asked]
     failed = [line for line in lines if line["error"]]
     assert len(failed) == 1
+    # a valid answer is kept as the model ranked the names, beside the render it was shown
+    answered = [line for line in lines if not line["error"]]
+    assert all(line["ranking"] == sorted(line["candidates"], key=str.casefold) for line in answered)
+    assert [line["image"] for line in lines[:2]] == ["results/renders/idfra/aardvark-den/0.png"] * 2
     assert failed[0] | {"error": None, "candidates": None, "image": None} == {
         "method": "idfra", "target": FIRST, "run": 0, "n": 5, "trial": 0, "image": None,
         "candidates": None, "ranking": None, "target_rank": 5, "error": None,
