@@ -4,8 +4,12 @@ without a model, Fig. 5 and Table II from hand-made runs."""
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
+import pytest
+
+from idfra.errors import InputError
 from idfra.experiment import evaluate_experiment
 from tests.experiment.helpers import FIRST, LAST, experiment_dir, two_target_spec
 
@@ -53,3 +57,15 @@ def test_without_a_model_table1_is_not_assessed_and_the_rest_is_written(
         for target, slug in ((FIRST, "aardvark-den"), (LAST, "zzyzx-tower"))
     ]  # in task order
     assert all(0.0 < r["fill"] <= 1.0 for r in evaluation["renders"])
+
+
+def test_a_recorded_spec_that_no_longer_parses_is_bad_input_naming_the_experiment(
+    tmp_path: Path,
+):
+    root = experiment_dir(tmp_path / "exp", two_target_spec(None, 1), [(0, True, True)])
+    record = json.loads((root / "experiment.json").read_text())
+    record["spec"]["runs"] = 0
+    (root / "experiment.json").write_text(json.dumps(record))
+    with pytest.raises(InputError, match=rf"^{re.escape(str(root))} \(spec\): runs: "):
+        evaluate_experiment(root, env={})
+    assert not (root / "results").exists()

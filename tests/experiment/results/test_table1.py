@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from idfra.evaluation.distractors import all_names
@@ -20,8 +22,16 @@ def test_table1_counts_an_answer_that_stays_invalid_as_rank_n(tmp_path: Path):
             invalid=lambda shown: len(shown) == 5 and FIRST in shown
         )
         root = experiment_dir(tmp_path / "exp", two_target_spec(server.url), [(0, True, True)] * 2)
-        summary = evaluate_experiment(root, env={})
+        slots: list[int] = []
+
+        @contextmanager
+        def request_slot() -> Iterator[None]:
+            slots.append(1)
+            yield
+
+        summary = evaluate_experiment(root, env={}, request_slot=request_slot)
         asked = [r for r in server.requests if not is_reask(r)]
+        assert len(slots) == len(server.requests)  # the experiment's limit holds every request
     assert summary["table1"] == [
         {"method": "idfra", "n": 5, "top1": 37.5, "mean_rank": 3.5, "relative_rank": 70.0,
          "trials": 8, "failed": 1},
