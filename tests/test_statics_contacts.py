@@ -16,6 +16,7 @@ from idfra.statics import (
     EquilibriumResult,
     check_equilibrium,
     cone_edges,
+    contact_prefix_equilibria,
     plan_contacts,
     plan_frames,
     prefix_equilibria,
@@ -144,7 +145,11 @@ def test_sides_a_sliver_apart_touch_within_the_tolerance():
 
 
 def test_a_thin_plate_is_pushed_away_from_its_neighbour():
-    # the plate's centre is 0.75 mm from the shared face
+    # the plate's centre is 0.75 mm from the shared face, on either side of it
+    assert side_contacts(cuboid(0, 0, 12.5, (1.5, 25, 25)), cuboid(-13.25, 0, 12.5, CUBE)) == [
+        (0, 1, [1.0, 0.0, 0.0], [[-0.75, 13, 0], [-0.75, 13, 25], [-0.75, -13, 0],
+                                 [-0.75, -13, 25]]),
+    ]  # fmt: skip
     assert side_contacts(cuboid(0, 0, 12.5, (1.5, 25, 25)), cuboid(13.25, 0, 12.5, CUBE)) == [
         (0, 1, [-1.0, 0.0, 0.0], [[0.75, 13, 0], [0.75, 13, 25], [0.75, -13, 0], [0.75, -13, 25]]),
     ]
@@ -232,3 +237,20 @@ def test_a_thin_tile_rests_on_the_table_and_on_nothing_else():
     _, contacts = plan_contacts(plan(cuboid(0, 0, 1, (25, 25, 2))))
     assert [(c.body, c.other) for c in contacts] == [(0, GROUND_BODY)]
     assert check_equilibrium(plan(cuboid(0, 0, 1, (25, 25, 2)))).equilibrium
+
+
+def test_prefixes_a_proof_showed_standing_are_reported_so_without_an_lp():
+    blocks, contacts = plan_contacts(plan(cuboid(0, 0, 40, CUBE), cuboid(0, 0, 80, CUBE)))
+    # nothing holds these two blocks: only the LP says so
+    assert contact_prefix_equilibria(blocks, contacts, PHYSICS.gravity, [True, True]) == [
+        EquilibriumResult(True, [], [0.0]),
+        EquilibriumResult(True, [], [0.0, 0.0]),
+    ]
+    assert contact_prefix_equilibria(blocks, contacts, PHYSICS.gravity, [True, False]) == [
+        EquilibriumResult(True, [], [0.0]),
+        EquilibriumResult(False, [0, 1], [1.0, 1.0]),
+    ]
+    assert contact_prefix_equilibria(blocks, contacts, PHYSICS.gravity) == [
+        EquilibriumResult(False, [0], [1.0]),
+        EquilibriumResult(False, [0, 1], [1.0, 1.0]),
+    ]
