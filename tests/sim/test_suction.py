@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from idfra.blocks import Shape
+from idfra.bullet import pybullet
 from idfra.config import SUCTION, SuctionParams
 from idfra.inventory import yaw_matrix
 from idfra.sim.kinematics import rotation_angle
@@ -242,3 +244,70 @@ def test_a_cup_touching_nothing_or_no_block_grips_nothing():
         assert suction.activate() is None
         assert suction.activate(robot.body) is None  # the arm itself is no block
         assert suction.held is None and robot.log == []
+
+
+def test_the_load_is_split_along_any_axis_of_the_cup():
+    # an axis off every coordinate axis: f . a = -0.24, a pull of 0.24 N
+    load = GripLoad.of(
+        np.array([1.0, 2.0, 3.0]), np.array([0.03, 0.04, 0.12]), np.array([0.48, 0.6, -0.64]), 15.0
+    )
+    assert load.pull == pytest.approx(0.24)
+    assert load.shear == pytest.approx(np.linalg.norm([1.1152, 2.144, 2.8464]))
+    assert load.moment == pytest.approx(0.13)
+    assert load.share == pytest.approx(0.984)
+
+
+def test_the_window_averages_each_moment_component_on_its_own():
+    window = LoadWindow(2)
+    zero = np.zeros(3)
+    assert window.add(zero, np.array([0.1, 0.2, 0.3])) is None
+    _, moment = window.add(zero, np.array([0.3, 0.4, 0.5]))
+    assert moment == pytest.approx((0.2, 0.3, 0.4))
+
+
+def test_a_block_resting_on_the_table_while_gripped_is_not_judged():
+    world, _, suction, body, held = _touch_and_grip(SUCTION)
+    world.step(100)
+    world.close()
+    assert held == body
+    assert (suction.peak_pull_n, suction.peak_shear_n, suction.peak_moment_nm) == (0.0, 0.0, 0.0)
+
+
+def test_the_cup_fits_a_face_with_its_radius_to_the_edge_less_a_tenth_of_a_millimetre():
+    # 4.5 mm off the centre of a 25 mm face leaves 8.0 mm, the cup's radius
+    cube = (0.025, 0.025, 0.025)
+    world, _, suction, body, held = _touch_and_grip(SUCTION, (0.0, 0.0045), cube)
+    world.close()
+    assert held == body
+    world, _, suction, _, held = _touch_and_grip(SUCTION, (0.0, 0.0046), cube)
+    world.close()
+    assert held is None
+    assert suction.refused == "the cup sits 4.6 mm off the face centre, 0.1 mm over the face's edge"
+
+
+def test_a_cup_in_a_second_simulation_releases_there_and_touches_again():
+    first = World()  # the cup's world is not PyBullet's first client
+    try:
+        world, robot, suction, body, held = _touch_and_grip(SUCTION)
+        assert world.cid != first.cid and held == body
+        suction.release()
+        assert pybullet.getNumConstraints(physicsClientId=world.cid) == 0
+        # the cup and the block collide again: pressing down stops on the block
+        lower = robot.tip_pose()
+        lower[2, 3] -= 0.01
+        outcome = robot.move_line(lower, speed=0.05, stop=lambda: suction.touching() is not None)
+        assert outcome.status == "stopped" and suction.touching() == body
+        world.close()
+    finally:
+        first.close()
+
+
+def test_a_carried_block_is_judged_while_other_blocks_rest_on_the_table():
+    world, robot, suction, body, held = _touch_and_grip(SuctionParams(rated_force_n=0.33))
+    world.add_block(BlockSpec(Shape.CUBOID, (0.025,) * 3), (0.2, -0.5, 0.0125), yaw_matrix(0.0))
+    world.settle(max_seconds=0.1)
+    lifted = robot.tip_pose()
+    lifted[2, 3] += 0.15
+    robot.move_line(lifted)
+    world.close()
+    assert held == body and suction.held is None and "pull" in suction.dropped
