@@ -285,11 +285,17 @@ def test_the_cup_fits_a_face_with_its_radius_to_the_edge_less_a_tenth_of_a_milli
     assert suction.refused == "the cup sits 4.6 mm off the face centre, 0.1 mm over the face's edge"
 
 
-def test_a_cup_in_a_second_simulation_releases_there_and_touches_again():
+def test_a_cup_in_a_second_simulation_carries_and_releases_there_and_touches_again():
     first = World()  # the cup's world is not PyBullet's first client
     try:
         world, robot, suction, body, held = _touch_and_grip(SUCTION)
         assert world.cid != first.cid and held == body
+        lifted = robot.tip_pose()
+        lifted[2, 3] += 0.05
+        assert robot.move_line(lifted).status.ok
+        assert suction.check_grasp() and suction.peak_pull_n > 0.3  # judged while carried
+        lifted[2, 3] -= 0.05
+        assert robot.move_line(lifted).status.ok
         suction.release()
         assert pybullet.getNumConstraints(physicsClientId=world.cid) == 0
         # the cup and the block collide again: pressing down stops on the block
