@@ -328,6 +328,12 @@ class MotionParams(_Validated):
 
     transit_speed_m_s: float = 0.6
     approach_speed_m_s: float = 0.12  # last centimetres before touching or releasing
+    # a move that ends when it meets something (the cup onto a block, a held block onto its
+    # support): the rigid cup on the calibrated contacts meets a block at 0.12 m/s with a
+    # one-step impulse of up to 960 N, 175 N over the protective stop's window (measured:
+    # the first pick of 10 jungle builds at 4 mm of noise), above its 150 N; at 0.06 m/s
+    # the peak is under 3 N, as a real cup's bellows would give
+    touch_speed_m_s: float = 0.06
     turn_speed_rad_s: float = 2.5
     min_segment_s: float = 0.08
     control_every_steps: int = 2  # IK waypoints every this many physics steps

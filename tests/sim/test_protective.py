@@ -12,7 +12,7 @@ from idfra.blocks import Shape, load_blockset
 from idfra.check import check_plan
 from idfra.config import PROTECTIVE_STOP_FORCE_N
 from idfra.reach import reorder
-from idfra.sim.executor import Build, execute_plan
+from idfra.sim.executor import Build, BuildOptions, execute_plan
 from idfra.sim.primitives import Arm
 from idfra.sim.protective import ProtectiveStop
 from idfra.sim.robot import MotionStatus, UR5e
@@ -120,3 +120,19 @@ def test_the_arch_infill_is_refused_before_it_moves_and_the_suggested_order_buil
     assert report.suggested_order == [0, 1, 3, 2]
     built = execute_plan(reorder(ARCH, report.suggested_order), blockset, seed=0, record=False)
     assert built.success is True and built.events == []
+
+
+SLAB = plan(cuboid(0, 0, None, (200, 100, 20), name="ground"))  # the jungle's ground slab
+
+
+@pytest.mark.parametrize("seed", [3, 4, 7])
+def test_the_cup_touches_a_block_down_well_below_the_force_limit(seed):
+    # at 0.12 m/s each of these touches comes over 10 N (in the jungle builds: up to 193 N)
+    tasks, _ = tasks_from_plan(SLAB, load_blockset("jungle"))
+    build = Build(tasks, seed, options=BuildOptions(pose_noise_mm=4.0))
+    try:
+        picked = build.arm.pick(0, build.bodies[0])
+        assert picked and build.guard.tripped is None
+        assert build.guard.peak_force_n < 10.0
+    finally:
+        build.close()

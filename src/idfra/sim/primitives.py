@@ -311,7 +311,7 @@ class Arm:
             target,
             block,
             what,
-            speed=self.motion.approach_speed_m_s,
+            speed=self.motion.touch_speed_m_s,
             attached=grip,
             stop=lambda: self.support_touch(body),
         )
@@ -343,7 +343,7 @@ class Arm:
                 touch,
                 index,
                 "descend to the block",
-                speed=m.approach_speed_m_s,
+                speed=m.touch_speed_m_s,
                 stop=lambda: self.suction.touching() is not None,
             )
             touched = self.suction.touching()
