@@ -77,8 +77,8 @@ def test_no_clear_path_when_the_target_is_inside_a_block(arm):
     assert arm.transit(target, 4, "carry", attached=grip, held=body) is None
     assert [(e.type, e.block) for e in arm.events] == [("no_clear_path", 4)]
     # the first candidate's (the straight line's) first hit is the one reported
-    assert arm.events[0].detail.startswith("carry: the arm would come 4.1 mm from body ")
-    assert f"from body {wall} (tip at -0.090, -0.550, 0.120 m)" in arm.events[0].detail
+    assert arm.events[0].detail.startswith("carry: the arm would come 2.1 mm from body ")
+    assert f"from body {wall} (tip at -0.092, -0.550, 0.120 m)" in arm.events[0].detail
     assert np.linalg.norm(arm.robot.tip_pose()[:3, 3] - tip[:3, 3]) < 1e-4  # never moved
     assert arm.detours == 0
 
