@@ -3,9 +3,11 @@ CPUs (``--workers K``) or on an existing cluster (``--address auto|HOST:PORT|ray
 
 A backend takes task submissions and hands back outcomes in the order they finish; its
 ``capacity()`` is how many tasks it runs at once. An offline task takes one CPU. A task of
-``agent = "llm"`` mostly waits for answers, so it takes a fraction of a CPU: as many tasks run at
-once as ``max_concurrent_requests`` (or as CPUs, if more), and the request limiter is the only
-bound on the requests in flight.
+``agent = "llm"`` mostly waits for answers, so as many run at once as
+``max_concurrent_requests`` (or as CPUs, if more), and the request limiter is the only bound on
+the requests in flight: on a local Ray, as threads of one `TaskRunner` actor per CPU (a worker
+process, and its imports, per CPU rather than per task); on a joined cluster, whose nodes come
+and go, as Ray tasks of a fraction of a CPU each.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ import logging
 import math
 import os
 import time
+from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Protocol
@@ -32,6 +35,7 @@ OFFLINE_TASK_CPUS = 1.0  # an offline task computes all the time
 RAY_RESOURCE_UNITS = 10_000  # Ray counts fractional resources in 1/10000ths
 LOOPBACK_HOSTS = ("127.0.0.1", "localhost", "::1", "[::1]")
 RAY_HEAD_RESOURCE = "node:__internal_head__"  # the resource Ray gives the head node alone
+RUNNER_RESTARTS = 3  # a TaskRunner whose process died is started again this often, then not
 
 
 @dataclass(frozen=True)
@@ -138,11 +142,29 @@ class RayBackend:
         self._cpus = cpus
         self._remote: Any = ray.remote(num_cpus=self.task_cpus, max_retries=0)(_ray_task)
         self._running: dict[Any, Submission] = {}
+        self._runners: list[Any] = []  # TaskRunner actors (a local Ray's LLM tasks)
+        self._runner_of: dict[Any, int] = {}  # the runner of each running task
+        self._threads = 1
+        if self._owns_cluster and settings.agent == "llm":
+            count = max(1, int(cpus))
+            self._threads = math.ceil(max(max_requests, count) / count)
+            runner: Any = ray.remote(
+                num_cpus=OFFLINE_TASK_CPUS,
+                max_concurrency=self._threads,
+                max_restarts=RUNNER_RESTARTS,
+                max_task_retries=0,
+            )(TaskRunner)
+            self._runners = [runner.remote() for _ in range(count)]
 
     def submit(self, submission: Submission) -> None:
-        ref = self._remote.remote(
-            submission.task, self.settings, str(self.root), self._limiter_for(submission)
-        )
+        args = (submission.task, self.settings, str(self.root), self._limiter_for(submission))
+        if self._runners:  # the least busy runner
+            busy = Counter(self._runner_of.values())
+            index = min(range(len(self._runners)), key=busy.__getitem__)
+            ref = self._runners[index].run.remote(*args)
+            self._runner_of[ref] = index
+        else:
+            ref = self._remote.remote(*args)
         self._running[ref] = submission
 
     def _limiter_for(self, submission: Submission) -> RequestLimiter:
@@ -156,6 +178,7 @@ class RayBackend:
         done, _ = ray.wait(list(self._running), num_returns=1)
         ref = done[0]
         submission = self._running.pop(ref)
+        self._runner_of.pop(ref, None)
         try:
             outcome: TaskOutcome = ray.get(ref)
         except Exception as exc:  # the worker died (killed, out of memory): a failed attempt
@@ -179,6 +202,9 @@ class RayBackend:
         """Tasks that fit the cluster's CPUs now (nodes come and go), at least one."""
         import ray
 
+        if self._runners:
+            return len(self._runners) * self._threads
+
         cpus = (
             float(ray.cluster_resources().get("CPU", 0.0)) if not self._owns_cluster else self._cpus
         )
@@ -187,9 +213,13 @@ class RayBackend:
     def close(self) -> None:
         import ray
 
+        for runner in self._runners:  # an actor's calls cannot be force-cancelled: kill it
+            ray.kill(runner, no_restart=True)
         for ref in self._running:
-            ray.cancel(ref, force=True)
+            if ref not in self._runner_of:
+                ray.cancel(ref, force=True)
         self._running.clear()
+        self._runner_of.clear()
         ray.shutdown()
 
 
@@ -248,6 +278,14 @@ def _single_machine_ray() -> None:
     constants = sys.modules.get("ray._private.ray_constants")
     if constants is not None:
         constants.ENABLE_RAY_CLUSTER = False  # type: ignore[attr-defined]
+
+
+class TaskRunner:
+    """A Ray actor of one CPU that runs the tasks it is given in threads, each as `_ray_task`
+    would (an LLM task mostly waits for answers; the limiter bounds its requests)."""
+
+    def run(self, task: Task, settings: TaskSettings, root: str, limiter: RequestLimiter) -> Any:
+        return _ray_task(task, settings, root, limiter)
 
 
 def _ray_task(
