@@ -94,6 +94,60 @@ def spec_body(blocks: Path, base_url: str, max_requests: int) -> dict[str, Any]:
     }
 
 
+def _descendants_cpu_s(root_pid: int) -> dict[int, float]:
+    """CPU seconds so far of every live descendant of ``root_pid`` (Ray's processes), by
+    (pid, name)."""
+    tick = os.sysconf("SC_CLK_TCK")
+    parents: dict[int, int] = {}
+    cpu: dict[tuple[int, str], float] = {}
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            name, stat = (entry / "stat").read_text().split(" (", 1)[1].rsplit(") ", 1)
+        except (OSError, IndexError, ValueError):
+            continue
+        fields = stat.split()
+        parents[int(entry.name)] = int(fields[1])
+        cpu[(int(entry.name), name)] = (int(fields[11]) + int(fields[12])) / tick
+    found = {}
+    for pid, name in cpu:
+        ancestor = parents.get(pid, 0)
+        while ancestor > 1 and ancestor != root_pid:
+            ancestor = parents.get(ancestor, 0)
+        if ancestor == root_pid:
+            found[(pid, name)] = cpu[(pid, name)]
+    return found
+
+
+class CpuSampler:
+    """The CPU time of this process's descendants, sampled until stopped (a process's last
+    figure before it ends is the one kept)."""
+
+    def __init__(self, every_s: float = 0.5) -> None:
+        import threading
+
+        self.seen: dict[tuple[int, str], float] = {}
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, args=(every_s,), daemon=True)
+        self._thread.start()
+
+    def _run(self, every_s: float) -> None:
+        while not self._stop.wait(every_s):
+            for (pid, name), seconds in _descendants_cpu_s(os.getpid()).items():
+                self.seen = {k: v for k, v in self.seen.items() if k[0] != pid}  # renamed
+                self.seen[(pid, name)] = seconds
+
+    def stop(self) -> dict[str, float]:
+        """CPU seconds by process name (Ray names its workers by what they run)."""
+        self._stop.set()
+        self._thread.join(timeout=10)
+        by_name: dict[str, float] = {}
+        for (_, name), seconds in self.seen.items():
+            by_name[name] = round(by_name.get(name, 0.0) + seconds, 1)
+        return by_name
+
+
 def child(max_requests: int, workers: int, delay_s: float, out: Path, result: Path) -> None:
     """Runs in a fresh process: the tasks (no evaluation), against the scripted server."""
     sys.path.insert(0, str(ROOT))
@@ -106,9 +160,11 @@ def child(max_requests: int, workers: int, delay_s: float, out: Path, result: Pa
     os.environ["OPENAI_API_KEY"] = "sk-bench"
     with FakeOpenAIServer(default=lambda r: Text(answer(r), delay_s=delay_s)) as server:
         spec = parse_spec(spec_body(blocks, server.url, max_requests))
+        sampler = CpuSampler()
         started = time.perf_counter()
         record = run_experiment(spec, out, workers=workers)
         wall = time.perf_counter() - started
+        ray_cpu = sampler.stop()
         calls, peak = len(server.requests), server.max_in_flight
     failed = [t.error for t in record.tasks if t.status != "completed"]
     if failed:
@@ -117,7 +173,9 @@ def child(max_requests: int, workers: int, delay_s: float, out: Path, result: Pa
     cpu = own.ru_utime + own.ru_stime  # all of the work with --workers 1 (in this process)
     figures = {"max_concurrent_requests": max_requests, "workers": workers, "tasks":
                len(record.tasks), "calls": calls, "most_in_flight": peak,
-               "wall_s": round(wall, 1), "cpu_s": round(cpu, 1)}  # fmt: skip
+               "wall_s": round(wall, 1), "cpu_s": round(cpu, 1),
+               "spent_cpu_s": round(cpu + sum(ray_cpu.values()), 1),
+               "ray_cpu_s": ray_cpu}  # fmt: skip
     result.write_text(json.dumps(figures))  # a file: the simulator may hold this stdout
 
 
@@ -173,11 +231,11 @@ def main() -> None:
         print(json.dumps(figures), flush=True)
         rows.append(figures)
     print("\n| max_concurrent_requests | calls | most in flight | CPU work s | bound s | wall s "
-          "| wall / bound |")  # fmt: skip
-    print("|---|---|---|---|---|---|---|")
+          "| wall / bound | CPU spent s (driver + Ray) |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|")
     for r in rows:
         cells = ("max_concurrent_requests", "calls", "most_in_flight", "cpu_s", "bound_s",
-                 "wall_s", "wall_over_bound")  # fmt: skip
+                 "wall_s", "wall_over_bound", "spent_cpu_s")  # fmt: skip
         print("| " + " | ".join(str(r[c]) for c in cells) + " |")
     print(f"load average after: {os.getloadavg()}")
 

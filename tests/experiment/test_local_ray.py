@@ -16,7 +16,7 @@ from tests.fake_openai_server import FakeOpenAIServer, Text, bloxnet_replies
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(600)]
 CPUS = 2
-MAX_REQUESTS = 4  # the tasks at once: two threads in each of the two worker processes
+MAX_REQUESTS = 4  # the four tasks at once, as threads of the two worker processes
 
 
 def test_llm_tasks_on_a_local_ray_run_as_threads_of_one_process_per_cpu(tmp_path: Path):
@@ -34,4 +34,4 @@ def test_llm_tasks_on_a_local_ray_run_as_threads_of_one_process_per_cpu(tmp_path
     tasks = json.loads((out / "experiment.json").read_text())["tasks"]
     assert [t["status"] for t in tasks] == ["completed"] * 4
     assert len({t["worker"]["pid"] for t in tasks}) == CPUS  # not a process per task
-    assert most_in_flight == MAX_REQUESTS  # four tasks asked at once
+    assert most_in_flight == MAX_REQUESTS  # the four tasks asked at once

@@ -35,7 +35,13 @@ OFFLINE_TASK_CPUS = 1.0  # an offline task computes all the time
 RAY_RESOURCE_UNITS = 10_000  # Ray counts fractional resources in 1/10000ths
 LOOPBACK_HOSTS = ("127.0.0.1", "localhost", "::1", "[::1]")
 RAY_HEAD_RESOURCE = "node:__internal_head__"  # the resource Ray gives the head node alone
-RUNNER_RESTARTS = 3  # a TaskRunner whose process died is started again this often, then not
+# a local Ray starts no idle workers ahead of the tasks (each imports Ray: CPU a LLM run's
+# TaskRunner actors, which get worker processes of their own, would never use)
+NO_PRESTART = {"prestart_worker_first_driver": False, "enable_worker_prestart": False}
+RUNNER_RESTARTS = 3
+# TaskRunner tasks in flight per request slot: a task computes between its answers (checks,
+# simulation, renders), and meanwhile another's request keeps the slot busy
+LLM_TASKS_PER_SLOT = 2  # a TaskRunner whose process died is started again this often, then not
 
 
 @dataclass(frozen=True)
@@ -126,6 +132,7 @@ class RayBackend:
                     log_to_driver=False,
                     _node_ip_address=RAY_BIND_ADDRESS,
                     configure_logging=True,
+                    _system_config=NO_PRESTART,
                 )
             else:
                 ray.init(address=address, logging_level=logging.ERROR, log_to_driver=False)
@@ -147,13 +154,13 @@ class RayBackend:
         self._threads = 1
         if self._owns_cluster and settings.agent == "llm":
             count = max(1, int(cpus))
-            self._threads = math.ceil(max(max_requests, count) / count)
-            runner: Any = ray.remote(
+            self._threads = math.ceil(LLM_TASKS_PER_SLOT * max(max_requests, count) / count)
+            runner: Any = ray.remote(TaskRunner).options(
                 num_cpus=OFFLINE_TASK_CPUS,
                 max_concurrency=self._threads,
                 max_restarts=RUNNER_RESTARTS,
                 max_task_retries=0,
-            )(TaskRunner)
+            )
             self._runners = [runner.remote() for _ in range(count)]
 
     def submit(self, submission: Submission) -> None:
