@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import subprocess
 import sys
 import tempfile
@@ -21,16 +20,9 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+from benchmarks.experiment_setup import driver_env, write_small_set  # noqa: E402
 from tests.ray_cluster import RayCluster  # noqa: E402
 
-SMALL_SET = {
-    "small-25x25x25-cuboid": {
-        "dimensions": {"x": 25, "y": 25, "z": 25}, "shape": "cuboid", "number_available": 2,
-    },
-    "large-90x70x20-cuboid": {
-        "dimensions": {"x": 90, "y": 70, "z": 20}, "shape": "cuboid", "number_available": 1,
-    },
-}  # fmt: skip
 SPEC = """name = "cluster-bench"
 targets = [{{target = "tower", blocks = {blocks}}}, {{target = "table", blocks = {blocks}}}]
 runs = {runs}
@@ -55,16 +47,15 @@ def main() -> None:
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as scratch:
         folder = Path(scratch)
-        (folder / "small.json").write_text(json.dumps(SMALL_SET))
+        blocks = write_small_set(folder)
         spec = folder / "spec.toml"
-        spec.write_text(SPEC.format(blocks=json.dumps(str(folder / "small.json")),
+        spec.write_text(SPEC.format(blocks=json.dumps(str(blocks)),
                                     runs=args.runs, iterations=args.iterations))  # fmt: skip
         started = time.perf_counter()
         with RayCluster(workers=args.nodes, cpus=1) as cluster:
             up = time.perf_counter() - started
             print(f"cluster: head + {args.nodes} worker nodes up in {up:.1f} s", flush=True)
-            env = {k: v for k, v in os.environ.items() if not k.startswith("OPENAI_")}
-            env.update(cluster.driver_env)
+            env = driver_env(cluster.driver_env)
             began = time.perf_counter()
             done = subprocess.run(
                 [sys.executable, "-m", "idfra", "experiment", "run", str(spec), "--out",

@@ -27,15 +27,10 @@ from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+from benchmarks.experiment_setup import driver_env, write_small_set  # noqa: E402
+
 TARGETS = ("tower", "table", "bench", "stool")
-SMALL_SET = {
-    "small-25x25x25-cuboid": {
-        "dimensions": {"x": 25, "y": 25, "z": 25}, "shape": "cuboid", "number_available": 2,
-    },
-    "large-90x70x20-cuboid": {
-        "dimensions": {"x": 90, "y": 70, "z": 20}, "shape": "cuboid", "number_available": 1,
-    },
-}  # fmt: skip
 FEEDBACK = {
     "unavailable_blocks": "none",
     "missing_block_impact": "none",
@@ -150,13 +145,11 @@ class CpuSampler:
 
 def child(max_requests: int, workers: int, delay_s: float, out: Path, result: Path) -> None:
     """Runs in a fresh process: the tasks (no evaluation), against the scripted server."""
-    sys.path.insert(0, str(ROOT))
     from tests.fake_openai_server import FakeOpenAIServer, Text
 
     from idfra.experiment import parse_spec, run_experiment
 
-    blocks = out.parent / "small.json"
-    blocks.write_text(json.dumps(SMALL_SET))
+    blocks = write_small_set(out.parent)
     os.environ["OPENAI_API_KEY"] = "sk-bench"
     with FakeOpenAIServer(default=lambda r: Text(answer(r), delay_s=delay_s)) as server:
         spec = parse_spec(spec_body(blocks, server.url, max_requests))
@@ -180,7 +173,7 @@ def child(max_requests: int, workers: int, delay_s: float, out: Path, result: Pa
 
 
 def measure(max_requests: int, workers: int, delay_s: float, cpu_s: float) -> dict[str, Any]:
-    env = {k: v for k, v in os.environ.items() if not k.startswith(("OPENAI_", "RAY_ADDRESS"))}
+    env = driver_env()
     with tempfile.TemporaryDirectory() as scratch:
         result = Path(scratch) / "result.json"
         done = subprocess.run(
