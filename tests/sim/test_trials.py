@@ -34,7 +34,8 @@ HOUSE = load_blockset("house")
 
 
 def test_outcomes_per_seed_do_not_depend_on_the_worker_count():
-    if sys.platform.startswith("linux") and threading.active_count() == 1:
+    alone = threading.active_count() == 1 and live_bullet_clients() == 0
+    if sys.platform.startswith("linux") and alone:
         assert trials._context().get_start_method() == "fork"  # no client alive here
     one = run_trials(PLAN, HOUSE, n=3, seed=4, workers=1)
     two = run_trials(PLAN, HOUSE, n=3, seed=4, workers=2)
