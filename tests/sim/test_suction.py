@@ -317,3 +317,21 @@ def test_a_carried_block_is_judged_while_other_blocks_rest_on_the_table():
     robot.move_line(lifted)
     world.close()
     assert held == body and suction.held is None and "pull" in suction.dropped
+
+
+def test_a_slow_lift_loads_the_cup_with_the_weight_and_its_moment_about_the_cup():
+    # the 0.31 N slab gripped 15 mm from its centre: 0.0046 N m; gripped at its centre: none
+    world, robot, suction, body, held = _touch_and_grip(SUCTION, (0.015, 0.0))
+    lifted = robot.tip_pose()
+    lifted[2, 3] += 0.05
+    assert robot.move_line(lifted, speed=0.05).status.ok
+    world.close()
+    assert held == body and suction.dropped is None
+    assert 0.30 < suction.peak_pull_n < 0.35 and suction.peak_shear_n < 0.01
+    assert 0.0045 < suction.peak_moment_nm < 0.0052
+    world, robot, suction, body, held = _touch_and_grip(SUCTION)
+    lifted = robot.tip_pose()
+    lifted[2, 3] += 0.05
+    assert robot.move_line(lifted, speed=0.05).status.ok
+    world.close()
+    assert 0.30 < suction.peak_pull_n < 0.35 and suction.peak_moment_nm < 0.0002
