@@ -9,7 +9,7 @@ import pytest
 from tests.fake_openai_server import FakeOpenAIServer
 
 # session fixtures shared by several test packages: one Chromium, one set of real runs
-pytest_plugins = ("tests.browser", "tests.report.runs")
+pytest_plugins = ("tests.browser", "tests.shared_runs", "tests.report.runs")
 
 
 @pytest.fixture(scope="session", autouse=True)

@@ -18,13 +18,17 @@ from tests.cli_runner import idfra, idfra_in_process
 from tests.report.runs import OFFLINE_STDERR, RUN_TIMEOUT_S
 from tests.report.test_run_dir_reading import images
 from tests.report.tiny import ITERATIONS, SELECTED, tiny_run
+from tests.shared_runs import copy_of
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "giraffe_plan.json"
 
 
 @pytest.mark.slow
-def test_the_report_line_idfra_run_prints_gives_a_report_with_every_image(offline_run: Path):
-    cwd = offline_run.parent
+def test_the_report_line_idfra_run_prints_gives_a_report_with_every_image(
+    offline_run: Path, tmp_path: Path
+):
+    cwd = copy_of(offline_run.parent, tmp_path)  # the report is written into the run
+    run = cwd / offline_run.name
     said = (cwd / OFFLINE_STDERR).read_text().splitlines()
     assert "iteration 0 (1 of 1): planning" in said
     assert "run directory: run" in said
@@ -32,11 +36,11 @@ def test_the_report_line_idfra_run_prints_gives_a_report_with_every_image(offlin
     assert "build GIF: run/iterations/00/execution.gif" in said
     [line] = [s for s in said if s.startswith("report: ")]
     assert line == "report: idfra report run"
-    (offline_run / "report.html").unlink(missing_ok=True)
+    (run / "report.html").unlink(missing_ok=True)
     done = idfra(*shlex.split(line.removeprefix("report: idfra ")), cwd=cwd, timeout=RUN_TIMEOUT_S)
     assert done.returncode == 0, done.stderr
-    html = (offline_run / "report.html").read_text()
-    execution = json.loads((offline_run / "iterations" / "00" / "execution.json").read_text())
+    html = (run / "report.html").read_text()
+    execution = json.loads((run / "iterations" / "00" / "execution.json").read_text())
     assert images(html) == {
         "render": 1,
         "gif": 1,

@@ -4,28 +4,15 @@ import json
 from functools import partial
 from pathlib import Path
 
-import pytest
-
 from tests.cli_runner import idfra as run_idfra
+from tests.shared_runs import FinishedRun
 
 idfra = partial(run_idfra, timeout=600)
 
 
-@pytest.mark.timeout(600)
-def test_offline_run_writes_the_run_directory(tmp_path: Path):
-    out = tmp_path / "run"
-    result = idfra(
-        "run",
-        "giraffe",
-        "--blocks",
-        "giraffe",
-        "--iterations",
-        "2",
-        "--out",
-        str(out),
-        "--no-gif",
-        "--json",
-    )
+def test_offline_run_writes_the_run_directory(offline_two_iterations: FinishedRun):
+    # `idfra run giraffe --blocks giraffe --iterations 2 --no-gif --json`, made once a session
+    result, out = offline_two_iterations, offline_two_iterations.run
     assert result.returncode == 0, result.stderr
     summary = json.loads(result.stdout)
     assert summary == json.loads((out / "run.json").read_text())

@@ -5,9 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import pytest
-
-from tests.cli_runner import idfra, idfra_in_process
+from tests.cli_runner import idfra_in_process
 from tests.evaluation.helpers import one_error_line, ranking_with, write_run
 
 
@@ -60,25 +58,17 @@ def test_not_a_run_directory_and_a_broken_run_json_exit_2(tmp_path):
     )
 
 
-@pytest.fixture(scope="module")
-def offline_run(tmp_path_factory) -> Path:
-    """A real two-iteration offline run (about 10 s)."""
-    out = tmp_path_factory.mktemp("evaluate") / "run"
-    done = idfra("run", "giraffe", "--blocks", "giraffe", "--iterations", "2", "--no-gif",
-                 "--out", str(out), "--json")  # fmt: skip
-    assert done.returncode in (0, 1), done.stderr
-    return out
-
-
-def test_a_real_offline_run_reads_back_and_its_final_plan_is_buildable(offline_run):
-    done = idfra_in_process("evaluate", "iterations", str(offline_run), "--json")
+def test_a_real_offline_run_reads_back_and_its_final_plan_is_buildable(offline_two_iterations):
+    assert offline_two_iterations.returncode in (0, 1), offline_two_iterations.stderr
+    run = str(offline_two_iterations.run)
+    done = idfra_in_process("evaluate", "iterations", run, "--json")
     assert done.returncode == 0, done.stderr
     rows = json.loads(done.stdout)["iterations"]
     assert [r["index"] for r in rows] == [0, 1]
     assert all(r["blocks_used"] and r["blocks_total"] is not None for r in rows)
     assert all(r["render"] and Path(r["render"]).is_file() for r in rows)
     assert sum(r["selected"] for r in rows) == 1
-    built = idfra_in_process("evaluate", "feasibility", str(offline_run), "--n", "1", "--json")
+    built = idfra_in_process("evaluate", "feasibility", run, "--n", "1", "--json")
     assert built.returncode == 0, built.stderr
     [row] = json.loads(built.stdout)["rows"]
     assert row["name"] == "giraffe" and row["blockset"] == "giraffe" and row["trials"] == 1

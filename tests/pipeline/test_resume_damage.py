@@ -14,17 +14,15 @@ from idfra.errors import ConfigError
 from idfra.pipeline import RunConfig
 from tests.cli_runner import idfra_in_process as idfra
 from tests.evaluation.helpers import one_error_line
+from tests.shared_runs import FinishedRun
 
 
-@pytest.fixture(scope="module")
-def finished_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("runs") / "giraffe"
-    done = idfra(
-        "run", "giraffe", "--blocks", "giraffe", "--iterations", "2", "--no-gif",
-        "--out", str(out), "--json",
-    )  # fmt: skip
+@pytest.fixture
+def finished_run(offline_two_iterations: FinishedRun) -> Path:
+    """A finished two-iteration offline run (shared: read only, damaged in copies)."""
+    done = offline_two_iterations
     assert done.returncode in (0, 1) and "Traceback" not in done.stderr, done.stderr
-    return out
+    return done.run
 
 
 def _copy(run: Path, tmp_path: Path) -> Path:

@@ -1,14 +1,16 @@
-"""Real run directories for the report tests (a plugin of the root conftest, so they are
-made once per session wherever they are used), through the CLI:
+"""Real run directories for the report tests (a plugin of the root conftest), through the CLI:
 an offline IDfRA run, an LLM run against the scripted server, a Blox-Net run, and an
-experiment directory built from them plus results files in the documented format."""
+experiment directory built from them plus results files in the documented format.
+
+The three runs are made once per session, shared by every xdist worker (`shared_dir`), each
+with its own lessons database; tests only read them. The experiment directory, which the
+report tests write ``report.html`` files into, is made by each worker from copies of them."""
 
 from __future__ import annotations
 
 import json
 import shutil
 import subprocess
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -17,8 +19,8 @@ from tests import cli_runner
 from tests.evaluation.helpers import write_png
 from tests.fake_openai_server import FakeOpenAIServer, by_temperature
 from tests.pipeline.test_run_llm import giraffe_blocks
+from tests.shared_runs import RUN_TIMEOUT_S, shared_dir
 
-RUN_TIMEOUT_S = 300
 SHAPE_SCORE = 0.73  # the scripted Judge's extra key, which the report must show
 LLM_FEEDBACK = json.dumps(
     {
@@ -47,40 +49,48 @@ def offline_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """One iteration with its build GIF (the LLM run has two, without GIFs), run as a user
     does: from the folder that holds it, with relative paths. What it printed is kept in
     ``OFFLINE_STDERR`` beside it."""
-    cwd = tmp_path_factory.mktemp("offline")
-    done = idfra("run", "giraffe", "--blocks", "giraffe", "--agent", "offline",
-                 "--iterations", "1", "--out", "run", "--lessons", "./lessons.sqlite",
-                 cwd=cwd)  # fmt: skip
-    (cwd / OFFLINE_STDERR).write_text(done.stderr)
-    return cwd / "run"
+
+    def make(cwd: Path) -> None:
+        done = idfra("run", "giraffe", "--blocks", "giraffe", "--agent", "offline",
+                     "--iterations", "1", "--out", "run", "--lessons", "./lessons.sqlite",
+                     cwd=cwd)  # fmt: skip
+        (cwd / OFFLINE_STDERR).write_text(done.stderr)
+
+    return shared_dir(tmp_path_factory, "offline", make) / "run"
 
 
 @pytest.fixture(scope="session")
-def llm_run(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
+def llm_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """Two iterations; the replanned one asks for a block the set does not have."""
-    out = tmp_path_factory.mktemp("llm") / "run"
     with_missing = json.dumps(giraffe_blocks(with_z=True, extra_cube=True))
-    with FakeOpenAIServer() as server:
-        server.default = by_temperature(
-            {
-                0.5: json.dumps(giraffe_blocks(with_z=False)),
-                0.25: with_missing,  # the Replanner's Position stage
-                0.4: LLM_FEEDBACK,
-                0.0: '{"winner": "A"}',
-            }
-        )
-        idfra("run", "giraffe", "--blocks", "giraffe", "--iterations", "2", "--no-gif",
-              "--out", str(out), "--base-url", server.url,
-              env={"OPENAI_API_KEY": "sk-test-report"})  # fmt: skip
-    yield out
+
+    def make(folder: Path) -> None:
+        with FakeOpenAIServer() as server:
+            server.default = by_temperature(
+                {
+                    0.5: json.dumps(giraffe_blocks(with_z=False)),
+                    0.25: with_missing,  # the Replanner's Position stage
+                    0.4: LLM_FEEDBACK,
+                    0.0: '{"winner": "A"}',
+                }
+            )
+            idfra("run", "giraffe", "--blocks", "giraffe", "--iterations", "2", "--no-gif",
+                  "--out", str(folder / "run"), "--base-url", server.url,
+                  env={"OPENAI_API_KEY": "sk-test-report",
+                       "IDFRA_LESSONS": str(folder / "lessons.sqlite")})  # fmt: skip
+
+    return shared_dir(tmp_path_factory, "llm", make) / "run"
 
 
 @pytest.fixture(scope="session")
 def bloxnet_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("bloxnet") / "run"
-    idfra("bloxnet", "giraffe", "--blocks", "giraffe", "--agent", "offline", "--candidates", "3",
-          "--out", str(out))  # fmt: skip
-    return out
+
+    def make(folder: Path) -> None:
+        idfra("bloxnet", "giraffe", "--blocks", "giraffe", "--agent", "offline",
+              "--candidates", "3", "--out", str(folder / "run"),
+              env={"IDFRA_LESSONS": str(folder / "lessons.sqlite")})  # fmt: skip
+
+    return shared_dir(tmp_path_factory, "bloxnet", make) / "run"
 
 
 # Clearly test-only numbers: the page must show what the files say, whatever it is.
