@@ -6,11 +6,11 @@ STAMP := $(VENV)/.installed
 CHROMIUM := /usr/bin/chromium
 export PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD := 1
 
-.PHONY: setup demo test lint typecheck mutation clean
+.PHONY: setup demo test pytest lint typecheck mutation clean
 
+# venv's own pip installs the editable package (PEP 660) and the wheels: no upgrade first
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
@@ -38,12 +38,21 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(BIN)/mypy
 
-# pytest-xdist workers (one per core by default); --dist loadfile (pyproject) keeps a test
-# file on one worker, so a module-scoped fixture (a real run) is made once
+# pytest-xdist workers (one per core by default); --dist loadgroup (pyproject, scheduler in
+# tests/scheduling.py) hands out single tests, and a file with a module-scoped fixture whole
 TEST_WORKERS ?= auto
 
-test: $(STAMP) $(CHROMIUM) lint typecheck
-	$(BIN)/pytest -n $(TEST_WORKERS)
+# ruff and mypy run beside pytest (mypy takes a core for about a minute on a fresh clone,
+# while the workers start and between the suite's waits); `make test` fails when any of
+# the three does, after the others have finished. Output is passed on line by line.
+test: $(STAMP) $(CHROMIUM)
+	@$(MAKE) --no-print-directory -j 3 --output-sync=line lint typecheck pytest
+
+# The suite starts hundreds of Python processes (the CLI, Ray workers, servers): with
+# bytecode caching on, each loads src/ and tests/ compiled once instead of compiling them
+# again, even where the shell sets PYTHONDONTWRITEBYTECODE.
+pytest: $(STAMP) $(CHROMIUM)
+	env -u PYTHONDONTWRITEBYTECODE $(BIN)/pytest -n $(TEST_WORKERS)
 
 MUTATION_MODULES ?= inventory geometry check evaluation baseline
 MUTATION_TIME_LIMIT ?= 1800

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterator
 
 import pytest
@@ -10,6 +11,25 @@ from tests.fake_openai_server import FakeOpenAIServer
 
 # session fixtures shared by several test packages: one Chromium, one set of real runs
 pytest_plugins = ("tests.browser", "tests.shared_runs", "tests.report.runs")
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_xdist_make_scheduler(config: pytest.Config, log: object) -> object | None:
+    """``--dist loadgroup``: a file with a module-scoped fixture is one unit, any other test
+    one of its own (`tests.scheduling`)."""
+    if config.getvalue("dist") != "loadgroup":
+        return None
+    from tests.scheduling import FileOrTestScheduling
+
+    return FileOrTestScheduling(config, log)
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Under xdist, every worker collects the slow tests first (`tests.scheduling`)."""
+    if os.environ.get("PYTEST_XDIST_WORKER") is not None:
+        from tests.scheduling import slow_first
+
+        slow_first(items)
 
 
 @pytest.fixture(scope="session", autouse=True)
