@@ -107,8 +107,18 @@ TABLE_RGBA = (0.2, 0.2, 0.2, 1.0)  # the robot world's table (paper)
 RENDER_TABLE_RGBA = (0.78, 0.78, 0.76, 1.0)  # plan renders: planned colours stand out on it
 
 # --- tolerances for "it stayed where it was planned" ---------------------------
+# the robot's build and Blox-Net's check (reference §2.3): a placed block within 10 mm and
+# 0.1 rad of its pose
 PLACE_TOL_MM = 10.0
 PLACE_TOL_RAD = 0.1
+# the stability check (``physics``: blocks spawned exactly at their planned poses): the
+# calibrated contact model settles every plan that stands there to within 0.13 mm and
+# 0.0022 rad (contacts take up the load, a tall stack compresses; benchmarks/statics_vs_sim.py,
+# the offline designs of every paper target: 0.1 mm, 0.0007 rad), so a block past 1 mm or
+# 0.01 rad (0.6°) has found another pose, such as a cube that turned 1-5° to wedge against a
+# neighbour: it does not rest where it was planned
+CHECK_TOL_MM = 1.0
+CHECK_TOL_RAD = 0.01
 
 
 @dataclass(frozen=True)
@@ -429,6 +439,16 @@ PLACE_CORRECT_MAX_TRIES = 3  # corrections per block
 # 4 mm of noise a 16 mm cup misses a 25 mm face's 4.5 mm of margin nearly half the time, so
 # the closed-loop robot tries this many times (the open-loop one MotionParams' two)
 PICK_ATTEMPTS_CLOSED_LOOP = 8
+# the closed-loop robot fuses its reads of a block (``sim.belief``): a read's noise is drawn
+# anew each time, so the mean of n reads is sqrt(n) times closer; a few more than a pick and
+# a check take, so that a block's estimate still follows the shifts no read can single out
+PERCEPTION_FUSE_MAX_READS = 8
+# a read this many standard deviations (of read minus estimate) away says the block moved
+# (three: a still block is taken for moved in about 1 read of 100)
+PERCEPTION_GATE_SIGMAS = 3.0
+# plus what a block shifts and turns as it settles after a release (measured: under 1 mm)
+PERCEPTION_GATE_FLOOR_M = 0.001
+PERCEPTION_GATE_FLOOR_RAD = 0.02
 
 # --- reachability, clear paths and the protective stop (the robot as a real cell) ------
 # What comes down with a held block (plan frame, mm): the suction rod (the URDF's 12 mm
