@@ -14,7 +14,7 @@ import os
 from pathlib import Path
 from typing import Any, TypeVar
 
-from pydantic import BaseModel, ValidationError
+from pydantic import BaseModel, ConfigDict, ValidationError
 
 from idfra.errors import InputError
 from idfra.jsonfile import decode_text, read_json_file
@@ -133,6 +133,30 @@ class ConfinedDir:
         if path is None or path.suffix.lower() not in IMAGE_TYPES:
             return None
         return path
+
+
+class LenientModel(BaseModel):
+    """A stored file's model that keeps the keys it does not name (a newer writer's)."""
+
+    model_config = ConfigDict(extra="allow")
+
+
+class ConfinedStore:
+    """The reader of one kind of directory: its root as given, its files confined to it.
+
+    Args:
+        root: the directory (relative to the working directory or absolute).
+    """
+
+    def __init__(self, root: Path) -> None:
+        self.root = Path(root)
+        self.files = ConfinedDir(self.root)
+
+    def required(self, found: ModelT | None, missing: str) -> ModelT:
+        """``found``, or an `InputError` of ``missing`` (what the absent file means)."""
+        if found is None:
+            raise InputError(missing)
+        return found
 
 
 def validated(model: type[ModelT], value: Any, source: str) -> ModelT:

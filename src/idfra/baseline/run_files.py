@@ -8,13 +8,11 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from idfra.check import CheckReport
-from idfra.confined import ConfinedDir
-from idfra.errors import InputError
+from idfra.confined import ConfinedStore, LenientModel
 from idfra.jsonfile import read_json_file
 from idfra.plan import AssemblyPlan, parse_plan
 
@@ -23,18 +21,14 @@ CANDIDATES_DIR = "candidates"
 RENDER_FILE = "render.png"
 
 
-class _Lenient(BaseModel):
-    model_config = ConfigDict(extra="allow")
-
-
-class Instability(_Lenient):
+class Instability(LenientModel):
     """The first block to fall in a candidate's check."""
 
     name: str
     displacement_mm: float
 
 
-class Correction(_Lenient):
+class Correction(LenientModel):
     """One correction round of a candidate."""
 
     round: int
@@ -45,7 +39,7 @@ class Correction(_Lenient):
     plan: str | None = None
 
 
-class CandidateEntry(_Lenient):
+class CandidateEntry(LenientModel):
     """One candidate as ``bloxnet.json`` lists it (paths relative to the run directory)."""
 
     index: int
@@ -61,12 +55,12 @@ class CandidateEntry(_Lenient):
     error: str | None = None
 
 
-class Usage(_Lenient):
+class Usage(LenientModel):
     calls: int = 0
     cost_usd: float = 0.0
 
 
-class BloxNetSummary(_Lenient):
+class BloxNetSummary(LenientModel):
     """``bloxnet.json``."""
 
     target: str
@@ -83,7 +77,7 @@ class BloxNetSummary(_Lenient):
     usage: Usage | None = None
 
 
-class Rating(_Lenient):
+class Rating(LenientModel):
     """``candidates/NN/rating.json``."""
 
     rated: bool = False
@@ -108,12 +102,8 @@ def candidate_folder(index: int) -> str:
     return f"{CANDIDATES_DIR}/{index:02d}"
 
 
-class BloxNetStore:
+class BloxNetStore(ConfinedStore):
     """A Blox-Net run directory, read confined to it."""
-
-    def __init__(self, root: Path) -> None:
-        self.root = Path(root)
-        self.files = ConfinedDir(self.root)
 
     def is_bloxnet_dir(self) -> bool:
         return self.files.find(SUMMARY_FILE) is not None
@@ -125,10 +115,9 @@ class BloxNetStore:
         return summary
 
     def load_summary(self) -> BloxNetSummary:
-        summary = self.read_summary()
-        if summary is None:
-            raise InputError(f"{self.root}: not a Blox-Net run directory (no {SUMMARY_FILE})")
-        return summary
+        return self.required(
+            self.read_summary(), f"{self.root}: not a Blox-Net run directory (no {SUMMARY_FILE})"
+        )
 
     def plan(self, relative: str | None) -> AssemblyPlan | None:
         """A plan file of the run, or None when absent (or outside the directory)."""

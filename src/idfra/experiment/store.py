@@ -11,10 +11,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
-from idfra.confined import ConfinedDir
-from idfra.errors import InputError
+from idfra.confined import ConfinedStore, LenientModel
 from idfra.experiment.record import RECORD_FILE, ExperimentRecord, TaskRecord
 
 RESULTS_DIR = "results"
@@ -23,17 +22,13 @@ EVALUATION_FILE = "evaluation.json"
 FIG5_FILE = "fig5.png"
 
 
-class _Lenient(BaseModel):
-    model_config = ConfigDict(extra="allow")
-
-
-class Fig5Summary(_Lenient):
+class Fig5Summary(LenientModel):
     iterations: list[int] = Field(default_factory=list)
     mean: list[float | None] = Field(default_factory=list)
     std: list[float | None] = Field(default_factory=list)
 
 
-class ResultsSummary(_Lenient):
+class ResultsSummary(LenientModel):
     """``results/summary.json``."""
 
     spec: dict[str, Any] = Field(default_factory=dict)
@@ -42,7 +37,7 @@ class ResultsSummary(_Lenient):
     cost_usd: dict[str, float] = Field(default_factory=dict)
 
 
-class RenderEntry(_Lenient):
+class RenderEntry(LenientModel):
     """One selected design's fitted render (the image Table I ranks)."""
 
     method: str
@@ -52,7 +47,7 @@ class RenderEntry(_Lenient):
     fill: float | None = None
 
 
-class EvaluationRecord(_Lenient):
+class EvaluationRecord(LenientModel):
     """``results/evaluation.json``: who evaluated, and the fitted renders."""
 
     evaluator_model: str | None = None
@@ -60,24 +55,18 @@ class EvaluationRecord(_Lenient):
     renders: list[RenderEntry] = Field(default_factory=list)
 
 
-class ExperimentStore:
+class ExperimentStore(ConfinedStore):
     """An experiment directory, read confined to it."""
-
-    def __init__(self, root: Path) -> None:
-        self.root = Path(root)
-        self.files = ConfinedDir(self.root)
 
     def is_experiment_dir(self) -> bool:
         return self.files.find(RECORD_FILE) is not None
 
     def load_record(self) -> ExperimentRecord:
         """experiment.json; missing or of another shape is an `InputError`."""
-        record: ExperimentRecord | None = self.files.model(
-            ExperimentRecord, RECORD_FILE, "an experiment record"
+        return self.required(
+            self.files.model(ExperimentRecord, RECORD_FILE, "an experiment record"),
+            f"{self.root}: not an experiment directory (no {RECORD_FILE})",
         )
-        if record is None:
-            raise InputError(f"{self.root}: not an experiment directory (no {RECORD_FILE})")
-        return record
 
     def run_dir(self, task: TaskRecord) -> Path | None:
         """The task's run directory (under the root as given) when it exists inside the

@@ -22,7 +22,7 @@ from pydantic import BaseModel, Field
 
 from idfra.agents.base import BuildSummary, Feedback, IterationRecord, Selection
 from idfra.check import CheckReport
-from idfra.confined import ConfinedDir, validated
+from idfra.confined import ConfinedStore, validated
 from idfra.errors import InputError
 from idfra.jsonfile import read_json_file
 from idfra.outcome import ExecutionResult
@@ -196,12 +196,8 @@ def iteration_folder(index: int) -> str:
     return f"{ITERATIONS_DIR}/{index:02d}"
 
 
-class RunStore:
+class RunStore(ConfinedStore):
     """The run directory: atomic writes, and every read of its files (confined to it)."""
-
-    def __init__(self, root: Path) -> None:
-        self.root = Path(root)
-        self.files = ConfinedDir(self.root)
 
     def iteration_dir(self, index: int) -> Path:
         return self.root / iteration_folder(index)
@@ -244,10 +240,9 @@ class RunStore:
 
     def load_summary(self) -> RunSummary:
         """run.json read back (bad input if missing or not of the DESIGN §6 shape)."""
-        summary = self.read_summary()
-        if summary is None:
-            raise InputError(f"{self.root / SUMMARY_FILE}: not a run summary (no such file)")
-        return summary
+        return self.required(
+            self.read_summary(), f"{self.root / SUMMARY_FILE}: not a run summary (no such file)"
+        )
 
     def read_selection(self) -> SelectionFile | None:
         """selection.json, or None before the Selector has chosen."""
