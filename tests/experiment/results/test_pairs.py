@@ -4,6 +4,7 @@ whose two renders are byte-identical is reported and left out unless allowed."""
 from __future__ import annotations
 
 import json
+import os
 import zlib
 from pathlib import Path
 
@@ -93,3 +94,24 @@ def test_the_sides_are_a_fixed_draw_of_the_seed_the_target_and_the_run(tmp_path:
         "left": {"method": "bloxnet", "image": "images/giraffe-1-bloxnet.png"},
         "right": {"method": "idfra", "image": "images/giraffe-1-idfra.png"},
     }
+
+
+def test_a_design_without_its_counterpart_leaves_the_later_pairs(tmp_path: Path):
+    designs = [
+        design(tmp_path, "idfra", "Shark", 0),  # no Blox-Net design of the shark
+        design(tmp_path, "idfra", "Giraffe", 0),
+        design(tmp_path, "bloxnet", "Giraffe", 0),
+    ]
+    value = survey_pairs(designs, tmp_path / "results", seed=7)
+    assert [p["id"] for p in value["pairs"]] == ["giraffe-0"]
+
+
+def test_renders_that_differ_only_in_content_are_a_pair(tmp_path: Path):
+    # same size and the same modification time: only their bytes tell them apart
+    one = design(tmp_path, "idfra", "Giraffe", 0, colour=(10, 20, 30))
+    other = design(tmp_path, "bloxnet", "Giraffe", 0, colour=(30, 20, 10))
+    assert one.render.stat().st_size == other.render.stat().st_size
+    os.utime(other.render, ns=(one.render.stat().st_atime_ns, one.render.stat().st_mtime_ns))
+    said: list[str] = []
+    value = survey_pairs([one, other], tmp_path / "results", seed=7, say=said.append)
+    assert [p["id"] for p in value["pairs"]] == ["giraffe-0"] and said == []
