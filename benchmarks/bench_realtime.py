@@ -153,7 +153,7 @@ def main() -> None:
     print(f"load average {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
     head = "| target | robot s | wall s | CPU s | x real time (wall) | x real time (CPU) |"
     if args.before:
-        head += " before: wall s | CPU s | x real time (wall) | x real time (CPU) |"
+        head += " before: robot s | wall s | CPU s | x real time (wall) | x real time (CPU) |"
     print(head)
     print("|---" * (head.count("|") - 1) + "|")
     splits = []
@@ -169,7 +169,7 @@ def main() -> None:
                 now.append(whole_process(path, setname, Path(tmp) / f"n{k}"))
             row = [target, *_cells(_best(now))]
             if before:
-                row += _cells(_best(before))[1:]
+                row += _cells(_best(before))
             print("| " + " | ".join(row) + " |", flush=True)
             if not args.no_split:
                 splits.append((target, split(plan, blockset, Path(tmp) / f"{setname}-in")))

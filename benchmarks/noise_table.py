@@ -3,9 +3,10 @@
 For each target (the offline Designer's plan with the target's block set) and each noise
 level, ``N`` builds (seeds ``seed .. seed + N - 1``) with Gaussian noise of that standard
 deviation on every block position the robot reads (``idfra trials --pose-noise-mm``), once
-with the paper's open-loop robot (``--open-loop``) and once closed-loop (each placed block
-read again, and re-gripped and placed again when seen off its target). Prints successful
-builds out of N per cell, and the corrections the closed-loop builds made.
+with the paper's open-loop robot (``--open-loop``) and once closed-loop (the reads of each
+block fused, each placed block read again, and re-gripped and placed again when seen off
+its target). Prints successful builds out of N per cell, the corrections the closed-loop
+builds made, and the events of every failed build.
 
     nice -n 10 .venv/bin/python benchmarks/noise_table.py [--trials 10] [--workers 2]
         [--levels 0 2 4 6] [--only giraffe house]
@@ -15,7 +16,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import resource
 import sys
 import time
 from collections import Counter
@@ -69,20 +69,16 @@ def main() -> None:
         print(f"| {target} | {len(plan.blocks)} | " + " | ".join(cells) + " |", flush=True)
     for line in failures:
         print(f"failed: {line}")
+    # a pool's workers are not waited for one by one: their CPU is known with one worker only
+    used = f", CPU {time.process_time() - cpu:.0f} s" if args.workers <= 1 else ""
     print(
-        f"\nsuccessful builds of N (corrections made); wall {time.perf_counter() - start:.0f} s, "
-        f"CPU {time.process_time() - cpu + _children_cpu():.0f} s; load average "
-        + " ".join(f"{v:.2f}" for v in os.getloadavg())
+        f"\nsuccessful builds of N (corrections made); wall {time.perf_counter() - start:.0f} s"
+        f"{used}; load average " + " ".join(f"{v:.2f}" for v in os.getloadavg())
     )
 
 
 def _counts(events: list[str]) -> str:
     return ", ".join(f"{kind} {n}" for kind, n in Counter(events).items()) or "none"
-
-
-def _children_cpu() -> float:
-    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return usage.ru_utime + usage.ru_stime
 
 
 if __name__ == "__main__":
