@@ -75,6 +75,9 @@ def test_results_count_votes_per_target_and_overall(pairs_file: Path, tmp_path: 
     }  # fmt: skip
     assert results["overall"]["votes"] == {"idfra": 2, "bloxnet": 2}
     assert results["overall"]["win_rate"]["bloxnet"]["rate"] == 0.5
+    assert text.splitlines(keepends=True)[0] == (
+        "id,participant,pair,target,choice,swapped,method,created_at\n"
+    )  # a plain newline ends every row
     rows = list(csv.DictReader(io.StringIO(text)))
     assert [(r["pair"], r["choice"], r["swapped"], r["method"]) for r in rows] == [
         ("giraffe-0", "left", "0", "idfra"),
@@ -85,3 +88,56 @@ def test_results_count_votes_per_target_and_overall(pairs_file: Path, tmp_path: 
     plot = tmp_path / "fig4.png"
     plot_results(results, plot)
     assert plot.read_bytes().startswith(b"\x89PNG")
+
+
+def test_the_fig4_chart_shows_each_methods_win_rate_and_interval_per_target_and_overall(
+    tmp_path: Path, monkeypatch
+):
+    import matplotlib.pyplot as plt
+    from PIL import Image
+
+    drawn = []
+    subplots = plt.subplots
+
+    def recording_subplots(*args, **kwargs):
+        fig, ax = subplots(*args, **kwargs)
+        drawn.append(ax)
+        return fig, ax
+
+    monkeypatch.setattr(plt, "subplots", recording_subplots)
+    rates = {"idfra": {"rate": 0.75, "low": 0.5, "high": 0.9},
+             "bloxnet": {"rate": 0.25, "low": 0.1, "high": 0.5}}  # fmt: skip
+    results = {
+        "targets": [{"target": "giraffe", "votes": {"idfra": 3, "bloxnet": 1}, "win_rate": rates}],
+        "overall": {"votes": {"idfra": 3, "bloxnet": 1}, "win_rate": rates},
+    }
+    plot = tmp_path / "new" / "folder" / "fig4.png"
+    plot_results(results, plot)
+    assert Image.open(plot).size == (720, 480)  # 6 x 4 inches at 120 dpi
+    (ax,) = drawn
+    bars = [[(p.get_x() + p.get_width() / 2, p.get_width(), p.get_height()) for p in c]
+            for c in ax.containers if hasattr(c, "patches")]  # fmt: skip
+    assert bars == [
+        [pytest.approx((-0.2, 0.4, 75.0)), pytest.approx((0.8, 0.4, 75.0))],
+        [pytest.approx((0.2, 0.4, 25.0)), pytest.approx((1.2, 0.4, 25.0))],
+    ]
+    intervals = [
+        [tuple(seg[:, 1]) for seg in c.errorbar.lines[2][0].get_segments()]
+        for c in ax.containers
+        if hasattr(c, "patches")
+    ]
+    assert intervals == [[pytest.approx((50.0, 90.0))] * 2, [pytest.approx((10.0, 50.0))] * 2]
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["idfra", "bloxnet"]
+    labels = ax.get_xticklabels()
+    assert [t.get_text() for t in labels] == ["giraffe\n(n=4)", "overall\n(n=4)"]
+    assert {t.get_rotation() for t in labels} == {45.0} and {t.get_ha() for t in labels} == {
+        "right"
+    }
+    assert ax.get_ylim() == (0.0, 100.0)
+    assert ax.get_ylabel() == "% of votes (95 % Wilson interval)"
+    # the 50 % line spans the axes (x in axes coordinates); the rest are the intervals' caps
+    (line,) = [ln for ln in ax.get_lines() if list(ln.get_xdata()) == [0, 1]]
+    assert list(line.get_ydata()) == [50, 50]
+    caps = [ln for ln in ax.get_lines() if list(ln.get_xdata()) != [0, 1]]
+    assert len(caps) == 4 and {ln.get_markersize() for ln in caps} == {6.0}
+    assert (line.get_color(), line.get_linewidth(), line.get_linestyle()) == ("black", 0.8, "--")
