@@ -141,3 +141,37 @@ def test_the_fig4_chart_shows_each_methods_win_rate_and_interval_per_target_and_
     caps = [ln for ln in ax.get_lines() if list(ln.get_xdata()) != [0, 1]]
     assert len(caps) == 4 and {ln.get_markersize() for ln in caps} == {6.0}
     assert (line.get_color(), line.get_linewidth(), line.get_linestyle()) == ("black", 0.8, "--")
+
+
+def test_the_fig4_chart_widens_with_its_rows_and_skips_a_method_a_target_lacks(
+    tmp_path: Path, monkeypatch
+):
+    import matplotlib.pyplot as plt
+    from PIL import Image
+
+    drawn = []
+    subplots = plt.subplots
+
+    def recording_subplots(*args, **kwargs):
+        fig, ax = subplots(*args, **kwargs)
+        drawn.append(ax)
+        return fig, ax
+
+    monkeypatch.setattr(plt, "subplots", recording_subplots)
+    both = {"idfra": {"rate": 0.5, "low": 0.2, "high": 0.8},
+            "bloxnet": {"rate": 0.5, "low": 0.2, "high": 0.8}}  # fmt: skip
+    only_idfra = {"idfra": {"rate": 1.0, "low": 0.3, "high": 1.0}}
+    targets = [{"target": "t0", "votes": {"idfra": 1}, "win_rate": only_idfra}] + [
+        {"target": f"t{i}", "votes": {"idfra": 1, "bloxnet": 1}, "win_rate": both}
+        for i in range(1, 5)
+    ]
+    results = {
+        "targets": targets,
+        "overall": {"votes": {"idfra": 5, "bloxnet": 4}, "win_rate": both},
+    }
+    plot_results(results, tmp_path / "fig4.png")
+    # six rows: 0.9 x 6 + 2 = 7.4 inches wide at 120 dpi
+    assert Image.open(tmp_path / "fig4.png").size == (888, 480)
+    (ax,) = drawn
+    counts = [len(c.patches) for c in ax.containers if hasattr(c, "patches")]
+    assert counts == [6, 5]  # Blox-Net has no bar for t0, and one for every other row
