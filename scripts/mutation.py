@@ -44,6 +44,10 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
         ["src/idfra/experiment/runner.py"],
         ["tests/experiment/test_runner.py", "tests/experiment/test_backends.py"],
     ),
+    "experiment/results/fig5": (
+        ["src/idfra/experiment/results/fig5.py"],
+        ["tests/experiment/results/test_fig5.py", "tests/experiment/results/test_fig5_vlm.py"],
+    ),
     "survey": (["src/idfra/survey/*.py"], ["tests/survey", "tests/cli/test_survey.py"]),
     "export": (["src/idfra/export/*.py"], ["tests/export", "tests/cli/test_export.py"]),
     "report": (["src/idfra/report/*.py"], ["tests/report", "tests/cli/test_report.py"]),

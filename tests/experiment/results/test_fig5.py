@@ -153,3 +153,13 @@ def test_a_manual_verdicts_file_that_cannot_be_read_says_where(tmp_path: Path, t
 def test_a_missing_manual_verdicts_file_is_bad_input(tmp_path: Path):
     with pytest.raises(InputError, match=r"^iterations\.judge: cannot read .*nope\.csv \("):
         ManualJudge(tmp_path / "nope.csv")
+
+
+def test_the_mean_and_std_across_targets_are_rounded_to_four_places(tmp_path: Path):
+    figure = fig5({("a", 0): [1], ("a", 1): [0], ("a", 2): [0], ("b", 0): [0]})
+    assert figure.per_target == {"a": [0.3333], "b": [0.0]}
+    assert figure.mean == [0.1666] and figure.std == [0.1666]  # 0.16665 at four places
+    write_fig5(figure, tmp_path)
+    assert (tmp_path / "fig5.csv").read_bytes() == (
+        b"target,run,iteration,score\na,0,1,1\na,1,1,0\na,2,1,0\nb,0,1,0\n"
+    )
