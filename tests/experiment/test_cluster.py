@@ -170,18 +170,16 @@ WHERE_LIMITERS_LIVE = f"""
 import json, sys
 import ray
 from idfra.experiment import parse_spec
-from idfra.experiment.backends import RayBackend
+from idfra.experiment.backends import RayBackend, cluster_limiter
 from idfra.experiment.tasks import TaskSettings
 
 settings = TaskSettings.of(parse_spec({{"targets": ["giraffe"], "agent": "offline"}}))
-nodes = []
-for _ in range({PLACEMENTS}):
-    backend = RayBackend(settings, __import__("pathlib").Path(sys.argv[1]), 2, workers=1,
-                         address="auto")
-    where = lambda counter: ray.get_runtime_context().get_node_id()
-    nodes.append(ray.get(backend.limiter.actor.__ray_call__.remote(where), timeout=60))
-    backend.close()
-print(json.dumps(nodes))
+backend = RayBackend(settings, __import__("pathlib").Path(sys.argv[1]), 2, workers=1,
+                     address="auto")
+limiters = [backend.limiter] + [cluster_limiter(2) for _ in range({PLACEMENTS} - 1)]
+where = lambda counter: ray.get_runtime_context().get_node_id()
+print(json.dumps([ray.get(l.actor.__ray_call__.remote(where), timeout=60) for l in limiters]))
+backend.close()
 """
 
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import fcntl
 import os
+import threading
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -26,6 +27,12 @@ from idfra.storage import make_dirs
 
 SLOT_WAIT_MAX_S = 900.0  # a request that finds no free slot this long fails (never hangs)
 SLOT_POLL_S = 0.02
+# FileSlots: a waiter's poll interval grows to this (another process's release is seen this
+# late at most; a release in the waiter's own process wakes it at once): fewer wake-ups of
+# threads that would take the GIL from tasks at work
+FILE_SLOT_POLL_MAX_S = 0.1
+FILE_SLOT_POLL_GROWTH = 1.5  # from SLOT_POLL_S to the most in 4 misses
+_RELEASED = threading.Condition()  # notified whenever a FileSlots slot of this process is freed
 PAUSE_FILE = "paused-until"  # FileSlots: the wall-clock time no request may start before
 
 
@@ -84,6 +91,7 @@ class FileSlots:
         make_dirs(directory)
         deadline = time.monotonic() + self.wait_max_s
         start = os.getpid() % self.count  # spread first tries over the slots
+        poll_s = SLOT_POLL_S
         while True:
             _sleep_until_resumed(_read_pause(directory), deadline)
             for offset in range(self.count):
@@ -99,13 +107,17 @@ class FileSlots:
                 finally:
                     fcntl.flock(fd, fcntl.LOCK_UN)
                     os.close(fd)
+                    with _RELEASED:
+                        _RELEASED.notify_all()
                 return
             if time.monotonic() > deadline:
                 raise LLMError(
                     f"no model request slot free within {self.wait_max_s:g} s "
                     f"({self.count} allowed in flight, {directory})"
                 )
-            time.sleep(SLOT_POLL_S)
+            with _RELEASED:
+                _RELEASED.wait(timeout=poll_s)
+            poll_s = min(FILE_SLOT_POLL_MAX_S, poll_s * FILE_SLOT_POLL_GROWTH)
 
 
 class SlotCounter:
