@@ -75,6 +75,9 @@ def test_results_count_votes_per_target_and_overall(pairs_file: Path, tmp_path: 
     }  # fmt: skip
     assert results["overall"]["votes"] == {"idfra": 2, "bloxnet": 2}
     assert results["overall"]["win_rate"]["bloxnet"]["rate"] == 0.5
+    assert text.splitlines(keepends=True)[0] == (
+        "id,participant,pair,target,choice,swapped,method,created_at\n"
+    )  # a plain newline ends every row
     rows = list(csv.DictReader(io.StringIO(text)))
     assert [(r["pair"], r["choice"], r["swapped"], r["method"]) for r in rows] == [
         ("giraffe-0", "left", "0", "idfra"),
@@ -85,3 +88,90 @@ def test_results_count_votes_per_target_and_overall(pairs_file: Path, tmp_path: 
     plot = tmp_path / "fig4.png"
     plot_results(results, plot)
     assert plot.read_bytes().startswith(b"\x89PNG")
+
+
+def test_the_fig4_chart_shows_each_methods_win_rate_and_interval_per_target_and_overall(
+    tmp_path: Path, monkeypatch
+):
+    import matplotlib.pyplot as plt
+    from PIL import Image
+
+    drawn = []
+    subplots = plt.subplots
+
+    def recording_subplots(*args, **kwargs):
+        fig, ax = subplots(*args, **kwargs)
+        drawn.append(ax)
+        return fig, ax
+
+    monkeypatch.setattr(plt, "subplots", recording_subplots)
+    rates = {"idfra": {"rate": 0.75, "low": 0.5, "high": 0.9},
+             "bloxnet": {"rate": 0.25, "low": 0.1, "high": 0.5}}  # fmt: skip
+    results = {
+        "targets": [{"target": "giraffe", "votes": {"idfra": 3, "bloxnet": 1}, "win_rate": rates}],
+        "overall": {"votes": {"idfra": 3, "bloxnet": 1}, "win_rate": rates},
+    }
+    plot = tmp_path / "new" / "folder" / "fig4.png"
+    plot_results(results, plot)
+    assert Image.open(plot).size == (720, 480)  # 6 x 4 inches at 120 dpi
+    (ax,) = drawn
+    bars = [[(p.get_x() + p.get_width() / 2, p.get_width(), p.get_height()) for p in c]
+            for c in ax.containers if hasattr(c, "patches")]  # fmt: skip
+    assert bars == [
+        [pytest.approx((-0.2, 0.4, 75.0)), pytest.approx((0.8, 0.4, 75.0))],
+        [pytest.approx((0.2, 0.4, 25.0)), pytest.approx((1.2, 0.4, 25.0))],
+    ]
+    intervals = [
+        [tuple(seg[:, 1]) for seg in c.errorbar.lines[2][0].get_segments()]
+        for c in ax.containers
+        if hasattr(c, "patches")
+    ]
+    assert intervals == [[pytest.approx((50.0, 90.0))] * 2, [pytest.approx((10.0, 50.0))] * 2]
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["idfra", "bloxnet"]
+    labels = ax.get_xticklabels()
+    assert [t.get_text() for t in labels] == ["giraffe\n(n=4)", "overall\n(n=4)"]
+    assert {t.get_rotation() for t in labels} == {45.0} and {t.get_ha() for t in labels} == {
+        "right"
+    }
+    assert ax.get_ylim() == (0.0, 100.0)
+    assert ax.get_ylabel() == "% of votes (95 % Wilson interval)"
+    # the 50 % line spans the axes (x in axes coordinates); the rest are the intervals' caps
+    (line,) = [ln for ln in ax.get_lines() if list(ln.get_xdata()) == [0, 1]]
+    assert list(line.get_ydata()) == [50, 50]
+    caps = [ln for ln in ax.get_lines() if list(ln.get_xdata()) != [0, 1]]
+    assert len(caps) == 4 and {ln.get_markersize() for ln in caps} == {6.0}
+    assert (line.get_color(), line.get_linewidth(), line.get_linestyle()) == ("black", 0.8, "--")
+
+
+def test_the_fig4_chart_widens_with_its_rows_and_skips_a_method_a_target_lacks(
+    tmp_path: Path, monkeypatch
+):
+    import matplotlib.pyplot as plt
+    from PIL import Image
+
+    drawn = []
+    subplots = plt.subplots
+
+    def recording_subplots(*args, **kwargs):
+        fig, ax = subplots(*args, **kwargs)
+        drawn.append(ax)
+        return fig, ax
+
+    monkeypatch.setattr(plt, "subplots", recording_subplots)
+    both = {"idfra": {"rate": 0.5, "low": 0.2, "high": 0.8},
+            "bloxnet": {"rate": 0.5, "low": 0.2, "high": 0.8}}  # fmt: skip
+    only_idfra = {"idfra": {"rate": 1.0, "low": 0.3, "high": 1.0}}
+    targets = [{"target": "t0", "votes": {"idfra": 1}, "win_rate": only_idfra}] + [
+        {"target": f"t{i}", "votes": {"idfra": 1, "bloxnet": 1}, "win_rate": both}
+        for i in range(1, 5)
+    ]
+    results = {
+        "targets": targets,
+        "overall": {"votes": {"idfra": 5, "bloxnet": 4}, "win_rate": both},
+    }
+    plot_results(results, tmp_path / "fig4.png")
+    # six rows: 0.9 x 6 + 2 = 7.4 inches wide at 120 dpi
+    assert Image.open(tmp_path / "fig4.png").size == (888, 480)
+    (ax,) = drawn
+    counts = [len(c.patches) for c in ax.containers if hasattr(c, "patches")]
+    assert counts == [6, 5]  # Blox-Net has no bar for t0, and one for every other row
