@@ -163,3 +163,10 @@ def test_the_mean_and_std_across_targets_are_rounded_to_four_places(tmp_path: Pa
     assert (tmp_path / "fig5.csv").read_bytes() == (
         b"target,run,iteration,score\na,0,1,1\na,1,1,0\na,2,1,0\nb,0,1,0\n"
     )
+
+
+def test_the_judge_is_asked_only_where_blocks_and_stability_do_not_decide(tmp_path: Path):
+    verdicts = tmp_path / "v.csv"
+    verdicts.write_text("target,run,i,j,winner\n")  # no verdict at all
+    facts = [IterationFacts(0, 1, True), IterationFacts(1, 0, True), IterationFacts(2, 0, False)]
+    assert cumulative_scores("giraffe", 0, facts, ManualJudge(verdicts)) == [1, 1]
