@@ -86,3 +86,12 @@ def test_a_block_with_no_reads_set_down_has_no_estimate():
     assert belief.lift(1) == 0
     belief.carried(1, pose_matrix((0.0, 0.0, 0.05), yaw_matrix(0.0)), 0)
     assert belief.reads(1) == 0 and _xy_yaw(belief.observe(1)) == (0.5, 0.0, 0.0)
+
+
+def test_a_block_held_by_a_single_read_is_set_down_with_an_estimate_of_one_read():
+    belief = _camera([(0.302, 0.1, 0.0)])
+    belief.carried(1, pose_matrix((0.3, 0.1, 0.05), yaw_matrix(0.0)), 1)
+    assert belief.reads(1) == 1
+    # the read where it was set down weighs as much as the one it was held by
+    assert _xy_yaw(belief.observe(1)) == (0.301, 0.1, 0.0)
+    assert belief.reads(1) == 2
