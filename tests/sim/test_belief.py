@@ -6,7 +6,11 @@ import math
 
 import numpy as np
 
-from idfra.config import PERCEPTION_GATE_FLOOR_M, PERCEPTION_GATE_SIGMAS
+from idfra.config import (
+    PERCEPTION_GATE_FLOOR_M,
+    PERCEPTION_GATE_FLOOR_RAD,
+    PERCEPTION_GATE_SIGMAS,
+)
 from idfra.inventory import yaw_matrix
 from idfra.sim.belief import PoseBelief
 from idfra.sim.world import pose_matrix
@@ -68,6 +72,31 @@ def test_a_turn_beyond_the_gate_starts_the_estimate_again():
     belief = _camera([(0.0, 0.0, 0.0), (0.0, 0.0, 10.0)])
     belief.observe(1)
     assert _xy_yaw(belief.observe(1))[2] == 10.0 and belief.restarts == 1
+
+
+def test_the_gate_narrows_as_reads_are_fused_and_every_restart_is_counted():
+    # after two reads the difference of a read and the estimate has sqrt(1 + 1/2) sigma
+    gate = PERCEPTION_GATE_SIGMAS * math.sqrt(1.5) * SIGMA_M + PERCEPTION_GATE_FLOOR_M
+    inside = _camera([(0.0, 0.0, 0.0)] * 2 + [(gate - 1e-6, 0.0, 0.0)])
+    for _ in range(3):
+        inside.observe(1)
+    assert inside.reads(1) == 3 and inside.restarts == 0
+    outside = _camera([(0.0, 0.0, 0.0)] * 2 + [(gate + 1e-6, 0.0, 0.0), (-gate, 0.0, 0.0)])
+    for _ in range(4):
+        outside.observe(1)
+    # the far read restarts the estimate, and a read as far on the other side again
+    assert outside.reads(1) == 1 and outside.restarts == 2
+
+
+def test_a_turn_within_the_gates_floor_is_fused():
+    # the turn gate after one read: 3 x sqrt(2) sigma plus the floor for settling
+    gate_deg = math.degrees(
+        PERCEPTION_GATE_SIGMAS * math.sqrt(2.0) * SIGMA_RAD + PERCEPTION_GATE_FLOOR_RAD
+    )
+    inside = _camera([(0.0, 0.0, 0.0), (0.0, 0.0, gate_deg - 0.01)])
+    inside.observe(1)
+    assert _xy_yaw(inside.observe(1))[2] == round((gate_deg - 0.01) / 2, 6)
+    assert inside.reads(1) == 2 and inside.restarts == 0
 
 
 def test_a_carried_block_keeps_its_reads_where_the_arm_set_it_down():
