@@ -125,6 +125,17 @@ def designs(root: Path) -> dict[str, str]:
     }
 
 
+def finished_iteration_files(folders: list[Path]) -> dict[Path, int]:
+    """Every file of the runs' complete iterations, with its modification time (ns)."""
+    return {
+        p: p.stat().st_mtime_ns
+        for f in folders
+        for d in (f / "iterations").iterdir()
+        if (d / "iteration.json").is_file()
+        for p in d.iterdir()
+    }
+
+
 def test_an_offline_experiment_on_the_cluster_spreads_over_nodes_and_equals_a_local_run(
     cluster: RayCluster, tmp_path: Path
 ):
@@ -218,13 +229,7 @@ def test_a_worker_node_lost_mid_task_costs_no_finished_iteration(
     process = run_cli(spec_file(tmp_path, body), out, "auto", cluster.driver_env)
     try:
         wait_for(both_partial, process, "two partial runs", RUN_TIMEOUT_S)
-        done_at_kill = {
-            p: p.stat().st_mtime_ns
-            for f in folders
-            for d in (f / "iterations").iterdir()
-            if (d / "iteration.json").is_file()
-            for p in d.iterdir()
-        }
+        done_at_kill = finished_iteration_files(folders)
         lost, kept = cluster.nodes[0]["node_id"], cluster.nodes[1]["node_id"]
         cluster.remove_node(lost)
         code, stdout, stderr = finish(process)
@@ -262,13 +267,7 @@ def test_a_driver_killed_mid_experiment_and_run_again_resumes_on_the_cluster(
     finally:
         os.killpg(process.pid, signal.SIGKILL)  # the driver and all it started, at once
         process.wait(timeout=30)
-    done_at_kill = {
-        p: p.stat().st_mtime_ns
-        for f in folders
-        for d in (f / "iterations").iterdir()
-        if (d / "iteration.json").is_file()
-        for p in d.iterdir()
-    }
+    done_at_kill = finished_iteration_files(folders)
     assert not all((f / "final_plan.json").is_file() for f in folders)  # killed mid-way
     code, stdout, stderr = finish(run_cli(spec, out, "auto", cluster.driver_env))
     assert code == 0, stderr[-3000:]

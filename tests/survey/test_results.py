@@ -6,8 +6,10 @@ import csv
 import io
 import math
 from pathlib import Path
+from typing import Any
 
 import pytest
+from PIL import Image
 
 from idfra.survey import (
     SurveyDatabase,
@@ -90,21 +92,26 @@ def test_results_count_votes_per_target_and_overall(pairs_file: Path, tmp_path: 
     assert plot.read_bytes().startswith(b"\x89PNG")
 
 
-def test_the_fig4_chart_shows_each_methods_win_rate_and_interval_per_target_and_overall(
-    tmp_path: Path, monkeypatch
-):
+@pytest.fixture
+def drawn(monkeypatch) -> list[Any]:
+    """The axes of every chart drawn in the test, in order."""
     import matplotlib.pyplot as plt
-    from PIL import Image
 
-    drawn = []
+    axes: list[Any] = []
     subplots = plt.subplots
 
     def recording_subplots(*args, **kwargs):
         fig, ax = subplots(*args, **kwargs)
-        drawn.append(ax)
+        axes.append(ax)
         return fig, ax
 
     monkeypatch.setattr(plt, "subplots", recording_subplots)
+    return axes
+
+
+def test_the_fig4_chart_shows_each_methods_win_rate_and_interval_per_target_and_overall(
+    tmp_path: Path, drawn: list[Any]
+):
     rates = {"idfra": {"rate": 0.75, "low": 0.5, "high": 0.9},
              "bloxnet": {"rate": 0.25, "low": 0.1, "high": 0.5}}  # fmt: skip
     results = {
@@ -144,20 +151,8 @@ def test_the_fig4_chart_shows_each_methods_win_rate_and_interval_per_target_and_
 
 
 def test_the_fig4_chart_widens_with_its_rows_and_skips_a_method_a_target_lacks(
-    tmp_path: Path, monkeypatch
+    tmp_path: Path, drawn: list[Any]
 ):
-    import matplotlib.pyplot as plt
-    from PIL import Image
-
-    drawn = []
-    subplots = plt.subplots
-
-    def recording_subplots(*args, **kwargs):
-        fig, ax = subplots(*args, **kwargs)
-        drawn.append(ax)
-        return fig, ax
-
-    monkeypatch.setattr(plt, "subplots", recording_subplots)
     both = {"idfra": {"rate": 0.5, "low": 0.2, "high": 0.8},
             "bloxnet": {"rate": 0.5, "low": 0.2, "high": 0.8}}  # fmt: skip
     only_idfra = {"idfra": {"rate": 1.0, "low": 0.3, "high": 1.0}}
