@@ -199,9 +199,17 @@ class _Handler(BaseHTTPRequestHandler):
         headers = {name.lower(): value for name, value in self.headers.items()}
         self.fake._record(self.path, headers, body, self.client_address[1])
         self.fake._enter()
+        self._entered = True
         try:
             self._answer(body)
         finally:
+            self._leave_once()
+
+    def _leave_once(self) -> None:
+        """The request stops counting as in flight once its answer is about to be written: a
+        client may send its next request as soon as it has read this one's answer."""
+        if getattr(self, "_entered", False):
+            self._entered = False
             self.fake._leave()
 
     def _answer(self, body: dict[str, Any]) -> None:
@@ -229,6 +237,7 @@ class _Handler(BaseHTTPRequestHandler):
             for name, value in (headers or {}).items():
                 self.send_header(name, value)
             self.end_headers()
+            self._leave_once()
             self.wfile.write(data)
         except (BrokenPipeError, ConnectionResetError):
             pass  # the client gave up (a timeout test)
