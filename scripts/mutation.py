@@ -48,7 +48,28 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
         ["src/idfra/experiment/results/fig5.py"],
         ["tests/experiment/results/test_fig5.py", "tests/experiment/results/test_fig5_vlm.py"],
     ),
-    "survey": (["src/idfra/survey/*.py"], ["tests/survey", "tests/cli/test_survey.py"]),
+    # survey/results (the Fig. 4 figures and chart) is its own entry: its tests draw charts
+    "survey": (
+        [
+            f"src/idfra/survey/{name}.py"
+            for name in [
+                "__init__",
+                "app",
+                "body",
+                "bodycap",
+                "database",
+                "headers",
+                "limits",
+                "order",
+                "pairs",
+                "server",
+                "settings",
+                "writer",
+            ]
+        ],
+        ["tests/survey", "tests/cli/test_survey.py"],
+    ),
+    "survey/results": (["src/idfra/survey/results.py"], ["tests/survey/test_results.py"]),
     "export": (["src/idfra/export/*.py"], ["tests/export", "tests/cli/test_export.py"]),
     "report": (["src/idfra/report/*.py"], ["tests/report", "tests/cli/test_report.py"]),
 }

@@ -64,3 +64,66 @@ def test_a_writer_that_is_not_running_refuses_work(tmp_path: Path):
             run_async(lambda: GroupWriter(db).submit(lambda conn: None))
     finally:
         db.close()
+
+
+def test_a_burst_is_cut_into_transactions_of_at_most_256_jobs(
+    pairs_file: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+):
+    db = SurveyDatabase(tmp_path / "v.sqlite")
+    batches: list[int] = []
+    write_batch = db.write_batch
+
+    def counting(jobs):
+        batches.append(len(jobs))
+        return write_batch(jobs)
+
+    monkeypatch.setattr(db, "write_batch", counting)
+    writer = GroupWriter(db)
+
+    async def burst() -> list[object]:
+        async with writer.running():
+            jobs = [writer.submit(lambda conn, n=n: n) for n in range(300)]
+            return await asyncio.wait_for(asyncio.gather(*jobs), 30)
+
+    try:
+        assert run_async(burst) == list(range(300))
+        assert batches == [256, 44]
+    finally:
+        db.close()
+
+
+def test_a_failed_transaction_fails_each_of_its_callers_and_the_writer_goes_on(
+    pairs_file: Path, tmp_path: Path
+):
+    db = SurveyDatabase(tmp_path / "v.sqlite")
+    db.register_pairs(load_pairs(pairs_file).pairs)
+    person, _ = db.add_participant()
+    writer = GroupWriter(db)
+
+    def broken(conn: object) -> None:
+        raise KeyError("broken job")
+
+    async def fail_then_vote() -> tuple[list[object], object]:
+        async with writer.running():
+            failed = await asyncio.wait_for(
+                asyncio.gather(
+                    writer.submit(db.vote_job(person, "giraffe-0", "left", False, "idfra")),
+                    writer.submit(broken),
+                    return_exceptions=True,
+                ),
+                30,
+            )
+            later = await asyncio.wait_for(
+                writer.submit(db.vote_job(person, "house-0", "left", False, "idfra")), 30
+            )
+            return failed, later
+
+    try:
+        failed, later = run_async(fail_then_vote)
+        assert [type(outcome) for outcome in failed] == [KeyError, KeyError]
+        assert later == 1  # the failed batch's vote was rolled back
+        assert [v.pair for v in db.votes()] == ["house-0"]
+        with pytest.raises(RuntimeError, match="not running"):  # stopped with the app
+            run_async(lambda: writer.submit(broken))
+    finally:
+        db.close()
