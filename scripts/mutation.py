@@ -70,6 +70,31 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
         ["tests/survey", "tests/cli/test_survey.py"],
     ),
     "survey/results": (["src/idfra/survey/results.py"], ["tests/survey/test_results.py"]),
+    # the survey one part at a time, each against the in-process tests that exercise it (a
+    # test that runs ``idfra`` in a child process runs unmutated code: it can kill nothing)
+    "survey/database": (
+        ["src/idfra/survey/database.py", "src/idfra/survey/writer.py"],
+        ["tests/survey/test_database.py", "tests/survey/test_writer.py"],
+    ),
+    "survey/app": (
+        ["src/idfra/survey/app.py"],
+        [
+            "tests/survey/test_app.py",
+            "tests/survey/test_app_answers.py",
+            "tests/survey/test_invites.py",
+            "tests/survey/test_limits.py",
+        ],
+    ),
+    "survey/http": (
+        [f"src/idfra/survey/{name}.py" for name in ("body", "bodycap", "headers", "limits")],
+        [
+            "tests/survey/test_body_cap.py",
+            "tests/survey/test_headers.py",
+            "tests/survey/test_hostile_input.py",
+            "tests/survey/test_limits.py",
+        ],
+    ),
+    "survey/server": (["src/idfra/survey/server.py"], ["tests/survey/test_serve.py"]),
     "export": (["src/idfra/export/*.py"], ["tests/export", "tests/cli/test_export.py"]),
     "report": (["src/idfra/report/*.py"], ["tests/report", "tests/cli/test_report.py"]),
 }
@@ -157,14 +182,22 @@ def _counts(work: Path) -> dict[str, int]:
 def run_module(module: str, max_children: int, time_limit_s: float, mypy: bool) -> dict[str, int]:
     work = _scratch_copy(module, mypy)
     started = time.monotonic()
+    log = work / "mutmut.log"
     try:
-        subprocess.run(
-            [sys.executable, "-m", "mutmut", "run", "--max-children", str(max_children)],
-            cwd=work,
-            check=False,
-            timeout=time_limit_s,
-            stdout=subprocess.DEVNULL,
-        )
+        with log.open("wb") as out:
+            done = subprocess.run(
+                [sys.executable, "-m", "mutmut", "run", "--max-children", str(max_children)],
+                cwd=work,
+                check=False,
+                timeout=time_limit_s,
+                stdout=out,
+                stderr=subprocess.STDOUT,
+            )
+        if done.returncode != 0:
+            print(
+                f"{module}: mutmut exited {done.returncode}; its output is in {log}",
+                file=sys.stderr,
+            )
     except subprocess.TimeoutExpired:
         print(f"{module}: stopped after {time_limit_s:g} s; counts are partial", file=sys.stderr)
     counts = _counts(work)
