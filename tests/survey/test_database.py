@@ -243,3 +243,20 @@ def test_an_invite_is_spent_by_the_participant_it_made(tmp_path: Path):
         assert db.conn.execute("SELECT COUNT(*) FROM participants").fetchone()[0] == 1
     finally:
         db.close()
+
+
+def test_an_existing_database_is_opened_with_its_votes(pairs_file: Path, tmp_path: Path):
+    path = tmp_path / "v.sqlite"
+    db = SurveyDatabase(path)
+    db.register_pairs(load_pairs(pairs_file).pairs)
+    person, _ = db.add_participant()
+    db.add_vote(person, "shark-1", "left", True, "bloxnet")
+    db.close()
+    reopened = open_existing(path)
+    try:
+        assert reopened.path == path
+        assert [(v.participant, v.pair, v.method) for v in reopened.votes()] == [
+            (person, "shark-1", "bloxnet")
+        ]
+    finally:
+        reopened.close()
