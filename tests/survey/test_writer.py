@@ -15,10 +15,12 @@ from idfra.survey.database import DuplicateVote
 from idfra.survey.writer import GroupWriter
 
 
-def run_async(main: Callable[[], Coroutine[Any, Any, Any]]) -> Any:
-    """``asyncio.run`` in a thread of its own (the session's browser owns this thread's loop)."""
+def run_async(main: Callable[[], Coroutine[Any, Any, Any]], timeout_s: float = 10.0) -> Any:
+    """``asyncio.run`` in a thread of its own (the session's browser owns this thread's loop);
+    past ``timeout_s`` the coroutine is cancelled and ``TimeoutError`` raised, so a writer
+    that never answers fails the test instead of hanging it."""
     with ThreadPoolExecutor(1) as pool:
-        return pool.submit(lambda: asyncio.run(main())).result(timeout=60)
+        return pool.submit(lambda: asyncio.run(asyncio.wait_for(main(), timeout_s))).result()
 
 
 def test_concurrent_votes_share_a_transaction_and_a_duplicate_fails_alone(
@@ -83,7 +85,7 @@ def test_a_burst_is_cut_into_transactions_of_at_most_256_jobs(
     async def burst() -> list[object]:
         async with writer.running():
             jobs = [writer.submit(lambda conn, n=n: n) for n in range(300)]
-            return await asyncio.wait_for(asyncio.gather(*jobs), 30)
+            return await asyncio.gather(*jobs)
 
     try:
         assert run_async(burst) == list(range(300))
@@ -105,17 +107,12 @@ def test_a_failed_transaction_fails_each_of_its_callers_and_the_writer_goes_on(
 
     async def fail_then_vote() -> tuple[list[object], object]:
         async with writer.running():
-            failed = await asyncio.wait_for(
-                asyncio.gather(
-                    writer.submit(db.vote_job(person, "giraffe-0", "left", False, "idfra")),
-                    writer.submit(broken),
-                    return_exceptions=True,
-                ),
-                30,
+            failed = await asyncio.gather(
+                writer.submit(db.vote_job(person, "giraffe-0", "left", False, "idfra")),
+                writer.submit(broken),
+                return_exceptions=True,
             )
-            later = await asyncio.wait_for(
-                writer.submit(db.vote_job(person, "house-0", "left", False, "idfra")), 30
-            )
+            later = await writer.submit(db.vote_job(person, "house-0", "left", False, "idfra"))
             return failed, later
 
     try:
