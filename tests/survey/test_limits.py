@@ -157,3 +157,51 @@ def test_a_rate_below_one_is_bad_input(option: str, pairs_file, tmp_path):
         "survey", "serve", str(pairs_file), "--db", str(tmp_path / "v.sqlite"), option, "0"
     )
     assert done.returncode == 2 and "Traceback" not in done.stderr and option in done.stderr
+
+
+def test_the_address_of_odd_scopes():
+    assert client_address({"headers": []}, proxy_headers=False) == "unknown"
+    assert client_address({"client": None}, proxy_headers=True) == "unknown"
+    assert client_address(scope("x" * 100), proxy_headers=False) == "x" * 64
+    two_headers = {
+        "client": ("127.0.0.1", 1),
+        "headers": [(b"x-forwarded-for", b"6.6.6.6"), (b"x-forwarded-for", b"203.0.113.5")],
+    }
+    assert client_address(two_headers, proxy_headers=True) == "203.0.113.5"
+    other = {"client": ("127.0.0.1", 1), "headers": [(b"x-real-ip", b"203.0.113.5")]}
+    assert client_address(other, proxy_headers=True) == "127.0.0.1"
+    assert client_address(scope("127.0.0.1", "203.0.113.9,"), proxy_headers=True) == "127.0.0.1"
+    assert client_address(scope("127.0.0.1", " 203.0.113.9 "), proxy_headers=True) == (
+        "203.0.113.9"
+    )
+
+
+def test_a_limited_request_is_told_so_and_when_to_come_back(make_server):
+    server = make_server(votes_per_minute=1)
+    client = Client(server.port)
+    try:
+        participant = client.join()
+        pair = client.next(participant).body["pair"]
+        assert client.vote(participant, pair, "left").status == 201
+        refused = client.vote(participant, pair, "left")
+        assert (refused.status, refused.body) == (
+            429,
+            {"error": "too many requests from this address; try again later"},
+        )
+    finally:
+        client.close()
+
+
+def test_a_bucket_refills_at_its_rate_and_spends_nothing_when_it_refuses():
+    clock = Clock()
+    limiter = RateLimiter(6, clock=clock)  # one every 10 s
+    assert (limiter.capacity, limiter.per_second) == (6.0, 0.1)
+    assert [limiter.take("a") for _ in range(6)] == [0.0] * 6
+    assert limiter.take("a") == pytest.approx(10.0)
+    assert limiter.take("a") == pytest.approx(10.0)  # the refusal spent nothing
+    clock.now += 2.5
+    assert limiter.take("a") == pytest.approx(7.5)
+    clock.now += 7.5
+    assert limiter.take("a") == 0.0
+    assert limiter.take("a") == pytest.approx(10.0)
+    assert RateLimiter(1).max_clients == 100_000
