@@ -233,11 +233,13 @@ def test_an_invite_is_spent_by_the_participant_it_made(tmp_path: Path):
         joined = db.conn.execute("SELECT created_at FROM participants").fetchone()[0]
         used = db.conn.execute("SELECT used_at FROM invites WHERE code = ?", (codes[1],))
         assert used.fetchone()[0] == joined
-        with pytest.raises(InviteRefused, match="already been used") as used_twice:
+        with pytest.raises(InviteRefused) as used_twice:
             db.add_participant(codes[1])
+        assert str(used_twice.value) == "this invitation code has already been used"
         assert used_twice.value.used is True
-        with pytest.raises(InviteRefused, match="not known") as unknown:
+        with pytest.raises(InviteRefused) as unknown:
             db.add_participant("no-such-code")
+        assert str(unknown.value) == "this invitation code is not known"
         assert unknown.value.used is False
         assert db.invite_counts() == (3, 1)
         assert db.conn.execute("SELECT COUNT(*) FROM participants").fetchone()[0] == 1

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+import threading
 from collections.abc import Callable, Coroutine
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -62,7 +63,7 @@ def test_concurrent_votes_share_a_transaction_and_a_duplicate_fails_alone(
 def test_a_writer_that_is_not_running_refuses_work(tmp_path: Path):
     db = SurveyDatabase(tmp_path / "v.sqlite")
     try:
-        with pytest.raises(RuntimeError, match="not running"):
+        with pytest.raises(RuntimeError, match=r"^the writer is not running$"):
             run_async(lambda: GroupWriter(db).submit(lambda conn: None))
     finally:
         db.close()
@@ -122,5 +123,40 @@ def test_a_failed_transaction_fails_each_of_its_callers_and_the_writer_goes_on(
         assert [v.pair for v in db.votes()] == ["house-0"]
         with pytest.raises(RuntimeError, match="not running"):  # stopped with the app
             run_async(lambda: writer.submit(broken))
+    finally:
+        db.close()
+
+
+@pytest.mark.parametrize("fails", [False, True])
+def test_a_caller_that_left_does_not_stop_the_others_of_its_batch_being_answered(
+    tmp_path: Path, fails: bool
+):
+    db = SurveyDatabase(tmp_path / "v.sqlite")
+    writer = GroupWriter(db)
+    started, release = threading.Event(), threading.Event()
+
+    def slow(conn: object) -> str:
+        started.set()
+        release.wait(5)
+        if fails:
+            raise KeyError("the batch failed")
+        return "slow"
+
+    async def leave_early() -> list[object]:
+        async with writer.running():
+            first = asyncio.create_task(writer.submit(slow))
+            second = asyncio.create_task(writer.submit(lambda conn: "quick"))
+            await asyncio.to_thread(started.wait, 5)
+            first.cancel()  # its caller goes away while the batch is being written
+            release.set()
+            return await asyncio.gather(first, second, return_exceptions=True)
+
+    try:
+        outcomes = run_async(leave_early)
+        assert isinstance(outcomes[0], asyncio.CancelledError)
+        if fails:
+            assert isinstance(outcomes[1], KeyError)
+        else:
+            assert outcomes[1] == "quick"
     finally:
         db.close()
