@@ -96,6 +96,12 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
     ),
     "survey/server": (["src/idfra/survey/server.py"], ["tests/survey/test_serve.py"]),
     "export": (["src/idfra/export/*.py"], ["tests/export", "tests/cli/test_export.py"]),
+    # the program and its URScript against the tests that need no simulated build (the
+    # others build in the simulator: seconds per mutant)
+    "export/program": (
+        ["src/idfra/export/program.py", "src/idfra/export/urscript.py"],
+        ["tests/export/test_program_log.py", "tests/export/test_urscript_text.py"],
+    ),
     "report": (["src/idfra/report/*.py"], ["tests/report", "tests/cli/test_report.py"]),
 }
 COPIED = ("tests", "examples", "blocksets")  # besides src/: what the tests read
