@@ -34,3 +34,31 @@ def test_a_swapped_pair_shows_the_other_method_on_the_left(pair_set):
             )
         assert showing.method_of("left") == showing.left_method
         assert showing.method_of("right") == showing.right_method
+
+
+def test_the_order_and_the_coin_flips_are_the_seed_s_own(pair_set):
+    import numpy as np
+
+    rng = np.random.default_rng(11)
+    permutation = rng.permutation(6)
+    flips = rng.random(6) < 0.5
+    order = participant_order(pair_set.pairs, 11, swap=True)
+    assert [s.pair.id for s in order] == [pair_set.pairs[int(i)].id for i in permutation]
+    assert [s.swapped for s in order] == [bool(f) for f in flips]
+    assert {s.swapped for s in order} == {True, False}
+
+
+def test_each_side_shows_its_own_method_and_image_both_ways(pair_set):
+    from idfra.survey.order import Showing
+
+    pair = pair_set.pairs[0]
+    plain, mirrored = Showing(pair, swapped=False), Showing(pair, swapped=True)
+    assert (plain.left_method, plain.right_method) == (pair.left_method, pair.right_method)
+    assert (plain.left_key, plain.right_key) == (pair.left.key, pair.right.key)
+    assert (mirrored.left_method, mirrored.right_method) == (pair.right_method, pair.left_method)
+    assert (mirrored.left_key, mirrored.right_key) == (pair.right.key, pair.left.key)
+    assert [mirrored.method_of("left"), mirrored.method_of("right")] == [
+        pair.right_method,
+        pair.left_method,
+    ]
+    assert plain.method_of("right") == pair.right_method != pair.left_method

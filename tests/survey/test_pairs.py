@@ -113,3 +113,89 @@ def test_a_pairs_file_of_only_identical_pairs_is_bad_input(pairs_file: Path):
     with pytest.raises(InputError, match="every pair shows the same image on both sides"):
         load_pairs(pairs_file)
     assert len(load_pairs(pairs_file, allow_identical=True).pairs) == 6
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (lambda p: p[0]["left"].update(image="../outside.png"),
+         "pairs.0.left: the image path '../outside.png' leaves the pairs file's folder"),
+        (lambda p: p[1]["right"].update(image="/etc/passwd"),
+         "pairs.1.right: the image path '/etc/passwd' must be relative to the pairs file"),
+        (lambda p: p[0]["left"].update(image="images/absent.png"),
+         "pairs.0.left: cannot read the image 'images/absent.png' (No such file or directory)"),
+        (lambda p: p[0]["left"].update(image="pairs.json"),
+         "pairs.0.left: 'pairs.json' is not a PNG, JPEG or GIF image"),
+        (lambda p: p[2].update(id=p[0]["id"]), "pairs.2: the pair id 'giraffe-0' is used twice"),
+        (lambda p: p[0]["right"].update(method=p[0]["left"]["method"]),
+         "pairs.0: both sides are 'idfra'; a pair compares two methods"),
+    ],
+)  # fmt: skip
+def test_each_bad_pair_is_named_with_its_side_and_what_is_wrong(
+    pairs_file: Path, change, message: str
+):
+    edit_pairs(pairs_file, change)
+    with pytest.raises(InputError) as caught:
+        load_pairs(pairs_file)
+    assert str(caught.value) == f"{pairs_file}: {message}"
+
+
+def test_unreadable_or_malformed_pairs_files_are_named_exactly(tmp_path: Path):
+    path = tmp_path / "p.json"
+    cases = [
+        (None, "cannot read the pairs file (No such file or directory)"),
+        (b"{\n  x", "not valid JSON (line 2: Expecting property name enclosed in double quotes)"),
+        (b"\xff\xfe", "not UTF-8 text (byte 0)"),
+        (b'{"pairs": []}', "pairs: List should have at least 1 item after validation, not 0"),
+        (b"[]", "(top level): Input should be a valid dictionary or instance of PairsFile"),
+    ]
+    for content, message in cases:
+        if content is not None:
+            path.write_bytes(content)
+        with pytest.raises(InputError) as caught:
+            load_pairs(path)
+        assert str(caught.value) == f"{path}: {message}"
+
+
+def test_a_pair_s_fields_and_images_are_read_as_written(pair_set):
+    first = pair_set.pairs[0]
+    assert (first.id, first.target, first.run) == ("giraffe-0", "giraffe", 0)
+    assert (first.left_method, first.right_method) == ("idfra", "bloxnet")
+    flipped = pair_set.pairs[1]
+    assert (flipped.id, flipped.run, flipped.left_method) == ("giraffe-1", 1, "bloxnet")
+    image = first.left
+    assert image.path == (pair_set.source.parent / "images" / "giraffe-0-idfra.png").resolve()
+    assert image.media_type == "image/png"
+    assert len(image.digest) == 64 and image.key == image.digest[:20] + ".png"
+    assert pair_set.images[image.key] == image
+    assert len(pair_set.images) == 12 and pair_set.identical == []
+    assert pair_set.by_id()["shark-1"] == pair_set.pairs[5]
+
+
+@pytest.mark.parametrize(
+    ("suffix", "media_type"),
+    [(".JPG", "image/jpeg"), (".jpeg", "image/jpeg"), (".gif", "image/gif"), (".PNG", "image/png")],
+)
+def test_images_are_typed_by_their_suffix_in_any_case(
+    pairs_file: Path, suffix: str, media_type: str
+):
+    folder = pairs_file.parent
+    (folder / "images" / f"odd{suffix}").write_bytes(b"not really an image")
+    edit_pairs(pairs_file, lambda p: p[0]["left"].update(image=f"images/odd{suffix}"))
+    image = load_pairs(pairs_file).pairs[0].left
+    assert image.media_type == media_type and image.key.endswith(suffix.lower())
+
+
+def test_a_pair_without_a_run_is_run_0_and_a_long_or_unprintable_id_is_refused(pairs_file: Path):
+    edit_pairs(pairs_file, lambda p: p[0].pop("run"))
+    assert load_pairs(pairs_file).pairs[0].run == 0
+    edit_pairs(pairs_file, lambda p: p[0].update(id="x" * 200))
+    assert load_pairs(pairs_file).pairs[0].id == "x" * 200
+    edit_pairs(pairs_file, lambda p: p[0].update(id="x" * 201))
+    with pytest.raises(InputError, match=r"pairs\.0\.id: String should have at most 200"):
+        load_pairs(pairs_file)
+    edit_pairs(pairs_file, lambda p: p[0].update(id="a\tb"))
+    with pytest.raises(
+        InputError, match=r"pairs\.0\.id: Value error, a pair id must be printable text$"
+    ):
+        load_pairs(pairs_file)
