@@ -129,3 +129,50 @@ def test_the_lp_runs_only_on_the_prefixes_the_stack_proof_misses(monkeypatch):
     solved.clear()
     prefixes, _ = prefix_statics(resolve_heights(_tower(5, 1.0)))
     assert solved == [] and all(p.equilibrium for p in prefixes)
+
+
+def test_a_falling_plan_finds_its_contacts_once_and_its_order_search_reuses_the_prefixes(
+    monkeypatch,
+):
+    import idfra.reach as reach_module
+    import idfra.stack_proof as proof_module
+
+    found: list[int] = []
+    searched: list[list[int]] = []
+    plan_contacts = proof_module.plan_contacts
+    stands = reach_module._stands
+
+    def counted_contacts(blocks, params=statics.PHYSICS):
+        found.append(len(blocks.blocks))
+        return plan_contacts(blocks, params)
+
+    def counted_stands(plan_, members):
+        searched.append(sorted(members))
+        return stands(plan_, members)
+
+    monkeypatch.setattr(proof_module, "plan_contacts", counted_contacts)
+    monkeypatch.setattr(statics, "plan_contacts", counted_contacts)
+    monkeypatch.setattr(reach_module, "_stands", counted_stands)
+    # a cube 17 mm out on its post, then the post it bridges to under it: the first two
+    # prefixes stand, the third tips, the whole stands; the last post is unreachable
+    bridged = resolve_heights(
+        plan(
+            cuboid(0, 0, 12.5, CUBE),
+            cuboid(0, 0, 37.5, CUBE),
+            cuboid(17, 0, 62.5, CUBE),
+            cuboid(36, 0, 25, (25, 25, 50)),
+        )
+    )
+    report = check_plan(bridged, PRINTED, stability="both").report
+    assert report.unreachable == [3] and report.suggested_order == [0, 1, 3, 2]
+    assert report.equilibrium is True and report.equilibrium_in_order is False
+    # the statics' contacts of the plan, then of the one set that is not a prefix, the only
+    # set the order search had to solve
+    assert found == [4, 3]
+    assert searched == [[0, 1, 3]]
+    found.clear()
+    # a falling plan: the joints that open are found on the same contacts
+    falling = resolve_heights(plan(cuboid(0, 0, 25, (25, 25, 50)), cuboid(13, 0, 62.5, CUBE)))
+    report = check_plan(falling, PRINTED, stability="both").report
+    assert report.equilibrium is False and report.failing_contacts
+    assert found == [2]

@@ -106,3 +106,33 @@ def test_the_search_is_bounded_by_its_solves():
     assert suggest_order(arch, blockers, max_solves=4) == [0, 1, 3, 2]
     assert suggest_order(arch, blockers, max_solves=3) is None
     assert suggest_order(arch, blockers, max_solves=0) is None
+
+
+def test_the_search_takes_the_prefixes_it_is_given_and_counts_them_as_solves(monkeypatch):
+    import idfra.reach as reach_module
+
+    arch = arch_with_infill()
+    blockers = obstructions(arch)
+    solved: list[list[int]] = []
+    stands = reach_module._stands
+
+    def counted(plan_, members):
+        solved.append(sorted(members))
+        return stands(plan_, members)
+
+    monkeypatch.setattr(reach_module, "_stands", counted)
+    assert suggest_order(arch, blockers) == [0, 1, 3, 2]
+    assert solved == [[0], [0, 1], [0, 1, 3], [0, 1, 2, 3]]
+    solved.clear()
+    prefixes = {frozenset({0}): True, frozenset({0, 1}): True, frozenset({0, 1, 2, 3}): True}
+    assert suggest_order(arch, blockers, known=prefixes) == [0, 1, 3, 2]
+    assert solved == [[0, 1, 3]]  # the one set that is not a prefix of the plan
+    # a given set spends the budget as a solve would: the same answers at every bound
+    assert suggest_order(arch, blockers, max_solves=4, known=prefixes) == [0, 1, 3, 2]
+    assert suggest_order(arch, blockers, max_solves=3, known=prefixes) is None
+    # what it is given is what it takes: with the pillars said to fall, it goes round them
+    falling = {**prefixes, frozenset({0, 1}): False}
+    assert suggest_order(arch, blockers, known=falling) == [0, 3, 1, 2]
+    solved.clear()
+    reach = reachability(arch, prefix_standing=[True, True, True, True])
+    assert reach.suggested_order == [0, 1, 3, 2] and solved == [[0, 1, 3]]

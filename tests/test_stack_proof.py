@@ -41,12 +41,32 @@ def test_a_block_built_before_its_support_is_proven_only_once_the_support_is_the
 
 
 def test_bridges_and_side_contacts_are_left_to_the_lp():
+    # the two posts stand alone first (12.5 mm inside their footprints); the beam on both
+    # makes the third prefix a bridge
     bridge = plan(
         cuboid(-30, 0, 25, POST), cuboid(30, 0, 25, POST), cuboid(0, 0, 62.5, (100, 25, 25))
     )
-    assert prove_stack(bridge).margins_mm == [None, None, None]
+    assert prove_stack(bridge).margins_mm == [pytest.approx(12.5), pytest.approx(12.5), None]
     side_by_side = plan(cuboid(0, 0, 12.5, CUBE), cuboid(25, 0, 12.5, CUBE))
-    assert prove_stack(side_by_side).margins_mm == [None, None]
+    assert prove_stack(side_by_side).margins_mm == [pytest.approx(12.5), None]
+
+
+def test_a_block_is_proven_on_its_one_support_until_a_later_block_supports_it_too():
+    # a cube 17 mm out on its post tips (4.5 mm past the edge); the post placed after it
+    # carries it too: a bridge, left to the LP, as is the prefix with the falling cube
+    blocks = plan(
+        cuboid(0, 0, 12.5, CUBE),
+        cuboid(36, 0, 12.5, CUBE),
+        cuboid(0, 0, 37.5, CUBE),
+        cuboid(53, 0, 37.5, CUBE),
+        cuboid(72, 0, 12.5, CUBE),
+    )
+    proof = prove_stack(blocks)
+    assert proof.margins_mm[:3] == [pytest.approx(12.5), pytest.approx(12.5), pytest.approx(12.5)]
+    assert proof.margins_mm[3:] == [None, None]
+    statics, _ = prefix_statics(blocks)
+    assert [p.equilibrium for p in statics] == [True, True, True, False, True]
+    assert [p.equilibrium for p in prefix_equilibria(blocks)] == [True, True, True, False, True]
 
 
 def test_a_cylinder_is_measured_against_its_disc_and_what_it_stands_on():

@@ -28,8 +28,14 @@ from idfra.physics import (
 from idfra.plan import AssemblyPlan
 from idfra.reach import UNREACHABLE, reachability, unreachable_detail
 from idfra.robustness import FailingJoint, Robustness, assess
-from idfra.stack_proof import StackProof, prefix_statics
-from idfra.statics import EquilibriumResult, check_equilibrium, prefix_equilibria
+from idfra.stack_proof import StackProof, plan_statics
+from idfra.statics import (
+    Contact,
+    EquilibriumResult,
+    RigidBlock,
+    check_equilibrium,
+    prefix_equilibria,
+)
 
 
 class Stability(StrEnum):
@@ -157,24 +163,28 @@ def check_plan(
     resolved = resolve_heights(plan)
     allocation: Allocation = allocate(resolved, blockset)
     geometry = analyse(resolved)
-    reach = reachability(resolved, suggest=physics)
-    for i in reach.unreachable:
-        geometry[i].flag(geometry[i].errors, UNREACHABLE, unreachable_detail(resolved, i, reach))
     result: StabilityResult | None = None
     prefixes: list[EquilibriumResult] | None = None
     whole: EquilibriumResult | None = None
     proof: StackProof | None = None
     in_order: bool | None = None
+    standing: list[bool] | None = None
     robust = Robustness()
+    if physics and resolved.blocks and mode.solves_statics:
+        statics: tuple[list[RigidBlock], list[Contact]] | None = None
+        if len(resolved.blocks) <= MAX_PREFIX_CHECK_BLOCKS:
+            found = plan_statics(resolved)
+            prefixes, proof, whole = found.prefixes, found.proof, found.prefixes[-1]
+            statics = (found.blocks, found.contacts)
+            standing = [p.equilibrium for p in prefixes]
+        else:  # as the simulation: very large plans are judged whole only
+            whole = check_equilibrium(resolved)
+        robust = assess(resolved, standing, whole.equilibrium, margins=margins, statics=statics)
+    # the order search takes the prefixes statics solved
+    reach = reachability(resolved, suggest=physics, prefix_standing=standing)
+    for i in reach.unreachable:
+        geometry[i].flag(geometry[i].errors, UNREACHABLE, unreachable_detail(resolved, i, reach))
     if physics and resolved.blocks:
-        if mode.solves_statics:
-            if len(resolved.blocks) <= MAX_PREFIX_CHECK_BLOCKS:
-                prefixes, proof = prefix_statics(resolved)
-                whole = prefixes[-1]
-            else:  # as the simulation: very large plans are judged whole only
-                whole = check_equilibrium(resolved)
-            standing = [p.equilibrium for p in prefixes] if prefixes is not None else None
-            robust = assess(resolved, standing, whole.equilibrium, margins=margins)
         if mode.simulates:
             result = _simulate(resolved, proof, settle_falls)
         in_order = _in_order(resolved, result, prefixes, mode)

@@ -12,6 +12,7 @@ can; the search is bounded by ``REACH_ORDER_MAX_SOLVES`` equilibrium solves.
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 from shapely.geometry import Point, Polygon
@@ -104,12 +105,19 @@ def suggest_order(
     blockers: dict[int, set[int]],
     *,
     max_solves: int = REACH_ORDER_MAX_SOLVES,
+    known: Mapping[frozenset[int], bool] | None = None,
 ) -> list[int] | None:
     """An order of every block, each reachable and every prefix in equilibrium, or None.
 
     Depth first, the planned order preferred at every step; a set of placed blocks is solved
     once (equilibrium does not depend on the order within it); at most ``max_solves`` solves.
+
+    Args:
+        known: sets of blocks whose equilibrium the caller already has (the plan's prefixes):
+            taken instead of solved, each counted against ``max_solves`` as a solve, so the
+            search and its answer are those without them.
     """
+    given = known or {}
     n = len(plan.blocks)
     # a block must come before every block that would stand in its way
     before: dict[int, set[int]] = {k: set() for k in range(n)}
@@ -124,7 +132,8 @@ def suggest_order(
             if budget[0] <= 0:
                 return None
             budget[0] -= 1
-            memo[members] = _stands(plan, members)
+            found = given.get(members)
+            memo[members] = _stands(plan, members) if found is None else found
         return memo[members]
 
     def extend(order: list[int], placed: frozenset[int]) -> list[int] | None:
@@ -149,9 +158,19 @@ def suggest_order(
     return extend([], frozenset())
 
 
-def reachability(plan: AssemblyPlan, *, suggest: bool = True) -> Reachability:
+def reachability(
+    plan: AssemblyPlan,
+    *,
+    suggest: bool = True,
+    prefix_standing: Sequence[bool] | None = None,
+) -> Reachability:
     """The blocks that cannot be placed straight down in plan order (z resolved), and an order
-    of the same blocks that is reachable and stands at every step, when ``suggest``."""
+    of the same blocks that is reachable and stands at every step, when ``suggest``.
+
+    Args:
+        prefix_standing: per prefix of the build order (entry k: blocks 0..k), in
+            equilibrium or not, when the caller solved them: the search takes these.
+    """
     blockers = obstructions(plan)
     result = Reachability()
     for i, ways in blockers.items():
@@ -160,7 +179,8 @@ def reachability(plan: AssemblyPlan, *, suggest: bool = True) -> Reachability:
             result.blocked_by[i] = earlier
     if result.blocked_by and suggest:
         result.searched = True
-        result.suggested_order = suggest_order(plan, blockers)
+        known = {frozenset(range(k + 1)): stands for k, stands in enumerate(prefix_standing or [])}
+        result.suggested_order = suggest_order(plan, blockers, known=known)
     return result
 
 

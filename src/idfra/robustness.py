@@ -15,7 +15,7 @@ from idfra.joints import TABLE, analyse_joints, describe
 from idfra.margins import equations as margin_equations
 from idfra.margins import placement_margins, tilt_margin, tilt_margins
 from idfra.plan import AssemblyPlan
-from idfra.statics import GROUND_BODY, plan_contacts
+from idfra.statics import GROUND_BODY, Contact, RigidBlock, plan_contacts
 
 
 class FailingJoint(BaseModel):
@@ -43,11 +43,19 @@ class Robustness:
 
 
 def joint_failure(
-    plan: AssemblyPlan, noun: str = "block", offset: int = 0
+    plan: AssemblyPlan,
+    noun: str = "block",
+    offset: int = 0,
+    *,
+    statics: tuple[list[RigidBlock], list[Contact]] | None = None,
 ) -> tuple[list[FailingJoint], list[str], list[int]]:
     """The joints that open in ``plan`` (heights resolved), in words (blocks named ``noun``
-    and their index plus ``offset``), and the blocks that move."""
-    blocks, contacts = plan_contacts(plan)
+    and their index plus ``offset``), and the blocks that move.
+
+    Args:
+        statics: the plan's blocks and contacts (``statics.plan_contacts``), when known.
+    """
+    blocks, contacts = statics if statics is not None else plan_contacts(plan)
     analysis = analyse_joints(blocks, contacts)
     joints = [
         FailingJoint(
@@ -67,6 +75,7 @@ def assess(
     *,
     margins: bool = True,
     tilt: bool = True,
+    statics: tuple[list[RigidBlock], list[Contact]] | None = None,
 ) -> Robustness:
     """Margins (``margins``) and, when the plan does not stand, the joints that open.
 
@@ -75,10 +84,11 @@ def assess(
         prefix_standing: per prefix of the build order, in equilibrium or not; None for plans
             judged whole only (no prefix or placement margins then).
         standing: the whole plan is in equilibrium.
+        statics: the plan's blocks and contacts (``statics.plan_contacts``), when known.
     """
     found = Robustness()
     if not standing:
-        found.failing_contacts, found.failure, found.moving = joint_failure(plan)
+        found.failing_contacts, found.failure, found.moving = joint_failure(plan, statics=statics)
     if not margins:
         return found
     if prefix_standing is not None:
@@ -88,7 +98,7 @@ def assess(
             found.tilt_margin_deg = found.prefix_tilt_margin_deg[-1]
         found.placement_margin_mm = [m.mm for m in placement_margins(plan, prefix_standing)]
     elif tilt:
-        blocks, contacts = plan_contacts(plan)
+        blocks, contacts = statics if statics is not None else plan_contacts(plan)
         system, _ = margin_equations(blocks, contacts)
         found.tilt_margin_deg = round(tilt_margin(system, standing).degrees, 3)
     return found

@@ -80,9 +80,9 @@ def _convex_hull(points: np.ndarray) -> np.ndarray:
     return np.array(half(ordered) + half(ordered[::-1]), dtype=float)
 
 
-def _hull_margin_mm(contact: Contact, com_xy: np.ndarray) -> float:
-    """Signed distance (mm) of a point inside the contact's hull (negative: outside)."""
-    hull = _convex_hull(contact.points_m[:, :2])
+def _hull_margin_mm(hull: np.ndarray, com_xy: np.ndarray) -> float:
+    """Signed distance (mm) of a point inside a contact's hull (``_convex_hull`` of its
+    points; negative: outside)."""
     point = np.asarray(com_xy[:2], dtype=float)
     if len(hull) < 3:  # a degenerate contact (a point or a line) holds nothing
         if len(hull) == 0:
@@ -110,9 +110,17 @@ def _segments_distance(start: np.ndarray, end: np.ndarray, point: np.ndarray) ->
 
 
 def _prefix_margin(
-    blocks: list[RigidBlock], supports: list[Contact | None], k: int
+    blocks: list[RigidBlock],
+    supports: list[Contact | None],
+    hulls: dict[int, np.ndarray],
+    k: int,
 ) -> float | None:
-    """The margin of blocks 0..k-1, or None if they are not a proven tree."""
+    """The margin of blocks 0..k-1, or None if they are not a proven tree.
+
+    Args:
+        supports: the one bottom contact of each of the k blocks (None: unsupported).
+        hulls: the convex hull of each contact's points, by ``id`` of the contact.
+    """
     parent = []
     for i in range(k):
         support = supports[i]
@@ -134,7 +142,7 @@ def _prefix_margin(
     for i in sorted(range(k), key=lambda i: -depth[i]):  # children before their supports
         support = supports[i]
         assert support is not None
-        margin = min(margin, _hull_margin_mm(support, moment[i] / mass[i]))
+        margin = min(margin, _hull_margin_mm(hulls[id(support)], moment[i] / mass[i]))
         if parent[i] != GROUND_BODY:
             mass[parent[i]] += mass[i]
             moment[parent[i]] += moment[i]
@@ -148,18 +156,39 @@ def prove_stack(plan: AssemblyPlan, params: PhysicsParams = PHYSICS) -> StackPro
 
 
 def _prove(blocks: list[RigidBlock], contacts: list[Contact]) -> StackProof:
-    supports = _supports(contacts, len(blocks))
-    if supports is None:
-        return StackProof([None] * len(blocks))
-    return StackProof([_prefix_margin(blocks, supports, k) for k in range(1, len(blocks) + 1)])
+    """Each prefix on its own contacts (those between its blocks and with the table): a
+    block that a later block also supports is still a stack's block until that one comes."""
+    hulls = {id(c): _convex_hull(c.points_m[:, :2]) for c in contacts}
+    margins: list[float | None] = []
+    for k in range(1, len(blocks) + 1):
+        supports = _supports([c for c in contacts if max(c.body, c.other) < k], k)
+        margins.append(None if supports is None else _prefix_margin(blocks, supports, hulls, k))
+    return StackProof(margins)
+
+
+@dataclass(frozen=True)
+class PlanStatics:
+    """A plan's rigid blocks and contacts, the equilibrium of every prefix, and the proof."""
+
+    blocks: list[RigidBlock]
+    contacts: list[Contact]
+    prefixes: list[EquilibriumResult]  # entry k: blocks 0..k
+    proof: StackProof
+
+
+def plan_statics(plan: AssemblyPlan, params: PhysicsParams = PHYSICS) -> PlanStatics:
+    """Equilibrium of every prefix: in closed form where the proof holds, by the LP
+    (``statics.contact_prefix_equilibria``) for the others; with the contacts it used."""
+    blocks, contacts = plan_contacts(plan, params)
+    proof = _prove(blocks, contacts)
+    proven = [m is not None for m in proof.margins_mm]
+    prefixes = contact_prefix_equilibria(blocks, contacts, params.gravity, proven)
+    return PlanStatics(blocks, contacts, prefixes, proof)
 
 
 def prefix_statics(
     plan: AssemblyPlan, params: PhysicsParams = PHYSICS
 ) -> tuple[list[EquilibriumResult], StackProof]:
-    """Equilibrium of every prefix: in closed form where the proof holds, by the LP
-    (``statics.contact_prefix_equilibria``) for the others; and the proof."""
-    blocks, contacts = plan_contacts(plan, params)
-    proof = _prove(blocks, contacts)
-    proven = [m is not None for m in proof.margins_mm]
-    return contact_prefix_equilibria(blocks, contacts, params.gravity, proven), proof
+    """``plan_statics``: the equilibrium of every prefix, and the proof."""
+    found = plan_statics(plan, params)
+    return found.prefixes, found.proof

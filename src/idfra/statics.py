@@ -27,7 +27,6 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import linprog
 from scipy.sparse import coo_matrix, csc_matrix, diags, hstack, identity
 from shapely import STRtree
 from shapely.geometry import Polygon
@@ -45,6 +44,7 @@ from idfra.config import (
 )
 from idfra.errors import SimulationError
 from idfra.geometry import footprint
+from idfra.lp import minimise
 from idfra.plan import AssemblyPlan
 
 GROUND_BODY = -1  # ``Contact.other`` for the table
@@ -206,14 +206,16 @@ def _least_residual(
         sparse_eye = identity(m, format="csc")
         a_eq = hstack([diags(1.0 / scale) @ wrenches, sparse_eye, -sparse_eye], format="csc")
     cost = np.concatenate([np.zeros(columns), np.ones(2 * m)])
-    # presolve costs more than it saves on problems this small
-    options = {"presolve": False}
-    result = linprog(  # type: ignore[call-overload]  # the stubs do not take a sparse A_eq
-        cost, A_eq=a_eq, b_eq=-load / scale, bounds=(0.0, None), method="highs", options=options
+    width = columns + 2 * m
+    x = minimise(
+        cost,
+        csc_matrix(a_eq),
+        -load / scale,
+        np.zeros(width),
+        np.full(width, np.inf),
+        what="equilibrium",
     )
-    if result.status != 0 or result.x is None:
-        raise SimulationError(f"the equilibrium LP could not be solved: {result.message}")
-    slack = result.x[columns : columns + m] + result.x[columns + m :]
+    slack = x[columns : columns + m] + x[columns + m :]
     residuals = slack.reshape(n, 6).sum(axis=1)
     unbalanced = [int(i) for i in np.flatnonzero(residuals > STATICS_RESIDUAL_TOL)]
     return EquilibriumResult(not unbalanced, unbalanced, [float(r) for r in residuals])
