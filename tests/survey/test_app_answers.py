@@ -170,3 +170,14 @@ def test_images_are_cached_an_hour_and_an_unknown_key_is_404(
 def test_unknown_routes_and_methods_are_json_errors(server: SurveyServer):
     assert raw(server.port, "GET", "/nowhere")[::2] == (404, b'{"error":"Not Found"}')
     assert raw(server.port, "GET", "/api/votes")[::2] == (405, b'{"error":"Method Not Allowed"}')
+
+
+def test_a_wait_under_a_second_is_still_a_refusal(make_server):
+    server = make_server(votes_per_minute=60)  # a token a second: every wait is under 1 s
+    client = Client(server.port)
+    try:
+        statuses = [client.request("POST", "/api/votes", b"{").status for _ in range(80)]
+    finally:
+        client.close()
+    assert statuses[:60] == [422] * 60  # each counted before its body is read
+    assert 429 in statuses[60:]
