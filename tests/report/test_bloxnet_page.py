@@ -10,7 +10,7 @@ from idfra.baseline.run_files import BloxNetStore
 from idfra.report.bloxnet import bloxnet_page
 from idfra.report.files import ImageSources
 from tests.experiment.helpers import bloxnet_run
-from tests.report.tiny import png
+from tests.report.tiny import _check, png
 
 
 def page_of(run: Path):
@@ -35,6 +35,9 @@ def three_candidates(root: Path) -> Path:
         ],
     )  # fmt: skip
     (run / "bloxnet.json").write_text(json.dumps(summary))
+    check = _check()
+    check.blocks[0].instance = None  # the set had no block for it
+    (run / "candidates" / "00" / "check.json").write_text(check.model_dump_json())
     png(run / "candidates" / "01" / "render.png")
     (run / "candidates" / "01").mkdir(parents=True, exist_ok=True)
     (run / "candidates" / "01" / "rating.json").write_text(
@@ -90,7 +93,9 @@ def test_scenes_are_the_candidates_with_a_plan_and_the_selected_one_is_shown_fir
     assert [(s["label"], s["candidate"]) for s in page.scenes] == [
         ("candidate 0", 0), ("candidate 1", 1),
     ]  # fmt: skip
-    assert len(page.scenes[0]["blocks"]) > 0
+    first, second = ([b["missing"] for b in s["blocks"]] for s in page.scenes)
+    assert first == [True] + [False] * (len(first) - 1)  # its check found no block for one
+    assert second == [False] * len(first)  # the same plan, no check of its own
     assert page.default_scene == 1
 
 

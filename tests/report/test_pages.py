@@ -47,3 +47,15 @@ def test_text_from_files_is_escaped():
         .render(page=Page("<script>alert(1)</script>"))
     )
     assert "<script>" not in html and "&lt;script&gt;" in html
+
+
+def test_the_package_s_own_files_are_read_as_utf8_text():
+    from pathlib import Path
+
+    import idfra.report
+    from idfra.report.pages import _package_text
+
+    folder = Path(idfra.report.__file__).parent
+    for where, name in (("templates", "style.css"), ("templates", "viewer.js"),
+                        ("vendor", "three-orbit.min.js")):  # fmt: skip
+        assert _package_text(where, name) == (folder / where / name).read_text(encoding="utf-8")
