@@ -120,3 +120,15 @@ def test_a_rating_note_is_shown_before_its_reason(tmp_path: Path):
         json.dumps({"rated": True, "note": "a note", "reason": "a reason"})
     )
     assert page_of(run).candidates[1].rating_note == "a note"
+
+
+def test_a_lone_candidate_not_selected_is_the_scene_shown_and_no_scene_is_scene_0(tmp_path: Path):
+    run = bloxnet_run(tmp_path / "run", "zebra", "giraffe")
+    summary = json.loads((run / "bloxnet.json").read_text())
+    summary.update(selected_candidate=None)
+    (run / "bloxnet.json").write_text(json.dumps(summary))
+    assert page_of(run).default_scene == 0
+    summary["candidates"] = [{"index": 0, "error": "no plan"}]
+    (run / "bloxnet.json").write_text(json.dumps(summary))
+    page = page_of(run)
+    assert (page.scenes, page.default_scene) == ([], 0)

@@ -64,3 +64,10 @@ def test_a_table_of_only_rules_is_bad_input_naming_the_source_and_line():
         parse_markdown("# T\n\n|---|---|\n| :-: | --- |\n", source="table1.md")
     with pytest.raises(InputError, match=r"^markdown: line 1: "):
         parse_markdown("|---|\n")
+
+
+def test_cells_next_to_the_pipes_and_rules_with_spaces():
+    (block,) = parse_markdown("|X|Y|\n| : - : |---|\n|Xa|bX|\n| X | - |\n")
+    assert block.table is not None
+    assert block.table.header == ["X", "Y"]
+    assert block.table.rows == [["Xa", "bX"], ["X", "-"]]

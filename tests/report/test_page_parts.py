@@ -113,6 +113,9 @@ def test_fig5_s_table_has_three_places_and_a_dash_for_a_missing_value():
     assert table is not None
     assert table.header == ["iteration", "mean", "std"]
     assert table.rows == [["0", "0.500", "0.000"], ["1", "-", "0.250"], ["2", "0.123", "-"]]
+    uneven = ResultsSummary(fig5=Fig5Summary(iterations=[0, 1, 2], mean=[0.5, 0.25], std=[0.1]))
+    table = _fig5_table(uneven)
+    assert table is not None and table.rows == [["0", "0.500", "0.100"]]  # the shortest list
     assert _fig5_table(ResultsSummary()) is None
     assert _fig5_table(None) is None
 
