@@ -71,3 +71,7 @@ def test_cells_next_to_the_pipes_and_rules_with_spaces():
     assert block.table is not None
     assert block.table.header == ["X", "Y"]
     assert block.table.rows == [["Xa", "bX"], ["X", "-"]]
+
+
+def test_a_heading_keeps_a_capital_x_after_its_hashes():
+    assert [b.text for b in parse_markdown("#Xenon\n### X marks\n")] == ["Xenon", "X marks"]
