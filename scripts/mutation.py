@@ -100,7 +100,21 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
     # others build in the simulator: seconds per mutant)
     "export/program": (
         ["src/idfra/export/program.py", "src/idfra/export/urscript.py"],
-        ["tests/export/test_program_log.py", "tests/export/test_urscript_text.py"],
+        [
+            "tests/export/test_program_log.py",
+            "tests/export/test_urscript_text.py",
+            *(
+                f"tests/export/test_urscript.py::test_{name}"
+                for name in (
+                    "a_speed_beyond_the_limits_is_refused",
+                    "the_limits_themselves_are_accepted",
+                    "a_pose_is_metres_and_a_rotation_vector_in_radians",
+                    "the_guarded_limit_lies_the_overshoot_below_the_touch",
+                    "blend_radii_shrink_beside_short_segments_and_end_at_0",
+                    "only_a_straight_vertical_motion_counts_as_vertical",
+                )
+            ),
+        ],
     ),
     "report": (["src/idfra/report/*.py"], ["tests/report", "tests/cli/test_report.py"]),
 }

@@ -11,7 +11,7 @@ import pytest
 
 from idfra.config import EXPORT
 from idfra.errors import SimulationError
-from idfra.export.program import BlockFaces, program_from_log, thin
+from idfra.export.program import BlockFaces, is_vertical, program_from_log, thin
 from idfra.sim import kinematics
 from idfra.sim.robot import HOME_SEED, MotionRecord, down_orientation
 from idfra.sim.world import pose_matrix
@@ -224,3 +224,21 @@ def test_a_waypoint_past_a_joint_limit_is_refused(pick_and_place):
     at_limit = log[0].joints.copy()
     at_limit[0, 2] = kinematics.LIMITS[2]
     program_from_log([motion(at_limit), *log[1:]], faces)
+
+
+def test_a_path_drifting_under_the_tolerance_at_every_waypoint_is_vertical():
+    start = kinematics.forward_tip(HOME_SEED)
+    path = [HOME_SEED]
+    for k in range(1, 12):  # each waypoint 0.3 mm aside of the first (the limit is 0.5 mm)
+        tip = start.copy()
+        tip[0, 3] += 0.0003 if k % 2 else -0.0003
+        tip[2, 3] -= 0.005 * k
+        q = kinematics.solve_tip(tip, path[-1])
+        assert q is not None
+        path.append(q)
+    assert is_vertical(np.array(path)) is True
+    tip = start.copy()
+    tip[0, 3] += 0.0006
+    aside = kinematics.solve_tip(tip, HOME_SEED)
+    assert aside is not None
+    assert is_vertical(np.array([*path, aside])) is False
