@@ -242,3 +242,54 @@ def test_a_path_drifting_under_the_tolerance_at_every_waypoint_is_vertical():
     aside = kinematics.solve_tip(tip, HOME_SEED)
     assert aside is not None
     assert is_vertical(np.array([*path, aside])) is False
+
+
+def test_a_path_turning_under_the_tolerance_at_every_waypoint_is_vertical():
+    path = [HOME_SEED]
+    start = kinematics.forward_tip(HOME_SEED)
+    for k in range(1, 6):  # each waypoint 0.003 rad turned from the first (the limit is 0.005)
+        yaw = 0.003 if k % 2 else -0.003
+        turn = np.array([[np.cos(yaw), -np.sin(yaw), 0], [np.sin(yaw), np.cos(yaw), 0], [0, 0, 1]])
+        tip = start.copy()
+        tip[:3, :3] = turn @ start[:3, :3]
+        tip[2, 3] -= 0.005 * k
+        q = kinematics.solve_tip(tip, path[-1])
+        assert q is not None
+        path.append(q)
+    assert is_vertical(np.array(path)) is True
+
+
+def test_a_log_that_ends_with_the_release_still_guards_the_lowering(pick_and_place):
+    log, faces, _, touch_b = pick_and_place
+    program = program_from_log(log[:7], faces)
+    assert [s.kind for s in program.steps][-2:] == ["guarded", "suction"]
+    place = [s for s in program.steps if s.kind == "guarded"][-1]
+    assert place.tip is not None
+    assert place.tip[:3, 3] == pytest.approx(touch_b[:3, 3] - [0, 0, 0.017], abs=1e-9)
+
+
+def test_faces_in_any_order_and_a_block_never_released_leave_the_others(pick_and_place):
+    log, faces, _, _ = pick_and_place
+    reordered = program_from_log(log, faces[::-1])  # the block never gripped comes first
+    assert [b.instance for b in reordered.blocks] == ["a"]
+    held = program_from_log(log[:4], faces)  # gripped, never let go
+    assert held.blocks == [] and [s.kind for s in held.steps].count("comment") == 1
+
+
+def test_an_unreachable_face_is_named_to_four_places():
+    from idfra.export.program import _exact
+
+    with pytest.raises(SimulationError) as caught:
+        _exact(HOME_SEED, np.array([3.123456, 0.0, -0.5]), "pick b")
+    assert str(caught.value) == "pick b: no IK solution puts the cup at [ 3.1235  0.     -0.5   ]"
+
+
+def test_the_first_blend_is_bounded_by_its_own_segments_not_the_last_one():
+    from idfra.export.program import blend_radii
+
+    q = [HOME_SEED + np.array([d, 0, 0, 0, 0, 0]) for d in (0.0, 0.2, 0.4, 0.4013)]
+    tips = kinematics.forward_tip(np.array(q))[:, :3, 3]
+    short = float(np.linalg.norm(tips[3] - tips[2]))
+    radii = blend_radii(q, 0.01)
+    assert radii == [0.01, 0.01, round(0.4 * short, 4), 0.0]
+    assert radii[2] != round(0.4 * short, 5)
