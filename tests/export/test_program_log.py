@@ -219,8 +219,9 @@ def test_a_waypoint_past_a_joint_limit_is_refused(pick_and_place):
     log, faces, _, _ = pick_and_place
     beyond = log[0].joints.copy()
     beyond[0, 2] = kinematics.LIMITS[2] + 0.01
-    with pytest.raises(SimulationError, match="a waypoint leaves the joint limits"):
+    with pytest.raises(SimulationError) as caught:
         program_from_log([motion(beyond), *log[1:]], faces)
+    assert str(caught.value) == f"a waypoint leaves the joint limits: {np.round(beyond[0], 3)}"
     at_limit = log[0].joints.copy()
     at_limit[0, 2] = kinematics.LIMITS[2]
     program_from_log([motion(at_limit), *log[1:]], faces)
@@ -293,3 +294,16 @@ def test_the_first_blend_is_bounded_by_its_own_segments_not_the_last_one():
     radii = blend_radii(q, 0.01)
     assert radii == [0.01, 0.01, round(0.4 * short, 4), 0.0]
     assert radii[2] != round(0.4 * short, 5)
+
+
+def test_motions_logged_without_their_start_are_blended_from_where_the_arm_was(pick_and_place):
+    log, faces, _, _ = pick_and_place
+    without_start = [log[0], *(r if r.suction else motion(r.joints[1:]) for r in log[1:])]
+    program = program_from_log(without_start, faces)
+    moves = [s for s in program.steps if s.kind == "movej"]
+    transit = log[4].joints
+    turn = moves[-3:]
+    assert np.array_equal(np.array([m.joints for m in turn]), transit[[1, 3, 4]])
+    # the first waypoint lies a whole segment from where the lift ended: it is blended too
+    assert [m.blend_m for m in turn] == [0.01, 0.01, 0.0]
+    assert [s.kind for s in program.steps].count("movel") == 2
