@@ -199,3 +199,34 @@ def test_a_pair_without_a_run_is_run_0_and_a_long_or_unprintable_id_is_refused(p
         InputError, match=r"pairs\.0\.id: Value error, a pair id must be printable text$"
     ):
         load_pairs(pairs_file)
+
+
+def test_both_sides_images_are_served_by_their_keys(pair_set):
+    for pair in pair_set.pairs:
+        assert pair_set.images[pair.left.key] == pair.left
+        assert pair_set.images[pair.right.key] == pair.right
+
+
+def test_a_file_of_only_identical_pairs_names_each_of_them(pairs_file: Path):
+    for n in (0, 3):
+        make_identical(pairs_file, n)
+    edit_pairs(pairs_file, lambda p: p.__delitem__(slice(4, None)))  # four pairs left
+    for n in (1, 2):
+        make_identical(pairs_file, n)
+    with pytest.raises(InputError) as caught:
+        load_pairs(pairs_file)
+    assert str(caught.value) == (
+        f"{pairs_file}: every pair shows the same image on both sides (giraffe-0, giraffe-1, "
+        "house-0, house-1); --allow-identical serves them anyway"
+    )
+
+
+def test_an_image_path_in_a_link_loop_is_bad_input(pairs_file: Path):
+    loop = pairs_file.parent / "images" / "loop.png"
+    loop.symlink_to(loop)
+    edit_pairs(pairs_file, lambda p: p[0]["left"].update(image="images/loop.png"))
+    with pytest.raises(InputError) as caught:
+        load_pairs(pairs_file)
+    assert str(caught.value).startswith(
+        f"{pairs_file}: pairs.0.left: cannot resolve the image path 'images/loop.png' ("
+    )

@@ -23,23 +23,53 @@ from idfra.survey.server import (
 from idfra.survey.settings import ServeSettings
 from tests.survey.helpers import ADMIN_TOKEN
 from tests.survey.test_pairs import make_identical
+from tests.survey.test_writer import run_async
+
+BEARER = {"Authorization": f"Bearer {ADMIN_TOKEN}"}
 
 
 class Served:
-    """Stands in for uvicorn's loop: records the sockets ``serve`` hands it, then returns."""
+    """Stands in for uvicorn's loop: records the sockets ``serve`` hands it, asks the app the
+    ``probes`` (path, headers) while its database is open, then returns."""
 
-    def __init__(self, monkeypatch: pytest.MonkeyPatch) -> None:
+    def __init__(
+        self, monkeypatch: pytest.MonkeyPatch, probes: tuple[tuple[str, dict], ...] = ()
+    ) -> None:
         self.sockets: list[socket.socket] = []
         self.listening: list[tuple[str, int]] = []
         self.configs: list[uvicorn.Config] = []
+        self.answers: list[tuple[int, bytes]] = []
         served = self
 
         def run(server: uvicorn.Server, sockets: list[socket.socket]) -> None:
             served.configs.append(server.config)
             served.sockets.extend(sockets)
             served.listening.extend(s.getsockname()[:2] for s in sockets)
+            for path, headers in probes:
+                ask = get(server.config.app, path, headers)
+                served.answers.append(run_async(lambda ask=ask: ask))
 
         monkeypatch.setattr(uvicorn.Server, "run", run)
+
+
+async def get(app, path: str, headers: dict) -> tuple[int, bytes]:
+    """One GET through the ASGI app: its status and body."""
+    scope = {
+        "type": "http", "method": "GET", "path": path, "raw_path": path.encode(),
+        "query_string": b"", "root_path": "", "scheme": "http", "http_version": "1.1",
+        "headers": [(k.lower().encode(), v.encode()) for k, v in headers.items()],
+        "client": ("127.0.0.1", 1), "server": ("127.0.0.1", 80),
+    }  # fmt: skip
+    sent: list[dict] = []
+
+    async def receive() -> dict:
+        return {"type": "http.request", "body": b""}
+
+    async def send(message: dict) -> None:
+        sent.append(message)
+
+    await app(scope, receive, send)
+    return sent[0]["status"], b"".join(m.get("body", b"") for m in sent[1:])
 
 
 def test_serve_says_where_it_listens_and_closes_its_socket_and_database(
@@ -57,6 +87,7 @@ def test_serve_says_where_it_listens_and_closes_its_socket_and_database(
     assert (config.log_level, config.access_log, config.lifespan) == ("warning", False, "on")
     assert (config.proxy_headers, config.server_header) == (False, False)
     assert (config.limit_concurrency, config.timeout_graceful_shutdown) == (1000, 3)
+    assert config.interface == "asgi3"
     reopened = open_existing(db)  # the pairs were registered, the file is free again
     try:
         assert len(reopened.pair_methods()) == 6
@@ -196,3 +227,22 @@ def test_identical_pairs_are_warned_of_as_left_out_or_served(pairs_file: Path):
         f"warning: pair {second!r} shows the same image on both sides; "
         "served anyway (--allow-identical)",
     ]
+
+
+def test_the_app_served_takes_the_given_token_and_settings(
+    pairs_file: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+):
+    served = Served(monkeypatch, probes=(("/api/results", BEARER), ("/", {})))
+    same = make_identical(pairs_file, 1)
+    said: list[str] = []
+    settings = ServeSettings(invites=True, allow_identical=True)
+    serve(pairs_file, tmp_path / "v.sqlite", port=0, admin_token=ADMIN_TOKEN, settings=settings,
+          say=said.append)  # fmt: skip
+    (results, page) = served.answers
+    assert results[0] == 200 and b'"total_votes":0' in results[1]
+    assert page[0] == 200 and b'<body data-invites="required">' in page[1]
+    assert said[0] == (
+        f"warning: pair {same!r} shows the same image on both sides; "
+        "served anyway (--allow-identical)"
+    )
+    assert said[2].startswith("survey of 6 pairs at")  # the identical pair is served
