@@ -94,7 +94,10 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
             "tests/survey/test_limits.py",
         ],
     ),
-    "survey/server": (["src/idfra/survey/server.py"], ["tests/survey/test_serve.py"]),
+    "survey/server": (
+        ["src/idfra/survey/server.py"],
+        ["tests/survey/test_serve.py", "tests/survey/test_app_answers.py"],
+    ),
     "export": (["src/idfra/export/*.py"], ["tests/export", "tests/cli/test_export.py"]),
     # the program and its URScript against the tests that need no simulated build (the
     # others build in the simulator: seconds per mutant)
