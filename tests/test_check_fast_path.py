@@ -116,14 +116,17 @@ def test_the_lp_runs_only_on_the_prefixes_the_stack_proof_misses(monkeypatch):
         return least_residual(blocks, wrenches, gravity)
 
     monkeypatch.setattr(statics, "_least_residual", counted)
-    # a cube past its post's edge (prefix 2 unproven), then a cube on the table (still
-    # unproven: prefix 3 holds the falling cube); a proven plan solves no LP at all
+    # a cube 0.5 mm past its post's edge (prefix 2 shown to tip), then a cube on the table
+    # (prefix 3 tips too, but the whole plan goes to the LP, which names the blocks it cannot
+    # balance); a proven plan solves no LP at all
     falling = resolve_heights(
         plan(cuboid(0, 0, 25, (25, 25, 50)), cuboid(13, 0, 62.5, CUBE), cuboid(60, 0, 12.5, CUBE))
     )
     prefixes, proof = prefix_statics(falling)
     assert proof.margins_mm[0] is not None and proof.margins_mm[1:] == [None, None]
-    assert solved == [2, 3]
+    assert proof.tips == [False, True, True]
+    assert solved == [3]
+    assert prefixes[1].unbalanced == [] and prefixes[2].unbalanced == [1]
     assert [p.equilibrium for p in prefixes] == [True, False, False]
     assert [p.equilibrium for p in prefixes] == [p.equilibrium for p in prefix_equilibria(falling)]
     solved.clear()

@@ -6,7 +6,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from idfra.blocks import load_blockset, parse_blockset
-from idfra.inventory import allocate, realising_rotation
+from idfra.inventory import allocate, realising_rotation, rotations_deg
 from tests.plans import cuboid, cylinder, plan
 
 
@@ -173,3 +173,21 @@ def test_a_yawed_cylinder_is_upright_and_turned_about_z():
     assert np.array_equal(block.base_rotation, np.eye(3))
     assert np.allclose(block.orientation, np.eye(3))
     assert not block.needs_reorientation
+
+
+def test_the_angles_of_every_block_come_in_one_conversion_in_plan_order():
+    giraffe = load_blockset("giraffe")
+    blocks = allocate(
+        plan(
+            cuboid(0, 0, 12.5, (25, 25, 50), yaw=30),  # standing: a turn about z
+            cuboid(60, 0, 12.5, (50, 25, 25)),  # laid down: a quarter turn about y
+            cuboid(-60, 0, 12.5, (25, 50, 25), yaw=-45),  # laid down the other way, turned
+        ),
+        giraffe,
+    ).blocks
+    angles = rotations_deg(blocks)
+    assert angles == [b.rotation_deg for b in blocks]
+    assert angles[0] == (0.0, 0.0, 30.0)
+    assert [abs(a) for a in angles[1]] == [0.0, 90.0, 0.0]
+    assert abs(angles[2][0]) == 90.0 and angles[2][1] == 0.0
+    assert rotations_deg([]) == []

@@ -89,3 +89,28 @@ def test_the_proof_and_the_lp_give_the_same_verdicts(offset):
     statics, proof = prefix_statics(blocks)
     assert [p.equilibrium for p in statics] == lp
     assert proof.all_proven == all(lp)
+
+
+@pytest.mark.parametrize(
+    ("out_mm", "tips"), [(-1.0, False), (0.005, False), (0.02, True), (4.5, True)]
+)
+def test_a_stack_whose_carried_centre_is_outside_its_support_is_shown_to_tip(out_mm, tips):
+    # the cube's centre out_mm past the post's edge: beyond STACK_TIP_MM it tips, and the
+    # LP agrees; within it (or inside the edge) the proof says nothing of tipping
+    blocks = plan(cuboid(0, 0, 25, POST), cuboid(12.5 + out_mm, 0, 62.5, CUBE))
+    proof = prove_stack(blocks)
+    assert proof.tips == [False, tips]
+    lp = prefix_equilibria(blocks)
+    assert lp[1].equilibrium is (out_mm < 0)
+    assert (proof.margins_mm[1] is not None) is (out_mm < 0)
+
+
+def test_side_contacts_and_bridges_are_never_shown_to_tip():
+    lean = plan(
+        cuboid(0, 0, 12.5, CUBE), cuboid(45, 0, 20, (25, 25, 40)), cuboid(20, 0, 37.5, CUBE)
+    )
+    bridge = plan(
+        cuboid(-30, 0, 25, POST), cuboid(30, 0, 25, POST), cuboid(20, 0, 62.5, (100, 25, 25))
+    )
+    assert prove_stack(lean).tips == [False, False, False]
+    assert prove_stack(bridge).tips == [False, False, False]

@@ -254,3 +254,10 @@ def test_prefixes_a_proof_showed_standing_are_reported_so_without_an_lp():
         EquilibriumResult(False, [0], [1.0]),
         EquilibriumResult(False, [0, 1], [1.0, 1.0]),
     ]
+    # a prefix shown to tip is reported so, with no LP (no residuals, no block named)
+    assert contact_prefix_equilibria(
+        blocks, contacts, PHYSICS.gravity, [False, False], tips=[True, False]
+    ) == [
+        EquilibriumResult(False, [], []),
+        EquilibriumResult(False, [0, 1], [1.0, 1.0]),
+    ]

@@ -18,7 +18,7 @@ from pydantic import BaseModel, Field
 from idfra.blocks import BlockSet
 from idfra.config import CHECK_TOL_MM, CHECK_TOL_RAD, PROVEN_MARGIN_MM, PROVEN_SETTLE_SECONDS
 from idfra.geometry import analyse, resolve_heights
-from idfra.inventory import Allocation, allocate
+from idfra.inventory import Allocation, allocate, rotations_deg
 from idfra.physics import (
     MAX_PREFIX_CHECK_BLOCKS,
     StabilityResult,
@@ -191,14 +191,17 @@ def check_plan(
     # the blocks that move where the lowest joints open; the LP's residual if none opens
     unbalanced = robust.moving or (list(whole.unbalanced) if whole else [])
     blocks = []
-    for block, alloc, geo in zip(resolved.blocks, allocation.blocks, geometry, strict=True):
+    rotations = rotations_deg(allocation.blocks)
+    for block, alloc, geo, rotation in zip(
+        resolved.blocks, allocation.blocks, geometry, rotations, strict=True
+    ):
         drift = result.drifts[alloc.index] if result else None
         blocks.append(
             BlockCheck(
                 index=alloc.index,
                 name=block.name,
                 instance=None if alloc.missing else alloc.instance,
-                rotation_deg=alloc.rotation_deg,
+                rotation_deg=rotation,
                 supports=geo.supports,
                 errors=geo.errors,
                 warnings=geo.warnings,

@@ -181,6 +181,10 @@ PHYSICS = PhysicsParams()
 # a stack proof needs every carried centre of mass this far inside its support (mm): far
 # above the LP's tolerance, so a proven prefix is one the LP also finds in equilibrium
 STACK_PROOF_TOL_MM = 1e-3
+# a stack whose carried centre of mass lies this far outside its support (mm) tips without
+# an LP: the LP's residual tolerance (STATICS_RESIDUAL_TOL of weight times size) admits a
+# centre of mass at most ~1e-6 of the plan's extent (< 0.001 mm) outside; 10× beyond that
+STACK_TIP_MM = 0.01
 # a plan whose every prefix statics proves this far from tipping (mm) is simulated only
 # briefly: the calibrated simulation tips stacks within 0.3 mm of the rigid boundary, so
 # with 2 mm to spare it keeps them standing, and a short run measures the drift it reports

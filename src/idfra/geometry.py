@@ -44,6 +44,8 @@ def footprint(block: PlacedBlock) -> Polygon:
     if block.shape is Shape.CYLINDER:
         return Point(x, y).buffer(ex / 2.0, quad_segs=DISC_SEGMENTS // 4)
     rect = box(x - ex / 2.0, y - ey / 2.0, x + ex / 2.0, y + ey / 2.0)
+    if block.yaw == 0.0:
+        return rect  # what a turn by 0 gives, vertex for vertex
     return affinity.rotate(rect, block.yaw, origin=(x, y), use_radians=False)
 
 
@@ -111,7 +113,7 @@ def analyse(plan: AssemblyPlan) -> list[BlockGeometry]:
     tree = STRtree(prints)
     workspace = box(
         -BUILD_AREA_HALF_MM, -BUILD_AREA_HALF_MM, BUILD_AREA_HALF_MM, BUILD_AREA_HALF_MM
-    )
+    ).buffer(1e-6)
     reports = [BlockGeometry(index=i) for i in range(len(blocks))]
 
     for i, report in enumerate(reports):
@@ -149,7 +151,7 @@ def analyse(plan: AssemblyPlan) -> list[BlockGeometry]:
             if depth > OVERLAP_TOL_MM:
                 report.flag(report.errors, OVERLAP, f"interpenetrates block {j} by {depth:.1f} mm")
 
-        if not workspace.buffer(1e-6).contains(prints[i]) or tops[i] > MAX_BUILD_HEIGHT_MM:
+        if not workspace.contains(prints[i]) or tops[i] > MAX_BUILD_HEIGHT_MM:
             report.flag(
                 report.errors,
                 OUT_OF_WORKSPACE,

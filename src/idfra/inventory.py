@@ -12,6 +12,7 @@ from __future__ import annotations
 import itertools
 import warnings
 from collections import Counter
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -91,11 +92,7 @@ class AllocatedBlock:
     @property
     def rotation_deg(self) -> tuple[float, float, float]:
         """Extrinsic x-y-z Euler angles (roll, pitch, yaw) in degrees, as PyBullet uses."""
-        with warnings.catch_warnings():  # a laid-down block sits at pitch ±90°: gimbal lock
-            warnings.simplefilter("ignore", UserWarning)
-            euler = Rotation.from_matrix(self.orientation).as_euler("xyz", degrees=True)
-        roll, pitch, yaw = euler
-        return (_clean(roll), _clean(pitch), _clean(yaw))
+        return rotations_deg([self])[0]
 
     @property
     def quaternion_xyzw(self) -> tuple[float, float, float, float]:
@@ -106,6 +103,17 @@ class AllocatedBlock:
     def needs_reorientation(self) -> bool:
         """True when the block must be laid down or stood up (its z axis is not up)."""
         return bool(abs(self.base_rotation[2, 2] - 1.0) > 1e-9)
+
+
+def rotations_deg(blocks: Sequence[AllocatedBlock]) -> list[tuple[float, float, float]]:
+    """``AllocatedBlock.rotation_deg`` of every block, in one conversion."""
+    if not blocks:
+        return []
+    with warnings.catch_warnings():  # a laid-down block sits at pitch ±90°: gimbal lock
+        warnings.simplefilter("ignore", UserWarning)
+        stacked = np.stack([b.orientation for b in blocks])
+        euler = Rotation.from_matrix(stacked).as_euler("xyz", degrees=True)
+    return [(_clean(roll), _clean(pitch), _clean(yaw)) for roll, pitch, yaw in euler]
 
 
 def _clean(angle: float) -> float:

@@ -9,16 +9,20 @@ block, and they lie inside every friction cone). The proof is only sufficient: a
 cannot prove (a bridge, a side contact, a block past its edge) goes to the LP.
 
 ``margin`` is how far inside its hull the least-inside centre of mass lies (mm): how far
-the structure is from tipping at its weakest joint.
+the structure is from tipping at its weakest joint. The closed form is also necessary: with
+one bottom contact per block, that contact's normal forces alone carry the weight of what it
+holds, and their centre of pressure lies in its hull; friction in the contact's plane adds
+no moment about a horizontal axis. So a stack whose carried centre of mass lies outside its
+support's hull (by ``STACK_TIP_MM``) cannot stand: it *tips* without an LP.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from idfra.config import PHYSICS, STACK_PROOF_TOL_MM, PhysicsParams
+from idfra.config import PHYSICS, STACK_PROOF_TOL_MM, STACK_TIP_MM, PhysicsParams
 from idfra.plan import AssemblyPlan
 from idfra.statics import (
     GROUND_BODY,
@@ -32,9 +36,12 @@ from idfra.statics import (
 
 @dataclass(frozen=True)
 class StackProof:
-    """Per prefix (entry k: blocks 0..k), the proven margin (mm), or None where no proof."""
+    """Per prefix (entry k: blocks 0..k), the proven margin (mm), or None where no proof;
+    and whether the prefix is a stack shown to tip (a carried centre of mass outside its
+    support by more than ``STACK_TIP_MM``)."""
 
     margins_mm: list[float | None]
+    tips: list[bool] = field(default_factory=list)
 
     @property
     def all_proven(self) -> bool:
@@ -115,7 +122,8 @@ def _prefix_margin(
     hulls: dict[int, np.ndarray],
     k: int,
 ) -> float | None:
-    """The margin of blocks 0..k-1, or None if they are not a proven tree.
+    """The least margin of blocks 0..k-1 (negative: a carried centre of mass lies outside
+    its support), or None if they are not a tree of single supports.
 
     Args:
         supports: the one bottom contact of each of the k blocks (None: unsupported).
@@ -146,7 +154,7 @@ def _prefix_margin(
         if parent[i] != GROUND_BODY:
             mass[parent[i]] += mass[i]
             moment[parent[i]] += moment[i]
-    return margin if margin > STACK_PROOF_TOL_MM else None
+    return margin
 
 
 def prove_stack(plan: AssemblyPlan, params: PhysicsParams = PHYSICS) -> StackProof:
@@ -160,10 +168,13 @@ def _prove(blocks: list[RigidBlock], contacts: list[Contact]) -> StackProof:
     block that a later block also supports is still a stack's block until that one comes."""
     hulls = {id(c): _convex_hull(c.points_m[:, :2]) for c in contacts}
     margins: list[float | None] = []
+    tips: list[bool] = []
     for k in range(1, len(blocks) + 1):
         supports = _supports([c for c in contacts if max(c.body, c.other) < k], k)
-        margins.append(None if supports is None else _prefix_margin(blocks, supports, hulls, k))
-    return StackProof(margins)
+        margin = None if supports is None else _prefix_margin(blocks, supports, hulls, k)
+        margins.append(margin if margin is not None and margin > STACK_PROOF_TOL_MM else None)
+        tips.append(margin is not None and margin < -STACK_TIP_MM)
+    return StackProof(margins, tips)
 
 
 @dataclass(frozen=True)
@@ -177,12 +188,15 @@ class PlanStatics:
 
 
 def plan_statics(plan: AssemblyPlan, params: PhysicsParams = PHYSICS) -> PlanStatics:
-    """Equilibrium of every prefix: in closed form where the proof holds, by the LP
-    (``statics.contact_prefix_equilibria``) for the others; with the contacts it used."""
+    """Equilibrium of every prefix: in closed form where the proof holds (it stands, or a
+    prefix before the last tips), by the LP (``statics.contact_prefix_equilibria``) for the
+    others; with the contacts it used. The whole plan, when it does not stand, always goes
+    to the LP, which names the blocks it cannot balance."""
     blocks, contacts = plan_contacts(plan, params)
     proof = _prove(blocks, contacts)
     proven = [m is not None for m in proof.margins_mm]
-    prefixes = contact_prefix_equilibria(blocks, contacts, params.gravity, proven)
+    tips = [*proof.tips[:-1], False]
+    prefixes = contact_prefix_equilibria(blocks, contacts, params.gravity, proven, tips=tips)
     return PlanStatics(blocks, contacts, prefixes, proof)
 
 

@@ -79,8 +79,8 @@ class EquilibriumResult:
     """Whether contact forces can hold every block; which blocks they cannot."""
 
     equilibrium: bool
-    unbalanced: list[int]  # block indices, ascending
-    residuals: list[float]  # per block: normalised force + moment residual
+    unbalanced: list[int]  # block indices, ascending (none for a prefix proven to tip)
+    residuals: list[float]  # per block: normalised force + moment residual (LP only)
 
 
 def _tangents(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -88,6 +88,14 @@ def _tangents(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     t1 = np.cross(normal, helper)
     t1 /= np.linalg.norm(t1)
     return t1, np.cross(normal, t1)
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.cross`` over the last axis (length 3), the same products, without its
+    per-call axis handling (it costs more than the product on these small arrays)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
 
 
 def cone_edges(normal: np.ndarray, friction: float, facets: int) -> np.ndarray:
@@ -119,36 +127,43 @@ def wrench_triplets(
     """Wrench per unit force along each of ``directions(contact)`` (d, 3) at every contact
     point, on every block: (6 n, columns) in block-major rows (force xyz, moment xyz), and
     each column's contact. Columns run point-major: point 0's directions, then point 1's."""
+    n = len(blocks)
+    empty = np.zeros(0, dtype=int)
+    if not contacts:
+        return WrenchTriplets(empty, empty, np.zeros(0), empty, (6 * n, 0))
+    # one row per column: its point, its direction, its contact (point-major per contact)
+    points: list[np.ndarray] = []
+    forces: list[np.ndarray] = []
+    owners: list[int] = []
+    for contact in contacts:
+        edges = directions(contact)  # (f, 3)
+        k = len(contact.points_m)
+        points.append(np.repeat(contact.points_m, len(edges), axis=0))
+        forces.append(np.tile(edges, (k, 1)))
+        owners.append(k * len(edges))
+    point = np.concatenate(points)
+    force = np.concatenate(forces)
+    owner = np.repeat(np.arange(len(contacts)), owners)
+    column = np.arange(len(point))
+    bodies = np.array([c.body for c in contacts])[owner]
+    others = np.array([c.other for c in contacts])[owner]
+    coms = np.array([b.com_m for b in blocks]).reshape(-1, 3)
     rows: list[np.ndarray] = []
     cols: list[np.ndarray] = []
     vals: list[np.ndarray] = []
-    owner: list[np.ndarray] = []
-    column = 0
-    for index, contact in enumerate(contacts):
-        edges = directions(contact)  # (f, 3)
-        facets = len(edges)
-        k = len(contact.points_m)
-        width = k * facets
-        c = column + np.arange(width)
-        for target, sign in ((contact.body, 1.0), (contact.other, -1.0)):
-            if target == GROUND_BODY:
-                continue
-            arm = contact.points_m - blocks[target].com_m  # (k, 3)
-            force = np.broadcast_to(sign * edges, (k, facets, 3))
-            moment = np.cross(arm[:, None, :], force)  # (k, f, 3)
-            wrench = np.concatenate([force, moment], axis=2).reshape(width, 6)
-            rows.append(np.tile(6 * target + np.arange(6), width))
-            cols.append(np.repeat(c, 6))
-            vals.append(wrench.ravel())
-        owner.append(np.full(width, index))
-        column += width
-    empty = np.zeros(0, dtype=int)
+    for target, sign in ((bodies, 1.0), (others, -1.0)):
+        on = np.flatnonzero(target != GROUND_BODY)  # the table takes no equations
+        pushed = sign * force[on]
+        wrench = np.concatenate([pushed, _cross(point[on] - coms[target[on]], pushed)], axis=1)
+        rows.append((6 * target[on][:, None] + np.arange(6)).ravel())
+        cols.append(np.repeat(column[on], 6))
+        vals.append(wrench.ravel())
     return WrenchTriplets(
-        rows=np.concatenate(rows) if rows else empty,
-        cols=np.concatenate(cols) if cols else empty,
-        vals=np.concatenate(vals) if vals else np.zeros(0),
-        owner=np.concatenate(owner) if owner else empty,
-        shape=(6 * len(blocks), column),
+        rows=np.concatenate(rows),
+        cols=np.concatenate(cols),
+        vals=np.concatenate(vals),
+        owner=owner,
+        shape=(6 * n, len(point)),
     )
 
 
@@ -370,9 +385,10 @@ def frame_contacts(frames: PlanFrames) -> list[Contact]:
     """Every contact of blocks at their frames: with the table, and between pairs whose
     footprints come within ``SIDE_CONTACT_TOL_MM``."""
     contacts = [c for i in range(len(frames.blocks)) if (c := ground_contact(frames, i))]
-    tree = STRtree([p.buffer(SIDE_CONTACT_TOL_MM) for p in frames.prints])
+    grown = [p.buffer(SIDE_CONTACT_TOL_MM) for p in frames.prints]
+    tree = STRtree(grown)
     for i in range(len(frames.blocks)):
-        for j in (int(k) for k in tree.query(frames.prints[i].buffer(SIDE_CONTACT_TOL_MM))):
+        for j in (int(k) for k in tree.query(grown[i])):
             if j > i:
                 contacts.extend(pair_contacts(frames, i, j))
     return contacts
@@ -397,18 +413,26 @@ def contact_prefix_equilibria(
     contacts: Sequence[Contact],
     gravity: float,
     proven: Sequence[bool] | None = None,
+    *,
+    tips: Sequence[bool] | None = None,
 ) -> list[EquilibriumResult]:
     """``prefix_equilibria`` of blocks and their contacts.
 
     Args:
         proven: per prefix, True where a proof (``stack_proof``) already showed that it
             stands: it is reported in equilibrium with no LP solved.
+        tips: per prefix, True where a proof showed that it cannot stand: it is reported
+            out of equilibrium with no LP solved (so with no residuals, and no block named).
     """
     n = len(blocks)
-    results: list[EquilibriumResult | None] = [
-        EquilibriumResult(True, [], [0.0] * (k + 1)) if proven is not None and proven[k] else None
-        for k in range(n)
-    ]
+    results: list[EquilibriumResult | None] = []
+    for k in range(n):
+        if proven is not None and proven[k]:
+            results.append(EquilibriumResult(True, [], [0.0] * (k + 1)))
+        elif tips is not None and tips[k]:
+            results.append(EquilibriumResult(False, [], []))
+        else:
+            results.append(None)
     if all(r is not None for r in results):
         return [r for r in results if r is not None]
     wrenches, owner = _wrench_matrix(list(blocks), list(contacts), FRICTION_CONE_FACETS)
