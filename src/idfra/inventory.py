@@ -15,11 +15,11 @@ from collections import Counter
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from idfra.blocks import BlockSet, BlockType, Shape, size_label
 from idfra.config import DIM_MATCH_TOL_MM
 from idfra.plan import AssemblyPlan, PlacedBlock
+from idfra.rotvec import matrix_to_quat_xyzw
 
 
 def _axis_rotations() -> list[np.ndarray]:
@@ -91,6 +91,9 @@ class AllocatedBlock:
     @property
     def rotation_deg(self) -> tuple[float, float, float]:
         """Extrinsic x-y-z Euler angles (roll, pitch, yaw) in degrees, as PyBullet uses."""
+        # imported here: scipy's spatial package is most of a robot process's start-up
+        from scipy.spatial.transform import Rotation
+
         with warnings.catch_warnings():  # a laid-down block sits at pitch ±90°: gimbal lock
             warnings.simplefilter("ignore", UserWarning)
             euler = Rotation.from_matrix(self.orientation).as_euler("xyz", degrees=True)
@@ -99,8 +102,7 @@ class AllocatedBlock:
 
     @property
     def quaternion_xyzw(self) -> tuple[float, float, float, float]:
-        x, y, z, w = Rotation.from_matrix(self.orientation).as_quat()
-        return (float(x), float(y), float(z), float(w))
+        return matrix_to_quat_xyzw(self.orientation)
 
     @property
     def needs_reorientation(self) -> bool:

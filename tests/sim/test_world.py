@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from idfra.blocks import Shape
+from idfra.bullet import pybullet
 from idfra.config import SPAWN
 from idfra.sim.world import (
     BlockSpec,
@@ -98,3 +99,28 @@ def test_posts_under_a_slab_do_not_creep_while_kept_awake():
             cos = (np.trace(pose[:3, :3].T @ now[:3, :3]) - 1) / 2
             assert np.arccos(np.clip(cos, -1, 1)) < 0.01
             assert np.linalg.norm(now[:3, 3] - pose[:3, 3]) < 5e-4
+
+
+CUBE = BlockSpec(Shape.CUBOID, (0.025, 0.025, 0.025))
+
+
+def _speed(world: World, body: int) -> float:
+    linear, angular = pybullet.getBaseVelocity(body, physicsClientId=world.cid)
+    return float(np.abs([*linear, *angular]).max())
+
+
+def test_a_settle_that_ends_at_rest_puts_the_blocks_to_sleep_until_something_touches_them():
+    with World() as world:
+        spot = (0.2, -0.3)
+        below = world.add_block(CUBE, (*spot, 0.0125), np.eye(3))
+        world.settle(max_seconds=0.1)  # too short to be found at rest: it stays awake
+        world.step(1)
+        assert _speed(world, below) > 0.0
+        assert world.settle() < 0.3  # at rest after the minimum time
+        world.step(2)  # Bullet sorts its islands at the end of a step
+        assert _speed(world, below) == 0.0  # asleep: the solver no longer moves it
+        above = world.add_block(CUBE, (*spot, 0.0375 + 0.002), np.eye(3))
+        world.step(24)  # the block above lands on it and wakes it
+        assert _speed(world, below) > 0.0
+        world.settle()
+        assert world.pose(above)[2, 3] == pytest.approx(0.0375, abs=1e-4)

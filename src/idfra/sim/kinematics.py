@@ -10,6 +10,7 @@ forward kinematics against ``IK_POSITION_TOL_M`` and ``IK_ORIENTATION_TOL_RAD``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -179,28 +180,68 @@ def solve_tip_path(
             flip) marks the pose as failed.
     """
     tip_poses = np.asarray(tip_poses, dtype=float).reshape(-1, 4, 4)
-    n = tip_poses.shape[0]
     flange = tip_poses @ TOOL_INV
     solutions = _solve_all(flange)
-    joints = np.zeros((n, 6))
-    chosen_ok = np.zeros(n, dtype=bool)
-    previous = np.asarray(start, dtype=float)
-    for i in range(n):
-        cand = _wrap_near(solutions[i], previous)
-        valid = np.all(np.isfinite(cand), axis=1) & np.all(np.abs(cand) <= LIMITS + 1e-9, axis=1)
-        if not np.any(valid):
-            joints[i] = previous
-            continue
-        cost = np.where(valid, np.abs(cand - previous) @ _JOINT_WEIGHTS, np.inf)
-        best = cand[int(np.argmin(cost))]
-        chosen_ok[i] = np.max(np.abs(best - previous)) <= max_jump_rad or i == 0
-        joints[i] = best
-        previous = best
+    joints, chosen_ok = _follow_branch(solutions, start, max_jump_rad)
     reached = forward_tip(joints)
     pos_err = np.linalg.norm(reached[:, :3, 3] - tip_poses[:, :3, 3], axis=1)
     rot_err = rotation_angle(reached[:, :3, :3], tip_poses[:, :3, :3])
     ok = chosen_ok & (pos_err <= IK_POSITION_TOL_M) & (rot_err <= IK_ORIENTATION_TOL_RAD)
     return IKResult(joints, ok, pos_err, rot_err)
+
+
+def _follow_branch(
+    solutions: np.ndarray, start: np.ndarray, max_jump_rad: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per pose, the solution (wrapped as ``_wrap_near`` wraps it) that moves the joints
+    least from the previous choice, weighted by ``_JOINT_WEIGHTS`` (the first of equals);
+    the previous choice again where none is within the limits. Whether each choice moved no
+    joint more than ``max_jump_rad`` (the first always counts as such).
+
+    One pose depends on the choice before it, so this is a loop over the poses; it runs in
+    plain floats (eight candidates of six angles are too few for numpy to pay off).
+    """
+    two_pi, pi = 2.0 * math.pi, math.pi
+    limits = [float(v) for v in LIMITS]
+    bounds = [v + 1e-9 for v in limits]
+    weights = [float(v) for v in _JOINT_WEIGHTS]
+    previous = [float(v) for v in start]
+    rows: list[list[float]] = []
+    jumps_ok: list[bool] = []
+    isfinite = math.isfinite
+    for i, candidates in enumerate(solutions.tolist()):
+        best: list[float] | None = None
+        best_cost = math.inf
+        for candidate in candidates:
+            shifted = []
+            cost = 0.0
+            for c, p, limit, bound, w in zip(
+                candidate, previous, limits, bounds, weights, strict=True
+            ):
+                if not isfinite(c):
+                    break
+                v = p + (c - p + pi) % two_pi - pi
+                if v > limit:
+                    v -= two_pi
+                if v < -limit:
+                    v += two_pi
+                if abs(v) > bound:
+                    break
+                shifted.append(v)
+                cost += abs(v - p) * w
+            else:
+                if cost < best_cost:
+                    best, best_cost = shifted, cost
+        if best is None:
+            rows.append(previous)
+            jumps_ok.append(False)
+            continue
+        jump = max(abs(v - p) for v, p in zip(best, previous, strict=True))
+        jumps_ok.append(jump <= max_jump_rad or i == 0)
+        rows.append(best)
+        previous = best
+    joints = np.array(rows, dtype=float).reshape(-1, N_JOINTS)
+    return joints, np.array(jumps_ok, dtype=bool)
 
 
 def solve_tip(tip_pose: np.ndarray, near: np.ndarray) -> np.ndarray | None:

@@ -12,11 +12,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 from shapely.geometry import LineString, Point
 
 from idfra.config import SPAWN, STAGING_GRID, StagingGrid
 from idfra.inventory import yaw_matrix
+from idfra.rotvec import rotvecs_to_matrices
 from idfra.sim.kinematics import lowest_joint_z, solve_tip, solve_tip_high, solve_tip_path
 from idfra.sim.primitives import Arm
 from idfra.sim.robot import down_orientation
@@ -127,7 +127,7 @@ def turn(
             (wrap_angle(angle_n - angle_h), wrap_angle(angle_n + math.pi - angle_h)), key=abs
         )
         upright = yaw_matrix(math.degrees(beta)) @ rot
-        tilted = Rotation.from_rotvec(np.cross(Z, n) * (math.pi / 2)).as_matrix() @ upright
+        tilted = rotvecs_to_matrices(np.cross(Z, n)[None] * (math.pi / 2))[0] @ upright
         # the cup must stay high enough for the wrist to clear the table
         probe = pose_matrix([spot[0], spot[1], 0.0], tilted) @ np.linalg.inv(grip)
         centre_z = max(new_height / 2 + m.release_gap_m, m.horizontal_tool_min_z_m - probe[2, 3])

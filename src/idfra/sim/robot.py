@@ -16,10 +16,10 @@ from enum import StrEnum
 from typing import Protocol
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from idfra.bullet import pybullet
 from idfra.config import MOTION, MOTION_LIMITS, UR5E_JOINT_EFFORT_NM, MotionLimits, MotionParams
+from idfra.rotvec import matrix_to_rotvec, rotvecs_to_matrices
 from idfra.sim import kinematics
 from idfra.sim.timing import TimedPath, time_parameterise
 from idfra.sim.urdf import ASSET_PATH, JOINT_NAMES
@@ -201,7 +201,7 @@ class UR5e:
         inv_offset = np.linalg.inv(offset)
         start = tip0 @ offset
         distance = float(np.linalg.norm(target[:3, 3] - start[:3, 3]))
-        rel = Rotation.from_matrix(start[:3, :3].T @ target[:3, :3]).as_rotvec()
+        rel = matrix_to_rotvec(start[:3, :3].T @ target[:3, :3])
         angle = float(np.linalg.norm(rel))
         if long_way and angle > 1e-9:
             rel = rel * (angle - 2.0 * math.pi) / angle
@@ -211,7 +211,7 @@ class UR5e:
         n = max(1, math.ceil(duration / dt_wp))
         s = _min_jerk(n)
         poses = np.zeros((n, 4, 4))
-        poses[:, :3, :3] = start[:3, :3] @ Rotation.from_rotvec(s[:, None] * rel).as_matrix()
+        poses[:, :3, :3] = start[:3, :3] @ rotvecs_to_matrices(s[:, None] * rel)
         poses[:, :3, 3] = start[:3, 3] + s[:, None] * (target[:3, 3] - start[:3, 3])
         poses[:, 3, 3] = 1.0
         tips = poses @ inv_offset

@@ -13,6 +13,7 @@ limits where the discretisation left a hair over them.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -64,13 +65,16 @@ UNBOUNDED_SPEED2 = 1e12  # x where nothing caps it (no joint moves)
 CURVATURE_SHARE = 0.5  # share of a joint's acceleration the path's bend may take
 
 
-def _tangential_room(tangent: np.ndarray, bend: np.ndarray, x: float, accel: np.ndarray) -> float:
-    """Largest |s̈| along a segment of joint direction ``tangent`` at squared speed ``x``."""
-    room = accel - np.abs(bend) * x
-    moving = np.abs(tangent) > 1e-15
-    if not np.any(moving):
-        return np.inf
-    return float(max(0.0, np.min(room[moving] / np.abs(tangent[moving]))))
+def _tangential_room(
+    tangent: list[float], bend: list[float], x: float, accel: list[float]
+) -> float:
+    """Largest |s̈| along a segment of joint direction ``tangent`` at squared speed ``x``
+    (plain floats: the passes call it once per waypoint, on six joints)."""
+    least = math.inf
+    for t, b, a in zip(tangent, bend, accel, strict=True):
+        if abs(t) > 1e-15:
+            least = min(least, (a - abs(b) * x) / abs(t))
+    return least if least == math.inf else max(0.0, least)
 
 
 def time_parameterise(
@@ -124,13 +128,16 @@ def time_parameterise(
     )
     cap = np.minimum(cap, bend_cap)
     cap[0] = cap[-1] = 0.0  # at rest at both ends
-    x = np.minimum(cap, UNBOUNDED_SPEED2)  # a path that does not move has no speed cap
+    # a path that does not move has no speed cap
+    xs = [float(v) for v in np.minimum(cap, UNBOUNDED_SPEED2)]
+    step_rows, bend_rows, accel_row = steps.tolist(), bends.tolist(), accel.tolist()
     for k in range(n - 1):  # accelerate
-        room = _tangential_room(steps[k], bends[k], x[k], accel)
-        x[k + 1] = min(x[k + 1], x[k] + 2.0 * min(room, UNBOUNDED_SPEED2))
+        room = _tangential_room(step_rows[k], bend_rows[k], xs[k], accel_row)
+        xs[k + 1] = min(xs[k + 1], xs[k] + 2.0 * min(room, UNBOUNDED_SPEED2))
     for k in range(n - 2, -1, -1):  # brake
-        room = _tangential_room(steps[k], bends[k + 1], x[k + 1], accel)
-        x[k] = min(x[k], x[k + 1] + 2.0 * min(room, UNBOUNDED_SPEED2))
+        room = _tangential_room(step_rows[k], bend_rows[k + 1], xs[k + 1], accel_row)
+        xs[k] = min(xs[k], xs[k + 1] + 2.0 * min(room, UNBOUNDED_SPEED2))
+    x = np.array(xs)
     root = np.sqrt(np.maximum(x, 0.0))
     speed_sum = root[:-1] + root[1:]
     durations = np.where(speed_sum > 0, 2.0 / np.maximum(speed_sum, 1e-300), limits.min_segment_s)

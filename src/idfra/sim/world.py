@@ -296,9 +296,22 @@ class World:
         self, bodies: Sequence[int] | None = None, max_seconds: float | None = None
     ) -> float:
         """Step until the bodies rest (``sim.settle``'s drift rule, the same as the stability
-        check's) or time runs out; the seconds it took."""
+        check's) or time runs out; the seconds it took. Bodies found at rest are put to sleep
+        (``sleep``)."""
         bodies = list(self.blocks) if bodies is None else list(bodies)
-        return settle(self.client, bodies, self.params, self.step, max_seconds=max_seconds).seconds
+        outcome = settle(self.client, bodies, self.params, self.step, max_seconds=max_seconds)
+        if outcome.at_rest:
+            self.sleep(bodies)
+        return outcome.seconds
+
+    def sleep(self, bodies: Sequence[int]) -> None:
+        """Send resting bodies to sleep now: the solver skips them (and their contacts) until
+        something touches them. Bullet would send them to sleep itself, but only after two
+        seconds below its own threshold (``sleep_speed``, looser than the drift rule that
+        found them at rest), and a structure just set down would cost the solver every one of
+        its contacts through those two seconds, each step."""
+        for body in bodies:
+            self.client.changeDynamics(body, -1, activationState=pybullet.ACTIVATION_STATE_SLEEP)
 
     # --- geometry of bodies --------------------------------------------------------------
     def pose(self, body: int) -> np.ndarray:
