@@ -208,18 +208,18 @@ def _follow_branch(
     previous = [float(v) for v in start]
     rows: list[list[float]] = []
     jumps_ok: list[bool] = []
-    isfinite = math.isfinite
+    finite = np.isfinite(solutions).all(axis=2).tolist()
     for i, candidates in enumerate(solutions.tolist()):
         best: list[float] | None = None
         best_cost = math.inf
-        for candidate in candidates:
+        for candidate, exists in zip(candidates, finite[i], strict=True):
+            if not exists:
+                continue
             shifted = []
             cost = 0.0
             for c, p, limit, bound, w in zip(
                 candidate, previous, limits, bounds, weights, strict=True
             ):
-                if not isfinite(c):
-                    break
                 v = p + (c - p + pi) % two_pi - pi
                 if v > limit:
                     v -= two_pi
