@@ -23,6 +23,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -89,12 +90,32 @@ def spec_body(blocks: Path, base_url: str, max_requests: int) -> dict[str, Any]:
     }
 
 
-def _descendants_cpu_s(root_pid: int) -> dict[int, float]:
-    """CPU seconds so far of every live descendant of ``root_pid`` (Ray's processes), by
-    (pid, name)."""
+@dataclass
+class ProcessTimes:
+    """One process's figures so far: CPU seconds, and seconds its threads were ready to run
+    but waited for a core (other processes had them)."""
+
+    name: str
+    cpu_s: float
+    ready_s: float
+
+
+def _ready_s(pid: int) -> float:
+    """Run-queue wait of the live threads of ``pid`` (schedstat's second field, ns)."""
+    total = 0
+    for thread in Path(f"/proc/{pid}/task").glob("*"):
+        try:
+            total += int((thread / "schedstat").read_text().split()[1])
+        except (OSError, IndexError, ValueError):
+            continue
+    return total / 1e9
+
+
+def _descendants(root_pid: int) -> dict[int, ProcessTimes]:
+    """The figures of every live descendant of ``root_pid`` (Ray's processes), by pid."""
     tick = os.sysconf("SC_CLK_TCK")
     parents: dict[int, int] = {}
-    cpu: dict[tuple[int, str], float] = {}
+    stats: dict[int, tuple[str, list[str]]] = {}
     for entry in Path("/proc").iterdir():
         if not entry.name.isdigit():
             continue
@@ -104,14 +125,15 @@ def _descendants_cpu_s(root_pid: int) -> dict[int, float]:
             continue
         fields = stat.split()
         parents[int(entry.name)] = int(fields[1])
-        cpu[(int(entry.name), name)] = (int(fields[11]) + int(fields[12])) / tick
+        stats[int(entry.name)] = (name, fields)
     found = {}
-    for pid, name in cpu:
+    for pid, (name, fields) in stats.items():
         ancestor = parents.get(pid, 0)
         while ancestor > 1 and ancestor != root_pid:
             ancestor = parents.get(ancestor, 0)
         if ancestor == root_pid:
-            found[(pid, name)] = cpu[(pid, name)]
+            cpu = (int(fields[11]) + int(fields[12])) / tick
+            found[pid] = ProcessTimes(name, cpu, _ready_s(pid))
     return found
 
 
@@ -122,25 +144,26 @@ class CpuSampler:
     def __init__(self, every_s: float = 0.5) -> None:
         import threading
 
-        self.seen: dict[tuple[int, str], float] = {}
+        self.seen: dict[int, ProcessTimes] = {}
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, args=(every_s,), daemon=True)
         self._thread.start()
 
     def _run(self, every_s: float) -> None:
         while not self._stop.wait(every_s):
-            for (pid, name), seconds in _descendants_cpu_s(os.getpid()).items():
-                self.seen = {k: v for k, v in self.seen.items() if k[0] != pid}  # renamed
-                self.seen[(pid, name)] = seconds
+            self.seen.update(_descendants(os.getpid()))
 
-    def stop(self) -> dict[str, float]:
-        """CPU seconds by process name (Ray names its workers by what they run)."""
+    def stop(self) -> tuple[dict[str, float], float]:
+        """CPU seconds by process name (Ray names its workers by what they run), and the
+        seconds their threads (and this process's) were ready to run but waited for a core
+        that other processes had: about 0 on a quiet machine."""
         self._stop.set()
         self._thread.join(timeout=10)
         by_name: dict[str, float] = {}
-        for (_, name), seconds in self.seen.items():
-            by_name[name] = round(by_name.get(name, 0.0) + seconds, 1)
-        return by_name
+        for seen in self.seen.values():
+            by_name[seen.name] = round(by_name.get(seen.name, 0.0) + seen.cpu_s, 1)
+        ready = _ready_s(os.getpid()) + sum(seen.ready_s for seen in self.seen.values())
+        return by_name, round(ready, 1)
 
 
 def child(max_requests: int, workers: int, delay_s: float, out: Path, result: Path) -> None:
@@ -157,7 +180,7 @@ def child(max_requests: int, workers: int, delay_s: float, out: Path, result: Pa
         started = time.perf_counter()
         record = run_experiment(spec, out, workers=workers)
         wall = time.perf_counter() - started
-        ray_cpu = sampler.stop()
+        ray_cpu, waited = sampler.stop()
         calls, peak = len(server.requests), server.max_in_flight
     failed = [t.error for t in record.tasks if t.status != "completed"]
     if failed:
@@ -168,7 +191,7 @@ def child(max_requests: int, workers: int, delay_s: float, out: Path, result: Pa
                len(record.tasks), "calls": calls, "most_in_flight": peak,
                "wall_s": round(wall, 1), "cpu_s": round(cpu, 1),
                "spent_cpu_s": round(cpu + sum(ray_cpu.values()), 1),
-               "ray_cpu_s": ray_cpu}  # fmt: skip
+               "ray_cpu_s": ray_cpu, "waited_for_cpu_s": waited}  # fmt: skip
     result.write_text(json.dumps(figures))  # a file: the simulator may hold this stdout
 
 
@@ -224,11 +247,11 @@ def main() -> None:
         print(json.dumps(figures), flush=True)
         rows.append(figures)
     print("\n| max_concurrent_requests | calls | most in flight | CPU work s | bound s | wall s "
-          "| wall / bound | CPU spent s (driver + Ray) |")  # fmt: skip
-    print("|---|---|---|---|---|---|---|---|")
+          "| wall / bound | CPU spent s (driver + Ray) | waited for a core s |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         cells = ("max_concurrent_requests", "calls", "most_in_flight", "cpu_s", "bound_s",
-                 "wall_s", "wall_over_bound", "spent_cpu_s")  # fmt: skip
+                 "wall_s", "wall_over_bound", "spent_cpu_s", "waited_for_cpu_s")  # fmt: skip
         print("| " + " | ".join(str(r[c]) for c in cells) + " |")
     print(f"load average after: {os.getloadavg()}")
 

@@ -13,6 +13,7 @@ and go, as Ray tasks of a fraction of a CPU each.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import logging
 import math
 import os
@@ -25,6 +26,7 @@ from typing import Any, Protocol
 from idfra.errors import ConfigError
 from idfra.experiment.limiter import ActorSlots, FileSlots, RequestLimiter, SlotCounter
 from idfra.experiment.tasks import Task, TaskOutcome, TaskSettings, execute_task
+from idfra.experiment.turns import CpuTurn, SlotLine, TurnTakingSlots
 
 RAY_BIND_ADDRESS = "127.0.0.1"  # a local Ray listens on loopback only
 # Ray's single-machine switch: with it off, Ray takes the loopback address as the node's and
@@ -38,10 +40,10 @@ RAY_HEAD_RESOURCE = "node:__internal_head__"  # the resource Ray gives the head 
 # a local Ray starts no idle workers ahead of the tasks (each imports Ray: CPU a LLM run's
 # TaskRunner actors, which get worker processes of their own, would never use)
 NO_PRESTART = {"prestart_worker_first_driver": False, "enable_worker_prestart": False}
-RUNNER_RESTARTS = 3
+RUNNER_RESTARTS = 3  # a TaskRunner whose process died is started again this often, then not
 # TaskRunner tasks in flight per request slot: a task computes between its answers (checks,
 # simulation, renders), and meanwhile another's request keeps the slot busy
-LLM_TASKS_PER_SLOT = 2  # a TaskRunner whose process died is started again this often, then not
+LLM_TASKS_PER_SLOT = 2
 
 
 @dataclass(frozen=True)
@@ -289,10 +291,19 @@ def _single_machine_ray() -> None:
 
 class TaskRunner:
     """A Ray actor of one CPU that runs the tasks it is given in threads, each as `_ray_task`
-    would (an LLM task mostly waits for answers; the limiter bounds its requests)."""
+    would (an LLM task mostly waits for answers; the limiter bounds its requests). The tasks
+    take turns at the CPU (`CpuTurn`): one computes while the others' requests are in flight;
+    their requests wait for slots oldest task first (`SlotLine`)."""
+
+    def __init__(self) -> None:
+        self.turn = CpuTurn()
+        self.line = SlotLine()
+        self._arrivals = itertools.count()  # a task's age: the order it was given in
 
     def run(self, task: Task, settings: TaskSettings, root: str, limiter: RequestLimiter) -> Any:
-        return _ray_task(task, settings, root, limiter)
+        slots = TurnTakingSlots(limiter, self.turn, self.line, age=next(self._arrivals))
+        with self.turn.joined():
+            return _ray_task(task, settings, root, slots)
 
 
 def _ray_task(
