@@ -40,7 +40,9 @@ RAY_HEAD_RESOURCE = "node:__internal_head__"  # the resource Ray gives the head 
 # a local Ray starts no idle workers ahead of the tasks (each imports Ray: CPU a LLM run's
 # TaskRunner actors, which get worker processes of their own, would never use)
 NO_PRESTART = {"prestart_worker_first_driver": False, "enable_worker_prestart": False}
-RUNNER_RESTARTS = 3  # a TaskRunner whose process died is started again this often, then not
+# TaskRunners whose process died are replaced by new ones this often in all, then not (their
+# tasks go to the others, or to Ray tasks once none is left)
+RUNNER_REPLACEMENTS = 3
 # TaskRunner tasks in flight per request slot: a task computes between its answers (checks,
 # simulation, renders), and meanwhile another's request keeps the slot busy
 LLM_TASKS_PER_SLOT = 2
@@ -151,30 +153,50 @@ class RayBackend:
         self._cpus = cpus
         self._remote: Any = ray.remote(num_cpus=self.task_cpus, max_retries=0)(_ray_task)
         self._running: dict[Any, Submission] = {}
-        self._runners: list[Any] = []  # TaskRunner actors (a local Ray's LLM tasks)
-        self._runner_of: dict[Any, int] = {}  # the runner of each running task
+        # TaskRunner actors (a local Ray's LLM tasks; None: died and not replaced)
+        self._runners: list[Any | None] = []
+        self._runner_of: dict[Any, tuple[int, Any]] = {}  # each running task's runner
+        self._replaced = 0
         self._threads = 1
         if self._owns_cluster and settings.agent == "llm":
             count = max(1, int(cpus))
             self._threads = math.ceil(LLM_TASKS_PER_SLOT * max(max_requests, count) / count)
-            runner: Any = ray.remote(TaskRunner).options(
+            self._runner_class: Any = ray.remote(TaskRunner).options(
                 num_cpus=OFFLINE_TASK_CPUS,
                 max_concurrency=self._threads,
-                max_restarts=RUNNER_RESTARTS,
+                # a new actor replaces one that died (`_runner_lost`): calls to a new actor
+                # wait for it to start, calls to a restarting one would fail at once
+                max_restarts=0,
                 max_task_retries=0,
             )
-            self._runners = [runner.remote() for _ in range(count)]
+            self._runners = [self._runner_class.remote() for _ in range(count)]
 
     def submit(self, submission: Submission) -> None:
         args = (submission.task, self.settings, str(self.root), self._limiter_for(submission))
-        if self._runners:  # the least busy runner
-            busy = Counter(self._runner_of.values())
-            index = min(range(len(self._runners)), key=busy.__getitem__)
-            ref = self._runners[index].run.remote(*args)
-            self._runner_of[ref] = index
+        live = [i for i, runner in enumerate(self._runners) if runner is not None]
+        if live:  # the least busy runner
+            busy = Counter(index for index, _ in self._runner_of.values())
+            index = min(live, key=busy.__getitem__)
+            runner: Any = self._runners[index]
+            ref = runner.run.remote(*args)
+            self._runner_of[ref] = (index, runner)
         else:
             ref = self._remote.remote(*args)
         self._running[ref] = submission
+
+    def _runner_lost(self, index: int, runner: Any) -> None:
+        """Replace a TaskRunner whose process died (once, whichever of its calls tells)."""
+        import ray
+
+        current = self._runners[index]
+        if current is None or current is not runner:
+            return
+        ray.kill(current, no_restart=True)
+        if self._replaced < RUNNER_REPLACEMENTS:
+            self._replaced += 1
+            self._runners[index] = self._runner_class.remote()
+        else:
+            self._runners[index] = None
 
     def _limiter_for(self, submission: Submission) -> RequestLimiter:
         if isinstance(self.limiter, ActorSlots):
@@ -187,10 +209,12 @@ class RayBackend:
         done, _ = ray.wait(list(self._running), num_returns=1)
         ref = done[0]
         submission = self._running.pop(ref)
-        self._runner_of.pop(ref, None)
+        ran_on = self._runner_of.pop(ref, None)
         try:
             outcome: TaskOutcome = ray.get(ref)
         except Exception as exc:  # the worker died (killed, out of memory): a failed attempt
+            if ran_on is not None:
+                self._runner_lost(*ran_on)
             if isinstance(self.limiter, ActorSlots):  # it may have died holding slots
                 self.limiter.actor.release_holder.remote(_holder(submission))
             outcome = TaskOutcome(
@@ -211,8 +235,9 @@ class RayBackend:
         """Tasks that fit the cluster's CPUs now (nodes come and go), at least one."""
         import ray
 
-        if self._runners:
-            return len(self._runners) * self._threads
+        live = sum(runner is not None for runner in self._runners)
+        if live:
+            return live * self._threads
 
         cpus = (
             float(ray.cluster_resources().get("CPU", 0.0)) if not self._owns_cluster else self._cpus
@@ -223,7 +248,8 @@ class RayBackend:
         import ray
 
         for runner in self._runners:  # an actor's calls cannot be force-cancelled: kill it
-            ray.kill(runner, no_restart=True)
+            if runner is not None:
+                ray.kill(runner, no_restart=True)
         for ref in self._running:
             if ref not in self._runner_of:
                 ray.cancel(ref, force=True)
