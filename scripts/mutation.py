@@ -42,7 +42,19 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
     ),
     "experiment/runner": (
         ["src/idfra/experiment/runner.py"],
-        ["tests/experiment/test_runner.py", "tests/experiment/test_backends.py"],
+        [
+            "tests/experiment/test_runner.py",
+            "tests/experiment/test_runner_resume.py",
+            "tests/experiment/test_backends.py",
+        ],
+    ),
+    "experiment/tasks": (
+        ["src/idfra/experiment/tasks.py"],
+        [
+            "tests/experiment/test_task_outcomes.py",
+            "tests/experiment/test_tasks.py",
+            "tests/experiment/test_backends.py",
+        ],
     ),
     "experiment/results/fig5": (
         ["src/idfra/experiment/results/fig5.py"],
