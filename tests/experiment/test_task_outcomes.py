@@ -24,10 +24,12 @@ from idfra.experiment.tasks import (
     run_cost_usd,
     task_seed,
 )
+from idfra.llm import read_transcript
 from tests.experiment.helpers import bloxnet_run, idfra_run
 from tests.fake_openai_server import FakeOpenAIServer, Status
 
-OFFLINE = TaskSettings("offline", "gpt-4o", None, 0, False, 0, 0)
+# a base URL and model an offline run must not record
+OFFLINE = TaskSettings("offline", "gpt-4o", "http://127.0.0.1:9/v1", 0, False, 0, 0)
 
 
 def stamps(folder: Path) -> dict[Path, int]:
@@ -63,6 +65,7 @@ def test_task_seeds_are_fixed_by_the_spec_seed_the_target_slug_and_the_run():
     assert task_seed(0, "giraffe", 0) == 1130050361
     assert task_seed(0, "giraffe", 1) == 934942917
     assert task_seed(1, "giraffe", 0) == 1969233732
+    assert task_seed(2, "giraffe", 0) == 196898630
     assert task_seed(0, "house", 0) == 2039002851
     assert task_seed(0, "Giraffe!", 0) == task_seed(0, "giraffe", 0)  # the same slug
 
@@ -224,3 +227,34 @@ def test_a_partial_idfra_run_goes_on_with_its_own_config_and_the_new_iteration_c
             False,
         )
         assert [r["model"] for r in server.requests] == ["model-a", "model-a"]
+
+
+def test_an_llm_blox_net_task_asks_for_its_candidates_at_once_through_the_request_slots(
+    tmp_path: Path, monkeypatch
+):
+    monkeypatch.setenv("OPENAI_API_KEY", "sk-test")
+    task = Task("bloxnet", "tower", "giraffe", 0, 17)
+    slots = CountingSlots()
+    # each answer takes 0.5 s: the two candidates' first requests overlap when asked at once
+    with FakeOpenAIServer(default=Status(400, "not served here", delay_s=0.5)) as server:
+        settings = TaskSettings("llm", "model-a", server.url, 1, False, 2, 0)
+        outcome = execute_task(task, settings, tmp_path, slots)  # type: ignore[arg-type]
+        assert outcome.status == "failed" and outcome.error is not None
+        assert outcome.error.startswith("LLMError: design.description: HTTP 400")
+        assert len(server.requests) == slots.held == 2 and server.max_in_flight == 2
+        assert [r["model"] for r in server.requests] == ["model-a", "model-a"]
+    asked = read_transcript(task.run_dir(tmp_path))
+    assert sorted(e["sample_key"] for e in asked) == [
+        "design-0/candidate-0",
+        "design-0/candidate-1",
+    ]
+
+
+def test_an_llm_task_without_a_model_server_names_the_setting_it_needs(tmp_path: Path, monkeypatch):
+    for name in ("OPENAI_API_KEY", "OPENAI_BASE_URL"):
+        monkeypatch.delenv(name, raising=False)
+    task = Task("bloxnet", "tower", "giraffe", 0, 17)
+    settings = TaskSettings("llm", "model-a", None, 1, False, 1, 0)
+    outcome = execute_task(task, settings, tmp_path, None)
+    assert outcome.status == "failed" and outcome.error is not None
+    assert outcome.error.startswith('ConfigError: agent = "llm" needs a model server: ')
