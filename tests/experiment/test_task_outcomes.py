@@ -7,8 +7,10 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import resource
 import socket
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -154,10 +156,14 @@ def test_a_complete_task_is_left_alone_and_reports_its_recorded_cost(tmp_path: P
     folder = idfra_run(task.run_dir(tmp_path), "giraffe", "giraffe", [(0, True, True)])
     transcript(folder, [{"usage": {"cost_usd": 0.125}}, {"usage": {"cost_usd": 1}, "cached": True}])
     before = stamps(folder)
+    started = time.perf_counter()
     outcome = execute_task(task, OFFLINE, tmp_path, None)
+    took = time.perf_counter() - started
     assert (outcome.status, outcome.error, outcome.cost_usd) == ("completed", None, 0.125)
     assert (outcome.host, outcome.pid, outcome.node_id) == (socket.gethostname(), os.getpid(), None)
-    assert 0.0 <= outcome.seconds < 5.0 and outcome.seconds == round(outcome.seconds, 3)
+    # the attempt's own wall time, in seconds to the millisecond
+    assert type(outcome.seconds) is float and 0.0 <= outcome.seconds <= round(took, 3) + 0.001
+    assert outcome.seconds == round(outcome.seconds, 3)
     assert outcome.max_rss_mb is not None and outcome.max_rss_mb > 10.0
     assert stamps(folder) == before
 
@@ -177,7 +183,8 @@ def test_an_expected_error_is_one_line_and_an_unexpected_one_ends_with_where_it_
     task = Task("idfra", "tower", "giraffe", 0, 17)
     odd = execute_task(task, OFFLINE, tmp_path, None)
     message = "ValueError: nothing to select from: the run has no iterations"
-    assert (odd.status, odd.error) == ("failed", f"{message} | {message}")
+    assert odd.status == "failed" and odd.error is not None
+    assert re.fullmatch(rf"{message} \| at selector\.py:\d+ in select", odd.error), odd.error
     config = json.loads((task.run_dir(tmp_path) / "config.json").read_text())
     assert {k: config[k] for k in ("target", "blockset", "iterations", "agent", "seed")} == {
         "target": "tower",

@@ -53,6 +53,11 @@ def test_llm_blox_net_tasks_record_cost_and_table1_uses_the_evaluator(tmp_path: 
     # 4 design calls + guesses + rating per run at gpt-4o prices, from the transcripts
     assert all(t.cost_usd > 0 for t in record.tasks)
     assert summary["cost_usd"]["bloxnet"] == round(sum(t.cost_usd for t in record.tasks), 6)
+    for task in record.tasks:  # each run's summary names its model and what its calls used
+        written = json.loads((tmp_path / task.run_dir / "bloxnet.json").read_text())
+        assert written["model"] == "gpt-4o"
+        assert written["usage"]["calls"] == 6
+        assert round(written["usage"]["cost_usd"], 6) == task.cost_usd
     assert models.count("gpt-4o") == 2 * 6 and models.count("gpt-4o-mini") == 2
     assert server.max_in_flight == 1
     [row] = summary["table1"]

@@ -149,7 +149,7 @@ def execute_task(
     except Exception as exc:  # a failed task is recorded and retried, the experiment goes on
         error = f"{type(exc).__name__}: {exc}".strip()
         if not isinstance(exc, _EXPECTED_ERRORS):
-            error += " | " + traceback.format_exc(limit=-3).strip().splitlines()[-1]
+            error += f" | {_raised_at(exc)}"
     return TaskOutcome(
         status="completed" if error is None and is_complete(task, root) else "failed",
         seconds=round(time.perf_counter() - started, 3),
@@ -159,6 +159,12 @@ def execute_task(
         error=error or (None if is_complete(task, root) else "the run left no final plan"),
         max_rss_mb=peak_rss_mb(),
     )
+
+
+def _raised_at(exc: BaseException) -> str:
+    """Where a caught error was raised: ``at FILE:LINE in FUNCTION`` (its innermost frame)."""
+    last = traceback.extract_tb(exc.__traceback__)[-1]
+    return f"at {Path(last.filename).name}:{last.lineno} in {last.name}"
 
 
 def peak_rss_mb() -> float:
