@@ -2,18 +2,25 @@
 20 blocks, side by side in one process, with their verdicts.
 
 Blox-Net's check (reference §2.3): every prefix of the build order in a reset world, 500
-steps at 1/240 s, no early stop. ``baseline`` is idfra's port of it
-(``idfra.baseline.first_unstable``: prefixes in one world, each settled with the drift rule
-and stopped early). ``check_plan`` with ``both`` proves stacks in closed form (else solves
-the statics LP of every prefix), simulates the whole plan (briefly when statics proved every
-prefix far from tipping) and simulates only the prefixes statics could not prove. ``verdict``
-is ``check_plan(..., settle_falls=False)``: the same verdicts, with the simulation of a plan
+steps at 1/240 s, no early stop; it ends at the first prefix whose newest block left its
+place ("falls at"). ``baseline`` is idfra's port of it (``idfra.baseline.first_unstable``:
+prefixes in one world, each settled with the drift rule and stopped early). ``check_plan``
+with ``both`` proves stacks in closed form (standing or tipping; else solves the statics LP
+of the prefix), simulates the whole plan (briefly when statics proved every prefix far from
+tipping) and simulates only the prefixes statics could not prove. ``verdict`` is
+``check_plan(..., settle_falls=False)``: the same verdicts, with the simulation of a plan
 that falls stopped at the first block that leaves tolerance (``check`` lets the fall finish,
 so its displacements say where the blocks came to rest). Both sides use the same contact
 model (``PhysicsParams``).
 
-Times are CPU seconds of this process (medians), so other load on a shared machine does
-not distort the ratios.
+Three families per size, each checked to be what it says ("family" column):
+``stands`` (towers of two cubes: every prefix and the whole plan rest), ``falls`` (the last
+cube placed on another moved 17 mm out to where nothing is: the whole plan falls) and
+``prefix falls`` (a cube moved 17 mm out that the last cube, placed after it, holds up as a
+bridge: a prefix falls, the whole plan stands).
+
+Times are CPU seconds of this process (medians; the four checks run in turn within every
+repeat), so other load on a shared machine weighs on all of them alike.
 
 Run: .venv/bin/python benchmarks/bench_check.py [--sizes 3 5 9 12 20] [--repeats 5] [--parts]
 (pin to one core: taskset -c 0 ...)

@@ -179,3 +179,27 @@ def test_a_falling_plan_finds_its_contacts_once_and_its_order_search_reuses_the_
     report = check_plan(falling, PRINTED, stability="both").report
     assert report.equilibrium is False and report.failing_contacts
     assert found == [2]
+
+
+def test_a_stack_that_tips_as_a_whole_is_judged_without_an_equilibrium_lp(monkeypatch):
+    solved: list[int] = []
+    least_residual = statics._least_residual
+
+    def counted(blocks, wrenches, gravity):
+        solved.append(len(blocks))
+        return least_residual(blocks, wrenches, gravity)
+
+    monkeypatch.setattr(statics, "_least_residual", counted)
+    # the top cube 4.5 mm past its post's edge: the proof shows the stack tips, the joint
+    # analysis names what moves, so no equilibrium LP is solved at all
+    tipping = resolve_heights(plan(cuboid(0, 0, 25, (25, 25, 50)), cuboid(17, 0, 62.5, CUBE)))
+    report = check_plan(tipping, PRINTED, stability="both", settle_falls=False).report
+    assert solved == []
+    assert report.equilibrium is False and report.equilibrium_in_order is False
+    assert report.unbalanced_blocks == [1]
+    assert [(j.upper, j.lower) for j in report.failing_contacts] == [(1, 0)]
+    assert [b.balanced for b in report.blocks] == [True, False]
+    # the statics of the plan alone still put the whole plan to the LP
+    prefixes, proof = prefix_statics(tipping)
+    assert proof.tips == [False, True] and solved == [2]
+    assert prefixes[1].unbalanced == [1]

@@ -172,14 +172,17 @@ def check_plan(
     robust = Robustness()
     if physics and resolved.blocks and mode.solves_statics:
         statics: tuple[list[RigidBlock], list[Contact]] | None = None
+        found = None
         if len(resolved.blocks) <= MAX_PREFIX_CHECK_BLOCKS:
-            found = plan_statics(resolved)
+            found = plan_statics(resolved, solve_tipping_whole=False)
             prefixes, proof, whole = found.prefixes, found.proof, found.prefixes[-1]
             statics = (found.blocks, found.contacts)
             standing = [p.equilibrium for p in prefixes]
         else:  # as the simulation: very large plans are judged whole only
             whole = check_equilibrium(resolved)
         robust = assess(resolved, standing, whole.equilibrium, margins=margins, statics=statics)
+        if found is not None and found.proof.tips[-1] and not robust.moving:
+            whole = found.solve_whole()  # no joint opens: the LP names what it cannot hold
     # the order search takes the prefixes statics solved
     reach = reachability(resolved, suggest=physics, prefix_standing=standing)
     for i in reach.unreachable:

@@ -78,21 +78,30 @@ def obstructions(plan: AssemblyPlan) -> dict[int, set[int]]:
     """For each block, every other block that would be in its way if placed before it."""
     prints, bottoms, tops = _bounds(plan)
     columns = [_columns(plan, i, prints, tops) for i in range(len(plan.blocks))]
+    boxes = [p.bounds for p in prints]
     out: dict[int, set[int]] = {i: set() for i in range(len(plan.blocks))}
     for i, cols in enumerate(columns):
+        col_boxes = [col.area.bounds for col in cols]
         for j in range(len(plan.blocks)):
             if j == i:
                 continue
-            for col in cols:
+            for col, col_box in zip(cols, col_boxes, strict=True):
                 # j reaches into the column (above its bottom) over a real area
                 if tops[j] <= col.bottom_mm + CONTACT_TOL_MM:
                     continue
                 if col.whole and bottoms[j] < col.bottom_mm:
                     continue
+                if _apart(col_box, boxes[j]):
+                    continue  # no common area
                 if col.area.intersection(prints[j]).area > MIN_CONTACT_AREA_MM2:
                     out[i].add(j)
                     break
     return out
+
+
+def _apart(a: tuple[float, ...], b: tuple[float, ...]) -> bool:
+    """Bounding boxes (min x, min y, max x, max y) with no area in common."""
+    return a[2] <= b[0] or b[2] <= a[0] or a[3] <= b[1] or b[3] <= a[1]
 
 
 def _stands(plan: AssemblyPlan, members: frozenset[int]) -> bool:

@@ -31,6 +31,7 @@ from idfra.statics import (
     RigidBlock,
     contact_prefix_equilibria,
     plan_contacts,
+    solve_equilibrium,
 )
 
 
@@ -186,16 +187,27 @@ class PlanStatics:
     prefixes: list[EquilibriumResult]  # entry k: blocks 0..k
     proof: StackProof
 
+    def solve_whole(self, gravity: float = PHYSICS.gravity) -> EquilibriumResult:
+        """The whole plan's equilibrium by the LP (its residuals and unbalanced blocks)."""
+        return solve_equilibrium(self.blocks, self.contacts, gravity=gravity)
 
-def plan_statics(plan: AssemblyPlan, params: PhysicsParams = PHYSICS) -> PlanStatics:
-    """Equilibrium of every prefix: in closed form where the proof holds (it stands, or a
-    prefix before the last tips), by the LP (``statics.contact_prefix_equilibria``) for the
-    others; with the contacts it used. The whole plan, when it does not stand, always goes
-    to the LP, which names the blocks it cannot balance."""
+
+def plan_statics(
+    plan: AssemblyPlan, params: PhysicsParams = PHYSICS, *, solve_tipping_whole: bool = True
+) -> PlanStatics:
+    """Equilibrium of every prefix: in closed form where the proof holds (it stands, or it
+    tips), by the LP (``statics.contact_prefix_equilibria``) for the others; with the
+    contacts it used.
+
+    Args:
+        solve_tipping_whole: the whole plan goes to the LP even when it is shown to tip, so
+            that its result names the blocks the LP cannot balance; False leaves it to the
+            caller (``PlanStatics.solve_whole``), which may not need them.
+    """
     blocks, contacts = plan_contacts(plan, params)
     proof = _prove(blocks, contacts)
     proven = [m is not None for m in proof.margins_mm]
-    tips = [*proof.tips[:-1], False]
+    tips = [*proof.tips[:-1], proof.tips[-1] and not solve_tipping_whole] if blocks else []
     prefixes = contact_prefix_equilibria(blocks, contacts, params.gravity, proven, tips=tips)
     return PlanStatics(blocks, contacts, prefixes, proof)
 
