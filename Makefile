@@ -8,10 +8,13 @@ export PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD := 1
 
 .PHONY: setup demo test pytest lint typecheck mutation clean
 
-# venv's own pip installs the editable package (PEP 660) and the wheels: no upgrade first
+# venv's own pip installs the editable package (PEP 660) and the wheels: no upgrade first.
+# --no-compile: pip would byte-compile every installed module, one after another (about 30
+# CPU-s, most of them modules nothing here imports); Python compiles what is imported, once,
+# where bytecode may be written (the demo and the tests run with it allowed).
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/pip install --quiet -e '.[dev]'
+	$(BIN)/pip install --quiet --no-compile -e '.[dev]'
 	touch $(STAMP)
 
 $(CHROMIUM):
@@ -29,7 +32,7 @@ DEMO_LESSONS ?= runs/demo-lessons.sqlite
 # prints its shape score and the design move taken; the run stops when 3 in a row change
 # nothing, and ends with the final design, its score and the GIF.
 demo: $(STAMP)
-	env -u OPENAI_API_KEY -u OPENAI_BASE_URL $(BIN)/idfra run "$(DEMO_TARGET)" --blocks $(DEMO_BLOCKS) --agent offline --lessons $(DEMO_LESSONS)
+	env -u OPENAI_API_KEY -u OPENAI_BASE_URL -u PYTHONDONTWRITEBYTECODE $(BIN)/idfra run "$(DEMO_TARGET)" --blocks $(DEMO_BLOCKS) --agent offline --lessons $(DEMO_LESSONS)
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks scripts
@@ -38,9 +41,11 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(BIN)/mypy
 
-# pytest-xdist workers (one per core by default); --dist loadgroup (pyproject, scheduler in
-# tests/scheduling.py) hands out single tests, and a file with a module-scoped fixture whole
-TEST_WORKERS ?= auto
+# pytest-xdist workers: one per core and one more, because a part of the suite waits (on a
+# Ray node starting, a scripted server's delay, a shared run another worker is making) and
+# the extra worker keeps the cores busy meanwhile. --dist loadgroup (pyproject, scheduler in
+# tests/scheduling.py) hands out single tests, and a file with a module-scoped fixture whole.
+TEST_WORKERS ?= $(shell echo $$(( $$(nproc) + 1 )))
 
 # ruff and mypy run beside pytest (mypy takes a core for about a minute on a fresh clone,
 # while the workers start and between the suite's waits); `make test` fails when any of

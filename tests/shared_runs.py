@@ -27,6 +27,7 @@ DONE_SUFFIX = ".done"  # beside a directory once its maker returned
 LOCK_SUFFIX = ".lock"
 PRINTED_FILE = "printed.json"  # beside a shared run: its exit code, stdout and stderr
 RUN_TIMEOUT_S = 300  # one real run, on a 2-core machine that also runs the other tests
+SMALL_RUN_TARGET = "tower"  # what `offline_two_iterations` builds from the three-block set
 
 
 def shared_dir(
@@ -74,15 +75,17 @@ class FinishedRun:
 
 @pytest.fixture(scope="session")
 def offline_two_iterations(tmp_path_factory: pytest.TempPathFactory) -> FinishedRun:
-    """``idfra run giraffe --blocks giraffe --iterations 2 --no-gif --json`` with the offline
-    agents and a lessons database of its own, as a user runs it: `tests/cli/test_run.py`
-    checks it, the evaluation reads it back, the resume tests damage copies of it."""
+    """``idfra run tower --blocks small.json --iterations 2 --no-gif --json`` (the three-block
+    set of `tests.small_set`) with the offline agents and a lessons database of its own, as a
+    user runs it: `tests/cli/test_run.py` checks it, the evaluation reads it back, the resume
+    tests damage copies of it. (The report's runs build the giraffe.)"""
     from tests.cli_runner import idfra
+    from tests.small_set import small_set_file
 
     def make(folder: Path) -> None:
         done = idfra(
-            "run", "giraffe", "--blocks", "giraffe", "--iterations", "2", "--no-gif",
-            "--out", str(folder / "run"), "--json",
+            "run", SMALL_RUN_TARGET, "--blocks", str(small_set_file(folder)), "--iterations",
+            "2", "--no-gif", "--out", str(folder / "run"), "--json",
             env={"IDFRA_LESSONS": str(folder / "lessons.sqlite")}, timeout=RUN_TIMEOUT_S,
         )  # fmt: skip
         printed = {"returncode": done.returncode, "stdout": done.stdout, "stderr": done.stderr}

@@ -17,21 +17,12 @@ import pytest
 from tests.cli_runner import clean_env, idfra_command
 from tests.cli_runner import idfra_in_process as idfra
 from tests.evaluation.helpers import one_error_line
-
-SMALL_SET = {
-    "small-25x25x25-cuboid": {
-        "dimensions": {"x": 25, "y": 25, "z": 25}, "shape": "cuboid", "number_available": 2,
-    },
-    "large-90x70x20-cuboid": {
-        "dimensions": {"x": 90, "y": 70, "z": 20}, "shape": "cuboid", "number_available": 1,
-    },
-}  # fmt: skip
+from tests.small_set import small_set_file
 
 
 def write_spec(folder: Path, body: str) -> Path:
     """A spec whose targets use a three-block set (fast robot builds)."""
-    blocks = folder / "small.json"
-    blocks.write_text(json.dumps(SMALL_SET))
+    blocks = small_set_file(folder)
     path = folder / "exp.toml"
     path.write_text(body.replace("SMALL", json.dumps(str(blocks))))
     return path
@@ -143,7 +134,7 @@ def test_evaluate_works_from_any_directory_with_a_spec_of_relative_paths(tmp_pat
 
     folder = tmp_path / "specs"
     folder.mkdir()
-    (folder / "small.json").write_text(json.dumps(SMALL_SET))
+    small_set_file(folder)
     rows = ["target,run,i,j,winner", "tower,0,0,1,1"]
     (folder / "verdicts.csv").write_text("\n".join(rows) + "\n")
     (folder / "exp.toml").write_text(

@@ -5,18 +5,19 @@ from functools import partial
 from pathlib import Path
 
 from tests.cli_runner import idfra as run_idfra
-from tests.shared_runs import FinishedRun
+from tests.shared_runs import SMALL_RUN_TARGET, FinishedRun, copy_of
+from tests.small_set import small_set_file
 
 idfra = partial(run_idfra, timeout=600)
 
 
 def test_offline_run_writes_the_run_directory(offline_two_iterations: FinishedRun):
-    # `idfra run giraffe --blocks giraffe --iterations 2 --no-gif --json`, made once a session
+    # `idfra run tower --blocks small.json --iterations 2 --no-gif --json`, made once a session
     result, out = offline_two_iterations, offline_two_iterations.run
     assert result.returncode == 0, result.stderr
     summary = json.loads(result.stdout)
     assert summary == json.loads((out / "run.json").read_text())
-    assert summary["agent"] == "offline" and summary["target"] == "giraffe"
+    assert summary["agent"] == "offline" and summary["target"] == SMALL_RUN_TARGET
     assert [it["index"] for it in summary["iterations"]] == [0, 1]
     assert set(summary) == {
         "target",
@@ -41,7 +42,8 @@ def test_offline_run_writes_the_run_directory(offline_two_iterations: FinishedRu
         assert "rule-based proxy" in feedback["resemblance"].lower()
         assert 0.0 <= feedback["shape_score"] <= 1.0 and "parts" in feedback["shape_breakdown"]
     final = json.loads((out / "final_plan.json").read_text())
-    assert len(final["blocks"]) >= 5
+    assert final == json.loads((out / chosen["plan"]).read_text())
+    assert len(final["blocks"]) == 3  # every block of the three-block set
     assert summary["usage"]["calls"] == 0
 
 
@@ -58,29 +60,26 @@ def test_unknown_block_set_exits_two(tmp_path: Path):
     assert result.returncode == 2 and "nonexistent" in result.stderr
 
 
-def test_resume_of_a_finished_offline_run_adds_iterations(tmp_path: Path):
-    out = tmp_path / "run"
-    first = idfra(
-        "run",
-        "house",
-        "--blocks",
-        "house",
-        "--iterations",
-        "1",
-        "--out",
-        str(out),
-        "--no-gif",
-        "--json",
-    )
-    assert first.returncode == _verdict_code(json.loads(first.stdout)), first.stderr
-    kept = [out / "iterations" / "00" / name for name in ("plan.json", "iteration.json")]
+def test_resume_of_a_finished_offline_run_adds_iterations(
+    offline_two_iterations: FinishedRun, tmp_path: Path
+):
+    out = copy_of(offline_two_iterations.run, tmp_path)  # a finished two-iteration run
+    kept = [
+        out / "iterations" / f"{index:02d}" / name
+        for index in (0, 1)
+        for name in ("plan.json", "iteration.json")
+    ]
     before = [(p.stat().st_ino, p.stat().st_mtime_ns) for p in kept]
-    again = idfra("run", "--resume", str(out), "--iterations", "2", "--json")
+    again = idfra("run", "--resume", str(out), "--iterations", "3", "--json")
     assert "Traceback" not in again.stderr
     summary = json.loads(again.stdout)
     assert again.returncode == _verdict_code(summary), again.stderr
-    assert [it["index"] for it in summary["iterations"]] == [0, 1]
-    # the first iteration was kept as it was, not redone (a rewrite replaces the file)
+    assert [it["index"] for it in summary["iterations"]] == [0, 1, 2]
+    assert summary["stop"] == {
+        "reason": "completed the 3 iterations asked for",
+        "iterations_run": 3,
+    }
+    # the finished iterations were kept as they were, not redone (a rewrite replaces the file)
     assert [(p.stat().st_ino, p.stat().st_mtime_ns) for p in kept] == before
 
 
@@ -98,9 +97,9 @@ def test_config_file_sets_defaults_and_the_environment_overrides_it(tmp_path: Pa
         "--config",
         str(config),
         "run",
-        "giraffe",
+        SMALL_RUN_TARGET,
         "--blocks",
-        "giraffe",
+        str(small_set_file(tmp_path)),
         "--out",
         str(out),
         "--json",

@@ -7,6 +7,7 @@ from pathlib import Path
 
 from tests.cli_runner import idfra_in_process
 from tests.evaluation.helpers import one_error_line, ranking_with, write_run
+from tests.shared_runs import SMALL_RUN_TARGET
 
 
 def test_hand_written_run_gives_one_row_per_iteration(tmp_path):
@@ -59,7 +60,7 @@ def test_not_a_run_directory_and_a_broken_run_json_exit_2(tmp_path):
 
 
 def test_a_real_offline_run_reads_back_and_its_final_plan_is_buildable(offline_two_iterations):
-    assert offline_two_iterations.returncode in (0, 1), offline_two_iterations.stderr
+    assert offline_two_iterations.returncode == 0, offline_two_iterations.stderr
     run = str(offline_two_iterations.run)
     done = idfra_in_process("evaluate", "iterations", run, "--json")
     assert done.returncode == 0, done.stderr
@@ -71,7 +72,8 @@ def test_a_real_offline_run_reads_back_and_its_final_plan_is_buildable(offline_t
     built = idfra_in_process("evaluate", "feasibility", run, "--n", "1", "--json")
     assert built.returncode == 0, built.stderr
     [row] = json.loads(built.stdout)["rows"]
-    assert row["name"] == "giraffe" and row["blockset"] == "giraffe" and row["trials"] == 1
+    assert (row["name"], row["blockset"], row["trials"]) == (SMALL_RUN_TARGET, "small", 1)
+    assert (row["blocks_correct_pct"], row["success_pct"]) == (100.0, 100.0)
 
 
 def test_truncate_makes_one_line_of_at_most_the_limit():

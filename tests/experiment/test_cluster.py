@@ -24,10 +24,11 @@ from typing import Any
 import pytest
 
 from idfra.experiment import parse_spec, plan_tasks, run_experiment
-from tests.cli.test_experiment import SMALL_SET, experiment_process
+from tests.cli.test_experiment import experiment_process
 from tests.cli_runner import clean_env
 from tests.fake_openai_server import FakeOpenAIServer, Text, bloxnet_replies
 from tests.ray_cluster import RayCluster, pid_of_local_port
+from tests.small_set import small_set_file
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(900)]
 RUN_TIMEOUT_S = 420
@@ -61,9 +62,7 @@ def spec_file(folder: Path, body: dict[str, Any]) -> Path:
 
 
 def small_blocks(folder: Path) -> str:
-    path = folder / "small.json"
-    path.write_text(json.dumps(SMALL_SET))
-    return str(path)
+    return str(small_set_file(folder))
 
 
 def offline_spec(folder: Path, *, runs: int, methods: list[str], iterations: int) -> dict:

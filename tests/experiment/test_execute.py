@@ -15,13 +15,12 @@ import pytest
 
 from idfra.experiment import parse_spec, plan_tasks, run_experiment
 from idfra.experiment.tasks import TaskSettings, execute_task, is_complete
-from tests.cli.test_experiment import SMALL_SET
 from tests.fake_openai_server import FakeOpenAIServer, Status, bloxnet_replies
+from tests.small_set import small_set_file
 
 
 def small_spec(folder: Path, **extra: Any) -> dict[str, Any]:
-    blocks = folder / "small.json"
-    blocks.write_text(json.dumps(SMALL_SET))
+    blocks = small_set_file(folder)
     return {
         "targets": [{"target": "tower", "blocks": str(blocks)}],
         "runs": 1,
