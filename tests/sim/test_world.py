@@ -2,17 +2,21 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
 from idfra.blocks import Shape
-from idfra.config import SPAWN
+from idfra.config import SPAWN, TABLE_CENTER_M
 from idfra.sim.world import (
     BlockSpec,
     World,
     _fallback_layout,
+    _spawn_ok,
     _table_polygon,
     build_area,
+    fallback_spots,
     sample_spawn_layout,
 )
 
@@ -59,6 +63,32 @@ def test_spawns_repeat_per_seed_and_differ_between_seeds():
 def test_fallback_layout_is_valid_when_sampling_gives_up():
     layout = _fallback_layout(GIRAFFE + JUNGLE[:1], SPAWN)
     _assert_valid(GIRAFFE + JUNGLE[:1], layout)
+
+
+def test_fallback_layout_puts_each_block_at_the_first_spot_of_the_scan_that_is_free():
+    """The scan skips spots it knows to be refused without a footprint; the layout must be the
+    one the full test alone gives: every earlier spot refused, given the blocks before it."""
+    specs = [
+        *JUNGLE,
+        *GIRAFFE[:8],
+        BlockSpec(Shape.CYLINDER, (0.06, 0.06, 0.03)),
+        BlockSpec(Shape.CUBOID, (0.1, 0.02, 0.02)),
+    ]
+    layout = _fallback_layout(specs, SPAWN)
+    table, area = _table_polygon(SPAWN), build_area()
+    cx, cy = TABLE_CENTER_M
+    spots = fallback_spots(SPAWN)
+    order = sorted(range(len(specs)), key=lambda i: -specs[i].volume_m3)
+    placed = []
+    for i in order:
+        x, y, yaw = layout[i]
+        taken = next(k for k, (dx, dy) in enumerate(spots) if (cx + dx, cy + dy) == (x, y))
+        for dx, dy in spots[:taken]:
+            turn = 0.0 if abs(dy) >= abs(dx) else math.pi / 2
+            shape = specs[i].upright_footprint(cx + dx, cy + dy, turn)
+            assert not _spawn_ok(shape, (cx + dx, cy + dy), placed, SPAWN, 0.0, table, area)
+        placed.append((specs[i].upright_footprint(x, y, yaw), (x, y)))
+    _assert_valid(specs, layout)
 
 
 def test_spawned_blocks_rest_on_the_table_at_half_height():

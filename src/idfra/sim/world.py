@@ -92,6 +92,14 @@ class BlockSpec:
         rect = box(x - ex / 2, y - ey / 2, x + ex / 2, y + ey / 2)
         return affinity.rotate(rect, yaw, origin=(x, y), use_radians=True)
 
+    @property
+    def inner_radius_m(self) -> float:
+        """The radius of a disc about the centre that lies inside every upright footprint of
+        the block, whatever its yaw (a cylinder's footprint is a 32-gon inside its circle)."""
+        if self.shape is Shape.CYLINDER:
+            return self.extents_m[0] / 2.0 * math.cos(math.pi / 32)
+        return min(self.extents_m[0], self.extents_m[1]) / 2.0
+
 
 def build_area() -> Polygon:
     cx, cy = TABLE_CENTER_M
@@ -120,6 +128,19 @@ def _spawn_ok(
     return True
 
 
+_SURE_M = 1e-9  # a spot is skipped only when it fails by more than rounding
+
+
+def fallback_spots(params: SpawnParams) -> list[tuple[float, float]]:
+    """The fallback layout's scan: offsets from the table centre on a 10 mm grid, ring by ring
+    outwards, then by angle."""
+    reach = TABLE_HALF_EXTENT_M - params.table_margin_m
+    grid = np.arange(-reach, reach + 1e-9, 0.01)
+    spots = [(float(x), float(y)) for x in grid for y in grid]
+    spots.sort(key=lambda p: (round(max(abs(p[0]), abs(p[1])), 3), math.atan2(p[1], p[0])))
+    return spots
+
+
 def _fallback_layout(
     specs: Sequence[BlockSpec], params: SpawnParams
 ) -> list[tuple[float, float, float]]:
@@ -128,23 +149,30 @@ def _fallback_layout(
     cx, cy = TABLE_CENTER_M
     table = _table_polygon(params)
     area = build_area()
-    reach = TABLE_HALF_EXTENT_M - params.table_margin_m
-    grid = np.arange(-reach, reach + 1e-9, 0.01)
-    spots = [(float(x), float(y)) for x in grid for y in grid]
-    spots.sort(key=lambda p: (round(max(abs(p[0]), abs(p[1])), 3), math.atan2(p[1], p[0])))
+    spots = fallback_spots(params)
     order = sorted(range(len(specs)), key=lambda i: -specs[i].volume_m3)
     out: list[tuple[float, float, float] | None] = [None] * len(specs)
     placed: list[tuple[Polygon, tuple[float, float]]] = []
+    discs: list[tuple[float, float, float]] = []  # the placed blocks' centres, inner radii
     for i in order:
         spec = specs[i]
+        inner = spec.inner_radius_m
         for dx, dy in spots:
             x, y = cx + dx, cy + dy
+            # spots the full test below would refuse, known without a footprint: the centre
+            # in the build area, or an inner disc closer than the gap to a placed one's
+            if abs(dx) < BUILD_AREA_HALF_M and abs(dy) < BUILD_AREA_HALF_M:
+                continue
+            reach = inner + params.footprint_gap_m - _SURE_M
+            if any(math.hypot(x - ox, y - oy) < reach + r for ox, oy, r in discs):
+                continue
             # long side along the ring's tangent
             yaw = 0.0 if abs(dy) >= abs(dx) else math.pi / 2
             shape = spec.upright_footprint(x, y, yaw)
             if _spawn_ok(shape, (x, y), placed, params, 0.0, table, area):
                 out[i] = (x, y, yaw)
                 placed.append((shape, (x, y)))
+                discs.append((x, y, inner))
                 break
         else:
             raise SimulationError(f"cannot lay out {len(specs)} blocks on the table")
