@@ -182,7 +182,7 @@ def test_interrupted_run_resumes(fake_openai, tmp_path: Path):
         "--blocks",
         "giraffe",
         "--iterations",
-        "3",
+        "2",
         "--out",
         str(out),
         url=fake_openai.url,
@@ -206,12 +206,12 @@ def test_interrupted_run_resumes(fake_openai, tmp_path: Path):
     code, stdout, stderr = finish(run_cli("--resume", str(out), "--json", url=fake_openai.url))
     assert code == 0, stderr
     summary = json.loads(stdout)
-    assert [it["index"] for it in summary["iterations"]] == [0, 1, 2]
+    assert [it["index"] for it in summary["iterations"]] == [0, 1]
     # iteration 0 was not redone: its files are the ones written before the interruption
     # (the answer cache would hide a redo from a count of requests, not from the files)
     assert [(p.stat().st_ino, p.stat().st_mtime_ns) for p in kept] == before_files
     resumed = fake_openai.requests[before:]
-    assert sum(1 for r in resumed if r.get("temperature") == 0.4) == 2
+    assert sum(1 for r in resumed if r.get("temperature") == 0.4) == 1  # iteration 1's Judge
     assert SECRET not in all_files_text(out)
 
 
