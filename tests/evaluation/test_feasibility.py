@@ -21,7 +21,8 @@ def test_giraffe_plan_gives_one_row_and_the_mean_row_in_percent():
     [row] = table["rows"]
     assert set(row) == {"name", "source", "blockset", "trials", "blocks_correct_pct", "success_pct"}
     assert row["trials"] == 2 and row["blockset"] == "giraffe"
-    assert 0 <= row["blocks_correct_pct"] <= 100 and row["success_pct"] in (0, 50, 100)
+    # exact perception: the robot builds the example giraffe in both trials
+    assert (row["blocks_correct_pct"], row["success_pct"]) == (100.0, 100.0)
     assert table["mean"] == {
         "blocks_correct_pct": row["blocks_correct_pct"],
         "success_pct": row["success_pct"],
