@@ -13,7 +13,6 @@ and go, as Ray tasks of a fraction of a CPU each.
 from __future__ import annotations
 
 import dataclasses
-import itertools
 import logging
 import math
 import os
@@ -26,7 +25,6 @@ from typing import Any, Protocol
 from idfra.errors import ConfigError
 from idfra.experiment.limiter import ActorSlots, FileSlots, RequestLimiter, SlotCounter
 from idfra.experiment.tasks import Task, TaskOutcome, TaskSettings, execute_task
-from idfra.experiment.turns import CpuTurn, SlotLine, TurnTakingSlots
 
 RAY_BIND_ADDRESS = "127.0.0.1"  # a local Ray listens on loopback only
 # Ray's single-machine switch: with it off, Ray takes the loopback address as the node's and
@@ -317,19 +315,10 @@ def _single_machine_ray() -> None:
 
 class TaskRunner:
     """A Ray actor of one CPU that runs the tasks it is given in threads, each as `_ray_task`
-    would (an LLM task mostly waits for answers; the limiter bounds its requests). The tasks
-    take turns at the CPU (`CpuTurn`): one computes while the others' requests are in flight;
-    their requests wait for slots oldest task first (`SlotLine`)."""
-
-    def __init__(self) -> None:
-        self.turn = CpuTurn()
-        self.line = SlotLine()
-        self._arrivals = itertools.count()  # a task's age: the order it was given in
+    would (an LLM task mostly waits for answers; the limiter bounds its requests)."""
 
     def run(self, task: Task, settings: TaskSettings, root: str, limiter: RequestLimiter) -> Any:
-        slots = TurnTakingSlots(limiter, self.turn, self.line, age=next(self._arrivals))
-        with self.turn.joined():
-            return _ray_task(task, settings, root, slots)
+        return _ray_task(task, settings, root, limiter)
 
 
 def _ray_task(
