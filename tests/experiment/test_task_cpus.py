@@ -1,10 +1,10 @@
-"""The CPU share one experiment task asks Ray for."""
+"""The CPU share one experiment task asks Ray for, and the tasks a TaskRunner runs at once."""
 
 from __future__ import annotations
 
 import pytest
 
-from idfra.experiment.backends import task_cpus
+from idfra.experiment.backends import runner_threads, task_cpus
 
 
 @pytest.mark.parametrize(
@@ -22,3 +22,20 @@ def test_an_llm_task_takes_a_share_small_enough_for_every_request_slot(
     agent: str, cpus: float, max_requests: int, share: float
 ):
     assert task_cpus(agent, cpus, max_requests) == share
+
+
+@pytest.mark.parametrize(
+    ("runners", "max_requests", "threads"),
+    [
+        (2, 2, 3),  # three tasks per request slot: 6 at once for 2 slots
+        (2, 8, 12),
+        (2, 16, 24),
+        (2, 3, 5),  # 9 tasks for 3 slots, rounded up per runner
+        (4, 2, 3),  # more runners than slots: three tasks per runner
+        (1, 1, 3),
+    ],
+)
+def test_a_task_runner_runs_three_tasks_per_request_slot_at_once(
+    runners: int, max_requests: int, threads: int
+):
+    assert runner_threads(runners, max_requests) == threads

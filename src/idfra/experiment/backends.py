@@ -42,8 +42,9 @@ NO_PRESTART = {"prestart_worker_first_driver": False, "enable_worker_prestart": 
 # tasks go to the others, or to Ray tasks once none is left)
 RUNNER_REPLACEMENTS = 3
 # TaskRunner tasks in flight per request slot: a task computes between its answers (checks,
-# simulation, renders), and meanwhile another's request keeps the slot busy
-LLM_TASKS_PER_SLOT = 2
+# simulation, renders: about a third of its time), and meanwhile another's request keeps the
+# slot busy; with two, both often compute at once and the slot idles
+LLM_TASKS_PER_SLOT = 3
 
 
 @dataclass(frozen=True)
@@ -158,7 +159,7 @@ class RayBackend:
         self._threads = 1
         if self._owns_cluster and settings.agent == "llm":
             count = max(1, int(cpus))
-            self._threads = math.ceil(LLM_TASKS_PER_SLOT * max(max_requests, count) / count)
+            self._threads = runner_threads(count, max_requests)
             self._runner_class: Any = ray.remote(TaskRunner).options(
                 num_cpus=OFFLINE_TASK_CPUS,
                 max_concurrency=self._threads,
@@ -293,6 +294,12 @@ def task_cpus(agent: str, cpus: float, max_requests: int) -> float:
         return OFFLINE_TASK_CPUS
     share = math.floor(RAY_RESOURCE_UNITS * cpus / max(max_requests, cpus)) / RAY_RESOURCE_UNITS
     return min(OFFLINE_TASK_CPUS, max(share, 1 / RAY_RESOURCE_UNITS))
+
+
+def runner_threads(runners: int, max_requests: int) -> int:
+    """The tasks each of ``runners`` TaskRunners runs at once: `LLM_TASKS_PER_SLOT` per request
+    slot (or per runner, if there are more runners than slots), shared out."""
+    return math.ceil(LLM_TASKS_PER_SLOT * max(max_requests, runners) / runners)
 
 
 def _on_this_machine(address: str) -> bool:
