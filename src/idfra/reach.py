@@ -12,6 +12,7 @@ can; the search is bounded by ``REACH_ORDER_MAX_SOLVES`` equilibrium solves.
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 from shapely.geometry import Point, Polygon
@@ -77,21 +78,30 @@ def obstructions(plan: AssemblyPlan) -> dict[int, set[int]]:
     """For each block, every other block that would be in its way if placed before it."""
     prints, bottoms, tops = _bounds(plan)
     columns = [_columns(plan, i, prints, tops) for i in range(len(plan.blocks))]
+    boxes = [p.bounds for p in prints]
     out: dict[int, set[int]] = {i: set() for i in range(len(plan.blocks))}
     for i, cols in enumerate(columns):
+        col_boxes = [col.area.bounds for col in cols]
         for j in range(len(plan.blocks)):
             if j == i:
                 continue
-            for col in cols:
+            for col, col_box in zip(cols, col_boxes, strict=True):
                 # j reaches into the column (above its bottom) over a real area
                 if tops[j] <= col.bottom_mm + CONTACT_TOL_MM:
                     continue
                 if col.whole and bottoms[j] < col.bottom_mm:
                     continue
+                if _apart(col_box, boxes[j]):
+                    continue  # no common area
                 if col.area.intersection(prints[j]).area > MIN_CONTACT_AREA_MM2:
                     out[i].add(j)
                     break
     return out
+
+
+def _apart(a: tuple[float, ...], b: tuple[float, ...]) -> bool:
+    """Bounding boxes (min x, min y, max x, max y) with no area in common."""
+    return a[2] <= b[0] or b[2] <= a[0] or a[3] <= b[1] or b[3] <= a[1]
 
 
 def _stands(plan: AssemblyPlan, members: frozenset[int]) -> bool:
@@ -104,12 +114,19 @@ def suggest_order(
     blockers: dict[int, set[int]],
     *,
     max_solves: int = REACH_ORDER_MAX_SOLVES,
+    known: Mapping[frozenset[int], bool] | None = None,
 ) -> list[int] | None:
     """An order of every block, each reachable and every prefix in equilibrium, or None.
 
     Depth first, the planned order preferred at every step; a set of placed blocks is solved
     once (equilibrium does not depend on the order within it); at most ``max_solves`` solves.
+
+    Args:
+        known: sets of blocks whose equilibrium the caller already has (the plan's prefixes):
+            taken instead of solved, each counted against ``max_solves`` as a solve, so the
+            search and its answer are those without them.
     """
+    given = known or {}
     n = len(plan.blocks)
     # a block must come before every block that would stand in its way
     before: dict[int, set[int]] = {k: set() for k in range(n)}
@@ -124,7 +141,8 @@ def suggest_order(
             if budget[0] <= 0:
                 return None
             budget[0] -= 1
-            memo[members] = _stands(plan, members)
+            found = given.get(members)
+            memo[members] = _stands(plan, members) if found is None else found
         return memo[members]
 
     def extend(order: list[int], placed: frozenset[int]) -> list[int] | None:
@@ -149,9 +167,19 @@ def suggest_order(
     return extend([], frozenset())
 
 
-def reachability(plan: AssemblyPlan, *, suggest: bool = True) -> Reachability:
+def reachability(
+    plan: AssemblyPlan,
+    *,
+    suggest: bool = True,
+    prefix_standing: Sequence[bool] | None = None,
+) -> Reachability:
     """The blocks that cannot be placed straight down in plan order (z resolved), and an order
-    of the same blocks that is reachable and stands at every step, when ``suggest``."""
+    of the same blocks that is reachable and stands at every step, when ``suggest``.
+
+    Args:
+        prefix_standing: per prefix of the build order (entry k: blocks 0..k), in
+            equilibrium or not, when the caller solved them: the search takes these.
+    """
     blockers = obstructions(plan)
     result = Reachability()
     for i, ways in blockers.items():
@@ -160,7 +188,8 @@ def reachability(plan: AssemblyPlan, *, suggest: bool = True) -> Reachability:
             result.blocked_by[i] = earlier
     if result.blocked_by and suggest:
         result.searched = True
-        result.suggested_order = suggest_order(plan, blockers)
+        known = {frozenset(range(k + 1)): stands for k, stands in enumerate(prefix_standing or [])}
+        result.suggested_order = suggest_order(plan, blockers, known=known)
     return result
 
 

@@ -9,16 +9,20 @@ block, and they lie inside every friction cone). The proof is only sufficient: a
 cannot prove (a bridge, a side contact, a block past its edge) goes to the LP.
 
 ``margin`` is how far inside its hull the least-inside centre of mass lies (mm): how far
-the structure is from tipping at its weakest joint.
+the structure is from tipping at its weakest joint. The closed form is also necessary: with
+one bottom contact per block, that contact's normal forces alone carry the weight of what it
+holds, and their centre of pressure lies in its hull; friction in the contact's plane adds
+no moment about a horizontal axis. So a stack whose carried centre of mass lies outside its
+support's hull (by ``STACK_TIP_MM``) cannot stand: it *tips* without an LP.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from idfra.config import PHYSICS, STACK_PROOF_TOL_MM, PhysicsParams
+from idfra.config import PHYSICS, STACK_PROOF_TOL_MM, STACK_TIP_MM, PhysicsParams
 from idfra.plan import AssemblyPlan
 from idfra.statics import (
     GROUND_BODY,
@@ -27,14 +31,18 @@ from idfra.statics import (
     RigidBlock,
     contact_prefix_equilibria,
     plan_contacts,
+    solve_equilibrium,
 )
 
 
 @dataclass(frozen=True)
 class StackProof:
-    """Per prefix (entry k: blocks 0..k), the proven margin (mm), or None where no proof."""
+    """Per prefix (entry k: blocks 0..k), the proven margin (mm), or None where no proof;
+    and whether the prefix is a stack shown to tip (a carried centre of mass outside its
+    support by more than ``STACK_TIP_MM``)."""
 
     margins_mm: list[float | None]
+    tips: list[bool] = field(default_factory=list)
 
     @property
     def all_proven(self) -> bool:
@@ -80,9 +88,9 @@ def _convex_hull(points: np.ndarray) -> np.ndarray:
     return np.array(half(ordered) + half(ordered[::-1]), dtype=float)
 
 
-def _hull_margin_mm(contact: Contact, com_xy: np.ndarray) -> float:
-    """Signed distance (mm) of a point inside the contact's hull (negative: outside)."""
-    hull = _convex_hull(contact.points_m[:, :2])
+def _hull_margin_mm(hull: np.ndarray, com_xy: np.ndarray) -> float:
+    """Signed distance (mm) of a point inside a contact's hull (``_convex_hull`` of its
+    points; negative: outside)."""
     point = np.asarray(com_xy[:2], dtype=float)
     if len(hull) < 3:  # a degenerate contact (a point or a line) holds nothing
         if len(hull) == 0:
@@ -110,9 +118,18 @@ def _segments_distance(start: np.ndarray, end: np.ndarray, point: np.ndarray) ->
 
 
 def _prefix_margin(
-    blocks: list[RigidBlock], supports: list[Contact | None], k: int
+    blocks: list[RigidBlock],
+    supports: list[Contact | None],
+    hulls: dict[int, np.ndarray],
+    k: int,
 ) -> float | None:
-    """The margin of blocks 0..k-1, or None if they are not a proven tree."""
+    """The least margin of blocks 0..k-1 (negative: a carried centre of mass lies outside
+    its support), or None if they are not a tree of single supports.
+
+    Args:
+        supports: the one bottom contact of each of the k blocks (None: unsupported).
+        hulls: the convex hull of each contact's points, by ``id`` of the contact.
+    """
     parent = []
     for i in range(k):
         support = supports[i]
@@ -134,11 +151,11 @@ def _prefix_margin(
     for i in sorted(range(k), key=lambda i: -depth[i]):  # children before their supports
         support = supports[i]
         assert support is not None
-        margin = min(margin, _hull_margin_mm(support, moment[i] / mass[i]))
+        margin = min(margin, _hull_margin_mm(hulls[id(support)], moment[i] / mass[i]))
         if parent[i] != GROUND_BODY:
             mass[parent[i]] += mass[i]
             moment[parent[i]] += moment[i]
-    return margin if margin > STACK_PROOF_TOL_MM else None
+    return margin
 
 
 def prove_stack(plan: AssemblyPlan, params: PhysicsParams = PHYSICS) -> StackProof:
@@ -148,18 +165,56 @@ def prove_stack(plan: AssemblyPlan, params: PhysicsParams = PHYSICS) -> StackPro
 
 
 def _prove(blocks: list[RigidBlock], contacts: list[Contact]) -> StackProof:
-    supports = _supports(contacts, len(blocks))
-    if supports is None:
-        return StackProof([None] * len(blocks))
-    return StackProof([_prefix_margin(blocks, supports, k) for k in range(1, len(blocks) + 1)])
+    """Each prefix on its own contacts (those between its blocks and with the table): a
+    block that a later block also supports is still a stack's block until that one comes."""
+    hulls = {id(c): _convex_hull(c.points_m[:, :2]) for c in contacts}
+    margins: list[float | None] = []
+    tips: list[bool] = []
+    for k in range(1, len(blocks) + 1):
+        supports = _supports([c for c in contacts if max(c.body, c.other) < k], k)
+        margin = None if supports is None else _prefix_margin(blocks, supports, hulls, k)
+        margins.append(margin if margin is not None and margin > STACK_PROOF_TOL_MM else None)
+        tips.append(margin is not None and margin < -STACK_TIP_MM)
+    return StackProof(margins, tips)
+
+
+@dataclass(frozen=True)
+class PlanStatics:
+    """A plan's rigid blocks and contacts, the equilibrium of every prefix, and the proof."""
+
+    blocks: list[RigidBlock]
+    contacts: list[Contact]
+    prefixes: list[EquilibriumResult]  # entry k: blocks 0..k
+    proof: StackProof
+
+    def solve_whole(self, gravity: float = PHYSICS.gravity) -> EquilibriumResult:
+        """The whole plan's equilibrium by the LP (its residuals and unbalanced blocks)."""
+        return solve_equilibrium(self.blocks, self.contacts, gravity=gravity)
+
+
+def plan_statics(
+    plan: AssemblyPlan, params: PhysicsParams = PHYSICS, *, solve_tipping_whole: bool = True
+) -> PlanStatics:
+    """Equilibrium of every prefix: in closed form where the proof holds (it stands, or it
+    tips), by the LP (``statics.contact_prefix_equilibria``) for the others; with the
+    contacts it used.
+
+    Args:
+        solve_tipping_whole: the whole plan goes to the LP even when it is shown to tip, so
+            that its result names the blocks the LP cannot balance; False leaves it to the
+            caller (``PlanStatics.solve_whole``), which may not need them.
+    """
+    blocks, contacts = plan_contacts(plan, params)
+    proof = _prove(blocks, contacts)
+    proven = [m is not None for m in proof.margins_mm]
+    tips = [*proof.tips[:-1], proof.tips[-1] and not solve_tipping_whole] if blocks else []
+    prefixes = contact_prefix_equilibria(blocks, contacts, params.gravity, proven, tips=tips)
+    return PlanStatics(blocks, contacts, prefixes, proof)
 
 
 def prefix_statics(
     plan: AssemblyPlan, params: PhysicsParams = PHYSICS
 ) -> tuple[list[EquilibriumResult], StackProof]:
-    """Equilibrium of every prefix: in closed form where the proof holds, by the LP
-    (``statics.contact_prefix_equilibria``) for the others; and the proof."""
-    blocks, contacts = plan_contacts(plan, params)
-    proof = _prove(blocks, contacts)
-    proven = [m is not None for m in proof.margins_mm]
-    return contact_prefix_equilibria(blocks, contacts, params.gravity, proven), proof
+    """``plan_statics``: the equilibrium of every prefix, and the proof."""
+    found = plan_statics(plan, params)
+    return found.prefixes, found.proof
