@@ -13,7 +13,6 @@ and go, as Ray tasks of a fraction of a CPU each.
 from __future__ import annotations
 
 import dataclasses
-import itertools
 import logging
 import math
 import os
@@ -26,7 +25,6 @@ from typing import Any, Protocol
 from idfra.errors import ConfigError
 from idfra.experiment.limiter import ActorSlots, FileSlots, RequestLimiter, SlotCounter
 from idfra.experiment.tasks import Task, TaskOutcome, TaskSettings, execute_task
-from idfra.experiment.turns import CpuTurn, SlotLine, TurnTakingSlots
 
 RAY_BIND_ADDRESS = "127.0.0.1"  # a local Ray listens on loopback only
 # Ray's single-machine switch: with it off, Ray takes the loopback address as the node's and
@@ -44,8 +42,9 @@ NO_PRESTART = {"prestart_worker_first_driver": False, "enable_worker_prestart": 
 # tasks go to the others, or to Ray tasks once none is left)
 RUNNER_REPLACEMENTS = 3
 # TaskRunner tasks in flight per request slot: a task computes between its answers (checks,
-# simulation, renders), and meanwhile another's request keeps the slot busy
-LLM_TASKS_PER_SLOT = 2
+# simulation, renders: about a third of its time), and meanwhile another's request keeps the
+# slot busy; with two, both often compute at once and the slot idles
+LLM_TASKS_PER_SLOT = 3
 
 
 @dataclass(frozen=True)
@@ -160,7 +159,7 @@ class RayBackend:
         self._threads = 1
         if self._owns_cluster and settings.agent == "llm":
             count = max(1, int(cpus))
-            self._threads = math.ceil(LLM_TASKS_PER_SLOT * max(max_requests, count) / count)
+            self._threads = runner_threads(count, max_requests)
             self._runner_class: Any = ray.remote(TaskRunner).options(
                 num_cpus=OFFLINE_TASK_CPUS,
                 max_concurrency=self._threads,
@@ -297,6 +296,12 @@ def task_cpus(agent: str, cpus: float, max_requests: int) -> float:
     return min(OFFLINE_TASK_CPUS, max(share, 1 / RAY_RESOURCE_UNITS))
 
 
+def runner_threads(runners: int, max_requests: int) -> int:
+    """The tasks each of ``runners`` TaskRunners runs at once: `LLM_TASKS_PER_SLOT` per request
+    slot (or per runner, if there are more runners than slots), shared out."""
+    return math.ceil(LLM_TASKS_PER_SLOT * max(max_requests, runners) / runners)
+
+
 def _on_this_machine(address: str) -> bool:
     """Whether ``--address`` (or RAY_ADDRESS, for "auto") names a cluster on loopback."""
     if address == "auto":
@@ -317,19 +322,10 @@ def _single_machine_ray() -> None:
 
 class TaskRunner:
     """A Ray actor of one CPU that runs the tasks it is given in threads, each as `_ray_task`
-    would (an LLM task mostly waits for answers; the limiter bounds its requests). The tasks
-    take turns at the CPU (`CpuTurn`): one computes while the others' requests are in flight;
-    their requests wait for slots oldest task first (`SlotLine`)."""
-
-    def __init__(self) -> None:
-        self.turn = CpuTurn()
-        self.line = SlotLine()
-        self._arrivals = itertools.count()  # a task's age: the order it was given in
+    would (an LLM task mostly waits for answers; the limiter bounds its requests)."""
 
     def run(self, task: Task, settings: TaskSettings, root: str, limiter: RequestLimiter) -> Any:
-        slots = TurnTakingSlots(limiter, self.turn, self.line, age=next(self._arrivals))
-        with self.turn.joined():
-            return _ray_task(task, settings, root, slots)
+        return _ray_task(task, settings, root, limiter)
 
 
 def _ray_task(
