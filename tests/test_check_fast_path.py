@@ -116,14 +116,17 @@ def test_the_lp_runs_only_on_the_prefixes_the_stack_proof_misses(monkeypatch):
         return least_residual(blocks, wrenches, gravity)
 
     monkeypatch.setattr(statics, "_least_residual", counted)
-    # a cube past its post's edge (prefix 2 unproven), then a cube on the table (still
-    # unproven: prefix 3 holds the falling cube); a proven plan solves no LP at all
+    # a cube 0.5 mm past its post's edge (prefix 2 shown to tip), then a cube on the table
+    # (prefix 3 tips too, but the whole plan goes to the LP, which names the blocks it cannot
+    # balance); a proven plan solves no LP at all
     falling = resolve_heights(
         plan(cuboid(0, 0, 25, (25, 25, 50)), cuboid(13, 0, 62.5, CUBE), cuboid(60, 0, 12.5, CUBE))
     )
     prefixes, proof = prefix_statics(falling)
     assert proof.margins_mm[0] is not None and proof.margins_mm[1:] == [None, None]
-    assert solved == [2, 3]
+    assert proof.tips == [False, True, True]
+    assert solved == [3]
+    assert prefixes[1].unbalanced == [] and prefixes[2].unbalanced == [1]
     assert [p.equilibrium for p in prefixes] == [True, False, False]
     assert [p.equilibrium for p in prefixes] == [p.equilibrium for p in prefix_equilibria(falling)]
     solved.clear()
@@ -176,3 +179,27 @@ def test_a_falling_plan_finds_its_contacts_once_and_its_order_search_reuses_the_
     report = check_plan(falling, PRINTED, stability="both").report
     assert report.equilibrium is False and report.failing_contacts
     assert found == [2]
+
+
+def test_a_stack_that_tips_as_a_whole_is_judged_without_an_equilibrium_lp(monkeypatch):
+    solved: list[int] = []
+    least_residual = statics._least_residual
+
+    def counted(blocks, wrenches, gravity):
+        solved.append(len(blocks))
+        return least_residual(blocks, wrenches, gravity)
+
+    monkeypatch.setattr(statics, "_least_residual", counted)
+    # the top cube 4.5 mm past its post's edge: the proof shows the stack tips, the joint
+    # analysis names what moves, so no equilibrium LP is solved at all
+    tipping = resolve_heights(plan(cuboid(0, 0, 25, (25, 25, 50)), cuboid(17, 0, 62.5, CUBE)))
+    report = check_plan(tipping, PRINTED, stability="both", settle_falls=False).report
+    assert solved == []
+    assert report.equilibrium is False and report.equilibrium_in_order is False
+    assert report.unbalanced_blocks == [1]
+    assert [(j.upper, j.lower) for j in report.failing_contacts] == [(1, 0)]
+    assert [b.balanced for b in report.blocks] == [True, False]
+    # the statics of the plan alone still put the whole plan to the LP
+    prefixes, proof = prefix_statics(tipping)
+    assert proof.tips == [False, True] and solved == [2]
+    assert prefixes[1].unbalanced == [1]

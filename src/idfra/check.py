@@ -18,7 +18,7 @@ from pydantic import BaseModel, Field
 from idfra.blocks import BlockSet
 from idfra.config import CHECK_TOL_MM, CHECK_TOL_RAD, PROVEN_MARGIN_MM, PROVEN_SETTLE_SECONDS
 from idfra.geometry import analyse, resolve_heights
-from idfra.inventory import Allocation, allocate
+from idfra.inventory import Allocation, allocate, rotations_deg
 from idfra.physics import (
     MAX_PREFIX_CHECK_BLOCKS,
     StabilityResult,
@@ -172,14 +172,17 @@ def check_plan(
     robust = Robustness()
     if physics and resolved.blocks and mode.solves_statics:
         statics: tuple[list[RigidBlock], list[Contact]] | None = None
+        found = None
         if len(resolved.blocks) <= MAX_PREFIX_CHECK_BLOCKS:
-            found = plan_statics(resolved)
+            found = plan_statics(resolved, solve_tipping_whole=False)
             prefixes, proof, whole = found.prefixes, found.proof, found.prefixes[-1]
             statics = (found.blocks, found.contacts)
             standing = [p.equilibrium for p in prefixes]
         else:  # as the simulation: very large plans are judged whole only
             whole = check_equilibrium(resolved)
         robust = assess(resolved, standing, whole.equilibrium, margins=margins, statics=statics)
+        if found is not None and found.proof.tips[-1] and not robust.moving:
+            whole = found.solve_whole()  # no joint opens: the LP names what it cannot hold
     # the order search takes the prefixes statics solved
     reach = reachability(resolved, suggest=physics, prefix_standing=standing)
     for i in reach.unreachable:
@@ -191,14 +194,17 @@ def check_plan(
     # the blocks that move where the lowest joints open; the LP's residual if none opens
     unbalanced = robust.moving or (list(whole.unbalanced) if whole else [])
     blocks = []
-    for block, alloc, geo in zip(resolved.blocks, allocation.blocks, geometry, strict=True):
+    rotations = rotations_deg(allocation.blocks)
+    for block, alloc, geo, rotation in zip(
+        resolved.blocks, allocation.blocks, geometry, rotations, strict=True
+    ):
         drift = result.drifts[alloc.index] if result else None
         blocks.append(
             BlockCheck(
                 index=alloc.index,
                 name=block.name,
                 instance=None if alloc.missing else alloc.instance,
-                rotation_deg=alloc.rotation_deg,
+                rotation_deg=rotation,
                 supports=geo.supports,
                 errors=geo.errors,
                 warnings=geo.warnings,

@@ -2,17 +2,22 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
 from idfra.blocks import Shape
-from idfra.config import SPAWN
+from idfra.bullet import pybullet
+from idfra.config import SPAWN, TABLE_CENTER_M
 from idfra.sim.world import (
     BlockSpec,
     World,
     _fallback_layout,
+    _spawn_ok,
     _table_polygon,
     build_area,
+    fallback_spots,
     sample_spawn_layout,
 )
 
@@ -61,6 +66,32 @@ def test_fallback_layout_is_valid_when_sampling_gives_up():
     _assert_valid(GIRAFFE + JUNGLE[:1], layout)
 
 
+def test_fallback_layout_puts_each_block_at_the_first_spot_of_the_scan_that_is_free():
+    """The scan skips spots it knows to be refused without a footprint; the layout must be the
+    one the full test alone gives: every earlier spot refused, given the blocks before it."""
+    specs = [
+        *JUNGLE,
+        *GIRAFFE[:8],
+        BlockSpec(Shape.CYLINDER, (0.06, 0.06, 0.03)),
+        BlockSpec(Shape.CUBOID, (0.1, 0.02, 0.02)),
+    ]
+    layout = _fallback_layout(specs, SPAWN)
+    table, area = _table_polygon(SPAWN), build_area()
+    cx, cy = TABLE_CENTER_M
+    spots = fallback_spots(SPAWN)
+    order = sorted(range(len(specs)), key=lambda i: -specs[i].volume_m3)
+    placed = []
+    for i in order:
+        x, y, yaw = layout[i]
+        taken = next(k for k, (dx, dy) in enumerate(spots) if (cx + dx, cy + dy) == (x, y))
+        for dx, dy in spots[:taken]:
+            turn = 0.0 if abs(dy) >= abs(dx) else math.pi / 2
+            shape = specs[i].upright_footprint(cx + dx, cy + dy, turn)
+            assert not _spawn_ok(shape, (cx + dx, cy + dy), placed, SPAWN, 0.0, table, area)
+        placed.append((specs[i].upright_footprint(x, y, yaw), (x, y)))
+    _assert_valid(specs, layout)
+
+
 def test_spawned_blocks_rest_on_the_table_at_half_height():
     with World() as world:
         bodies, _ = world.spawn_upright(JUNGLE, np.random.default_rng(0))
@@ -98,3 +129,28 @@ def test_posts_under_a_slab_do_not_creep_while_kept_awake():
             cos = (np.trace(pose[:3, :3].T @ now[:3, :3]) - 1) / 2
             assert np.arccos(np.clip(cos, -1, 1)) < 0.01
             assert np.linalg.norm(now[:3, 3] - pose[:3, 3]) < 5e-4
+
+
+CUBE = BlockSpec(Shape.CUBOID, (0.025, 0.025, 0.025))
+
+
+def _speed(world: World, body: int) -> float:
+    linear, angular = pybullet.getBaseVelocity(body, physicsClientId=world.cid)
+    return float(np.abs([*linear, *angular]).max())
+
+
+def test_a_settle_that_ends_at_rest_puts_the_blocks_to_sleep_until_something_touches_them():
+    with World() as world:
+        spot = (0.2, -0.3)
+        below = world.add_block(CUBE, (*spot, 0.0125), np.eye(3))
+        world.settle(max_seconds=0.1)  # too short to be found at rest: it stays awake
+        world.step(1)
+        assert _speed(world, below) > 0.0
+        assert world.settle() < 0.3  # at rest after the minimum time
+        world.step(2)  # Bullet sorts its islands at the end of a step
+        assert _speed(world, below) == 0.0  # asleep: the solver no longer moves it
+        above = world.add_block(CUBE, (*spot, 0.0375 + 0.002), np.eye(3))
+        world.step(24)  # the block above lands on it and wakes it
+        assert _speed(world, below) > 0.0
+        world.settle()
+        assert world.pose(above)[2, 3] == pytest.approx(0.0375, abs=1e-4)
