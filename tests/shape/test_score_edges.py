@@ -12,7 +12,7 @@ from idfra.errors import InputError
 from idfra.plan import AssemblyPlan
 from idfra.shape import block_noun, fits, parse_spec, score_shape, suggestions
 from idfra.shape.poses import poses_from_build
-from tests.shape.test_score_values import SPEC, block_type, legs, seat
+from tests.shape.test_score_values import SPEC, block_type, box, legs, seat
 
 
 @pytest.mark.parametrize(
@@ -97,3 +97,26 @@ def test_a_range_of_one_value_is_a_range():
     }
     [proportion] = parse_spec("x", raw).proportions
     assert proportion.range == (1.5, 1.5)
+
+
+LEGS_ONLY = parse_spec(
+    "x",
+    {
+        "parts": [{"name": "legs", "words": ["leg"], "count": [3, 4]}],
+        "proportions": [{"of": "legs.height", "per": "legs.length", "range": [1, 2]}],
+    },
+)
+
+
+def test_part_and_proportion_scores_are_rounded_to_three_places():
+    # one leg of three: 1/3; its height is 2.5 times its length: 1 - log2(2.5 / 2)
+    result = score_shape(LEGS_ONLY, [box("leg", (0, 0, 12.5), (10, 10, 25))])
+    [part] = result.parts
+    [proportion] = result.proportions
+    assert (part.score, proportion.value, proportion.score) == (0.333, 2.5, 0.678)
+
+
+def test_a_proportion_of_nothing_tall_scores_0():
+    result = score_shape(LEGS_ONLY, [box("leg", (0, 0, 0), (10, 10, 0))])
+    [proportion] = result.proportions
+    assert (proportion.value, proportion.score) == (0.0, 0.0)
