@@ -5,6 +5,7 @@ last block, and a lesson's JSON."""
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -72,21 +73,31 @@ def test_an_event_on_the_step_after_the_last_block_is_no_lesson():
 def test_a_lessons_json_has_each_field_once_with_its_evidence_as_a_list(tmp_path: Path):
     events = [{"type": "knock", "block": 1}]
     with LessonStore(tmp_path / "l.sqlite") as store:
+        assert store.record([]) == 0  # nothing seen: nothing counted
         store.record(observe(column_on_slab(), GIRAFFE, run="r", iteration=4, events=events))
+        time.sleep(0.01)
+        store.record(observe(column_on_slab(), GIRAFFE, run="r", iteration=5, events=events))
+        [bare] = store.lessons()
         [lesson] = store.lessons(evidence=True)
+    assert bare.evidence == () and len(lesson.evidence) == 2
     data = lesson.to_json()
     assert sorted(data) == sorted(
         ["id", "key", "kind", "text", "placement", "block_types", "count", "first_seen",
          "last_seen", "blocksets", "evidence"]
     )  # fmt: skip
+    neck = "25x25x50|yaw 0|on 70x90x20|margin 15"
+    assert (data["key"], data["kind"], data["placement"], data["count"]) == (
+        f"event knock|{neck}",
+        "event",
+        neck,
+        2,
+    )
+    assert data["text"].endswith("caused 'knock' during placement")
+    assert data["first_seen"] < data["last_seen"]
     assert data["blocksets"] == ["giraffe"] and isinstance(data["block_types"], list)
-    [proof] = data["evidence"]
     assert isinstance(data["evidence"], list)
-    assert {k: v for k, v in proof.items() if k != "seen"} == {
-        "blockset": "giraffe",
-        "run": "r",
-        "iteration": 4,
-        "block": 1,
-        "block_name": "neck",
-        "event": "knock",
-    }
+    assert [{k: v for k, v in proof.items() if k != "seen"} for proof in data["evidence"]] == [
+        {"blockset": "giraffe", "run": "r", "iteration": i, "block": 1, "block_name": "neck",
+         "event": "knock"}
+        for i in (4, 5)
+    ]  # fmt: skip

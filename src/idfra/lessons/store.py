@@ -119,10 +119,7 @@ class LessonStore:
 
     # --- opening --------------------------------------------------------------------------
     def _connect(self) -> sqlite3.Connection:
-        try:
-            make_dirs(self.path.parent)
-        except OSError as exc:
-            raise InputError(f"{self.path}: cannot create the lessons folder ({exc})") from None
+        make_dirs(self.path.parent)  # an InputError naming the folder that cannot be made
         conn = sqlite3.connect(self.path, timeout=BUSY_TIMEOUT_S, isolation_level=None)
         try:
             conn.execute("PRAGMA journal_mode=WAL")
