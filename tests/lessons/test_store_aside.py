@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 
+from idfra.errors import InputError
 from idfra.lessons import LessonStore
 
 GARBAGE = b"\x00garbage, not SQLite" * 64
@@ -65,3 +66,27 @@ def test_the_warning_goes_to_stderr_by_default(
     assert out == ""
     assert err.startswith(f"warning: {path} is not a readable lessons database (")
     assert err.endswith(" and started an empty one\n") and err.count("\n") == 1
+
+
+def test_a_folder_where_the_file_should_be_is_bad_input_not_set_aside(tmp_path: Path) -> None:
+    path = tmp_path / "l.sqlite"
+    path.mkdir()
+    with pytest.raises(InputError) as caught:
+        LessonStore(path, warn=lambda message: None)
+    assert str(caught.value) == (
+        f"{path}: cannot open the lessons database (unable to open database file)"
+    )
+    assert path.is_dir() and list(tmp_path.iterdir()) == [path]
+
+
+def test_a_database_of_other_tables_is_set_aside_with_a_warning(tmp_path: Path) -> None:
+    path = tmp_path / "l.sqlite"
+    other = sqlite3.connect(path)
+    other.execute("CREATE TABLE evidence (something TEXT)")  # no lesson_id to index
+    other.commit()
+    other.close()
+    warnings: list[str] = []
+    with LessonStore(path, warn=warnings.append) as store:
+        assert store.lessons() == []
+    [warning] = warnings
+    assert "(no such column: lesson_id)" in warning and "moved it to l.sqlite.corrupt-" in warning
