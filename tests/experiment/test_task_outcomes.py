@@ -148,7 +148,7 @@ def test_the_peak_memory_is_this_processs_in_mebibytes_to_a_tenth():
     peak = peak_rss_mb()
     after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     assert round(before / 1024.0, 1) <= peak <= round(after / 1024.0, 1)
-    assert peak == round(peak, 1) and peak > 10.0
+    assert type(peak) is float and peak == round(peak, 1) and peak > 10.0
 
 
 def test_a_complete_task_is_left_alone_and_reports_its_recorded_cost(tmp_path: Path):
