@@ -120,3 +120,20 @@ def test_a_proportion_of_nothing_tall_scores_0():
     result = score_shape(LEGS_ONLY, [box("leg", (0, 0, 0), (10, 10, 0))])
     [proportion] = result.proportions
     assert (proportion.value, proportion.score) == (0.0, 0.0)
+
+
+def test_a_proportion_out_of_range_is_advised_after_one_in_range():
+    spec = parse_spec(
+        "x",
+        {
+            "parts": [{"name": "legs", "words": ["leg"]}],
+            "proportions": [
+                {"of": "legs.height", "per": "legs.length", "range": [2, 3]},
+                {"of": "legs.height", "per": "legs.length", "range": [1, 2]},
+            ],
+        },
+    )
+    result = score_shape(spec, [box("leg", (0, 0, 12.5), (10, 10, 25))])
+    assert suggestions(result, spec, "stool") == [
+        "the legs height is 2.5x the legs length; a stool's is 1-2x"
+    ]
