@@ -87,7 +87,6 @@ def test_serve_says_where_it_listens_and_closes_its_socket_and_database(
     assert (config.log_level, config.access_log, config.lifespan) == ("warning", False, "on")
     assert (config.proxy_headers, config.server_header) == (False, False)
     assert (config.limit_concurrency, config.timeout_graceful_shutdown) == (1000, 3)
-    assert config.interface == "asgi3"
     reopened = open_existing(db)  # the pairs were registered, the file is free again
     try:
         assert len(reopened.pair_methods()) == 6

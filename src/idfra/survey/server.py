@@ -120,7 +120,6 @@ def _server(
         log_level="warning",
         access_log=False,
         lifespan="on",
-        interface="asgi3",  # said, not guessed from how the outermost middleware is defined
         proxy_headers=False,  # X-Forwarded-For is read by the app, and only when told to
         server_header=False,
         limit_concurrency=SURVEY_MAX_CONNECTIONS,
