@@ -97,9 +97,15 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
             "tests/survey/test_limits.py",
         ],
     ),
+    # headers.py only against the tests that drive its middleware directly: uvicorn probes
+    # the outermost app by calling it with no arguments, which a mutated (wrapped) __call__
+    # takes, so a server whose SecurityHeaders is mutated does not start
+    "survey/headers": (["src/idfra/survey/headers.py"], ["tests/survey/test_asgi_parts.py"]),
     "survey/http": (
-        [f"src/idfra/survey/{name}.py" for name in ("body", "bodycap", "headers", "limits")],
+        [f"src/idfra/survey/{name}.py" for name in ("body", "bodycap", "limits")],
         [
+            "tests/survey/test_body.py",
+            "tests/survey/test_asgi_parts.py",
             "tests/survey/test_body_cap.py",
             "tests/survey/test_headers.py",
             "tests/survey/test_hostile_input.py",
