@@ -5,6 +5,7 @@ last block, and a lesson's JSON."""
 
 from __future__ import annotations
 
+import sqlite3
 import time
 from pathlib import Path
 from types import SimpleNamespace
@@ -101,3 +102,17 @@ def test_a_lessons_json_has_each_field_once_with_its_evidence_as_a_list(tmp_path
          "event": "knock"}
         for i in (4, 5)
     ]  # fmt: skip
+
+
+def test_a_record_the_database_refuses_is_warned_about_and_counts_nothing(tmp_path: Path):
+    path = tmp_path / "l.sqlite"
+    warnings: list[str] = []
+    events = [{"type": "knock", "block": 1}]
+    with LessonStore(path, warn=warnings.append) as store:
+        other = sqlite3.connect(path, isolation_level=None)
+        other.execute("DROP TABLE evidence")
+        other.execute("DROP TABLE lessons")
+        other.close()
+        seen = observe(column_on_slab(), GIRAFFE, run="r", iteration=0, events=events)
+        assert store.record(seen) == 0
+    assert warnings == [f"{path}: lessons not saved (no such table: lessons)"]
