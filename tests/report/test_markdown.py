@@ -64,3 +64,14 @@ def test_a_table_of_only_rules_is_bad_input_naming_the_source_and_line():
         parse_markdown("# T\n\n|---|---|\n| :-: | --- |\n", source="table1.md")
     with pytest.raises(InputError, match=r"^markdown: line 1: "):
         parse_markdown("|---|\n")
+
+
+def test_cells_next_to_the_pipes_and_rules_with_spaces():
+    (block,) = parse_markdown("|X|Y|\n| : - : |---|\n|Xa|bX|\n| X | - |\n")
+    assert block.table is not None
+    assert block.table.header == ["X", "Y"]
+    assert block.table.rows == [["Xa", "bX"], ["X", "-"]]
+
+
+def test_a_heading_keeps_a_capital_x_after_its_hashes():
+    assert [b.text for b in parse_markdown("#Xenon\n### X marks\n")] == ["Xenon", "X marks"]
