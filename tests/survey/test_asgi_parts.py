@@ -147,15 +147,18 @@ def test_a_client_that_left_is_answered_nothing():
 def test_other_scopes_pass_both_middlewares_untouched():
     async def app(scope, receive, send, received) -> None:
         received.append(scope)
+        received.append(await receive())
         await send({"type": "lifespan.startup.complete"})
 
     for middleware in (capped, lambda app: SecurityHeaders(app, csp="x")):
         scope = {"type": "lifespan", "headers": [(b"content-length", b"999")]}
         sent, received = drive(middleware, scope, [], app)
-        assert received == [scope] and sent == [{"type": "lifespan.startup.complete"}]
+        assert received == [scope, {"type": "http.disconnect"}]
+        assert sent == [{"type": "lifespan.startup.complete"}]
 
 
 async def answer(scope, receive, send, received) -> None:
+    received.append((scope["path"], await receive()))
     await send({"type": "http.response.start", "status": 200, "headers": [(b"x-app", b"1")]})
     await send({"type": "http.response.body", "body": b"ok"})
 
@@ -166,7 +169,10 @@ async def answer(scope, receive, send, received) -> None:
 )
 def test_every_answer_gets_the_headers_and_only_the_api_is_not_stored(path: str, cached: bool):
     scope = {"type": "http", "path": path, "headers": []}
-    sent, _ = drive(lambda app: SecurityHeaders(app, csp="default-src 'none'"), scope, [], answer)
+    body = [{"type": "http.request", "body": b"{}"}]
+    sent, received = drive(lambda app: SecurityHeaders(app, csp="default-src 'none'"), scope, body,
+                           answer)  # fmt: skip
+    assert received == [(path, body[0])]
     headers = dict(sent[0]["headers"])
     assert headers == {
         b"x-app": b"1",
@@ -185,11 +191,16 @@ def sha(text: str) -> str:
 
 
 def test_the_policy_names_each_inline_script_and_style_by_hash():
-    page = "<style>p{}</style><script>a()\n</script><div></div><script>b()</script>"
-    assert inline_hashes(page) == {"script": [sha("a()\n"), sha("b()")], "style": [sha("p{}")]}
+    page = (
+        "<style>p{}</style><script>a()\n</script><div></div><script>b()</script><style>q{}</style>"
+    )
+    assert inline_hashes(page) == {
+        "script": [sha("a()\n"), sha("b()")],
+        "style": [sha("p{}"), sha("q{}")],
+    }
     assert content_security_policy(page) == (
         f"default-src 'none'; script-src {sha('a()' + chr(10))} {sha('b()')}; "
-        f"style-src {sha('p{}')}; img-src 'self' data:; connect-src 'self'; "
+        f"style-src {sha('p{}')} {sha('q{}')}; img-src 'self' data:; connect-src 'self'; "
         "base-uri 'none'; form-action 'none'; frame-ancestors 'none'"
     )
     assert content_security_policy("<p>nothing inline</p>") == (

@@ -245,3 +245,18 @@ def test_the_app_served_takes_the_given_token_and_settings(
         "served anyway (--allow-identical)"
     )
     assert said[2].startswith("survey of 6 pairs at")  # the identical pair is served
+
+
+def test_a_background_server_names_its_address_and_says_when_it_did_not_start(
+    pairs_file: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+):
+    from idfra.survey import SurveyServer
+
+    with SurveyServer(pairs_file, tmp_path / "a.sqlite", admin_token=ADMIN_TOKEN) as running:
+        assert running.url == f"http://127.0.0.1:{running.port}" and running.port > 0
+    Served(monkeypatch)  # its loop returns at once: the thread ends, never started
+    server = SurveyServer(pairs_file, tmp_path / "b.sqlite", admin_token=ADMIN_TOKEN)
+    with pytest.raises(RuntimeError) as caught:
+        server.__enter__()
+    assert str(caught.value) == "the survey server did not start"
+    assert server.sock.fileno() == -1  # stopped: socket and database closed
