@@ -73,3 +73,9 @@ def test_a_body_nested_too_deeply_inside_the_object_is_bad_too():
     raw = b'{"participant": "a", "pair": ' + b"[" * 50_000 + b"]" * 50_000 + b"}"
     with pytest.raises(BadBody):
         parse_body(Vote, raw, JSON)
+
+
+def test_the_shortest_pair_id_and_a_token_of_every_allowed_character_are_taken():
+    every = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_"
+    vote = parse_body(Vote, body(participant=every, pair="p"), JSON)
+    assert (vote.participant, vote.pair) == (every, "p")
