@@ -66,15 +66,22 @@ def test_a_row_averages_its_runs_and_the_mean_row_averages_the_targets(tmp_path:
         "success_pct": 66.67, "trials": 3,
     }  # fmt: skip
     write_table2(table, tmp_path)
-    assert (tmp_path / "table2.csv").read_text().splitlines() == [
-        "method,target,blocks_correct_pct,success_pct,trials",
-        "idfra,Zebra,70.0,75.0,8",
-        "idfra,Other,40.0,0.0,3",
-        "bloxnet,Zebra,90.0,50.0,2",
-        "idfra,mean,55.0,37.5,11",
-        "bloxnet,mean,90.0,50.0,2",
-    ]
+    assert (tmp_path / "table2.csv").read_bytes() == (
+        b"method,target,blocks_correct_pct,success_pct,trials\n"
+        b"idfra,Zebra,70.0,75.0,8\n"
+        b"idfra,Other,40.0,0.0,3\n"
+        b"bloxnet,Zebra,90.0,50.0,2\n"
+        b"idfra,mean,55.0,37.5,11\n"
+        b"bloxnet,mean,90.0,50.0,2\n"
+    )
     md = (tmp_path / "table2.md").read_text().splitlines()
+    assert md[:4] == [
+        "# Table II: physical feasibility (robot builds in simulation)",
+        "",
+        "| Method | Assembly Design | % Blocks Correctly Placed | % Assemblies Successful | "
+        "trials |",
+        "|---|---|---|---|---|",
+    ]
     assert md[4:] == [
         "| idfra | Zebra | 70.00 | 75.00 | 8 |",
         "| idfra | Other | 40.00 | 0.00 | 3 |",
@@ -94,3 +101,18 @@ def test_no_completed_design_of_a_feasibility_target_says_so(tmp_path: Path):
     assert (tmp_path / "table2.md").read_text().splitlines()[-1] == (
         "| - | no feasibility target has a completed design | - | - | - |"
     )
+
+
+def test_the_mean_row_is_rounded_to_two_places():
+    table = table_of(
+        [
+            ("idfra", "A", [builds(1, 10.01, 10.01)]),
+            ("idfra", "B", [builds(1, 20.0, 0.0)]),
+            ("idfra", "C", [builds(1, 0.0, 0.0)]),
+        ]
+    )
+    # (10.01 + 20 + 0) / 3 = 10.0033..., (10.01 + 0 + 0) / 3 = 3.3366...
+    assert table.means == [
+        {"method": "idfra", "target": "mean", "blocks_correct_pct": 10.0,
+         "success_pct": 3.34, "trials": 3},
+    ]  # fmt: skip
