@@ -76,7 +76,7 @@ def test_every_module_imports_alone_in_a_fresh_interpreter() -> None:
 
 def test_the_libraries_loaded_first_are_the_packages_own_module_level_imports() -> None:
     modules = {name.partition(":")[0] for name in import_alone.third_party_imports(package_root())}
-    assert {"numpy", "pydantic", "typer", "scipy.optimize", "pybullet", "openai"} <= modules
+    assert {"numpy", "pydantic", "typer", "scipy.sparse", "pybullet", "openai"} <= modules
     assert not [name for name in modules if name.split(".")[0] in ("idfra", "__future__")]
     assert "ray" not in modules and "matplotlib" not in modules  # inside functions only
 
