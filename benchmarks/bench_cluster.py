@@ -20,8 +20,9 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
-from benchmarks.experiment_setup import driver_env, write_small_set  # noqa: E402
+from benchmarks.experiment_setup import driver_env  # noqa: E402
 from tests.ray_cluster import RayCluster  # noqa: E402
+from tests.small_set import small_set_file  # noqa: E402
 
 SPEC = """name = "cluster-bench"
 targets = [{{target = "tower", blocks = {blocks}}}, {{target = "table", blocks = {blocks}}}]
@@ -47,7 +48,7 @@ def main() -> None:
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as scratch:
         folder = Path(scratch)
-        blocks = write_small_set(folder)
+        blocks = small_set_file(folder)
         spec = folder / "spec.toml"
         spec.write_text(SPEC.format(blocks=json.dumps(str(blocks)),
                                     runs=args.runs, iterations=args.iterations))  # fmt: skip

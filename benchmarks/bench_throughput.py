@@ -29,7 +29,8 @@ from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
-from benchmarks.experiment_setup import driver_env, write_small_set  # noqa: E402
+from benchmarks.experiment_setup import driver_env  # noqa: E402
+from tests.small_set import small_set_file  # noqa: E402
 
 TARGETS = ("tower", "table", "bench", "stool")
 FEEDBACK = {
@@ -172,7 +173,7 @@ def child(max_requests: int, workers: int, delay_s: float, out: Path, result: Pa
 
     from idfra.experiment import parse_spec, run_experiment
 
-    blocks = write_small_set(out.parent)
+    blocks = small_set_file(out.parent)
     os.environ["OPENAI_API_KEY"] = "sk-bench"
     with FakeOpenAIServer(default=lambda r: Text(answer(r), delay_s=delay_s)) as server:
         spec = parse_spec(spec_body(blocks, server.url, max_requests))

@@ -24,12 +24,8 @@ def run_async(main: Callable[[], Coroutine[Any, Any, Any]], timeout_s: float = 1
         return pool.submit(lambda: asyncio.run(asyncio.wait_for(main(), timeout_s))).result()
 
 
-def test_concurrent_votes_share_a_transaction_and_a_duplicate_fails_alone(
-    pairs_file: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-):
-    db = SurveyDatabase(tmp_path / "v.sqlite")
-    db.register_pairs(load_pairs(pairs_file).pairs)
-    person, _ = db.add_participant()
+def count_batches(db: SurveyDatabase, monkeypatch: pytest.MonkeyPatch) -> list[int]:
+    """The sizes of the batches ``db`` writes from now on, in order."""
     batches: list[int] = []
     write_batch = db.write_batch
 
@@ -38,6 +34,16 @@ def test_concurrent_votes_share_a_transaction_and_a_duplicate_fails_alone(
         return write_batch(jobs)
 
     monkeypatch.setattr(db, "write_batch", counting)
+    return batches
+
+
+def test_concurrent_votes_share_a_transaction_and_a_duplicate_fails_alone(
+    pairs_file: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+):
+    db = SurveyDatabase(tmp_path / "v.sqlite")
+    db.register_pairs(load_pairs(pairs_file).pairs)
+    person, _ = db.add_participant()
+    batches = count_batches(db, monkeypatch)
     writer = GroupWriter(db)
 
     async def vote_all() -> list[object]:
@@ -73,14 +79,7 @@ def test_a_burst_is_cut_into_transactions_of_at_most_256_jobs(
     pairs_file: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ):
     db = SurveyDatabase(tmp_path / "v.sqlite")
-    batches: list[int] = []
-    write_batch = db.write_batch
-
-    def counting(jobs):
-        batches.append(len(jobs))
-        return write_batch(jobs)
-
-    monkeypatch.setattr(db, "write_batch", counting)
+    batches = count_batches(db, monkeypatch)
     writer = GroupWriter(db)
 
     async def burst() -> list[object]:
