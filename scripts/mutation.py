@@ -137,6 +137,57 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
             ),
         ],
     ),
+    # the stability measures, each against its own tests and the check tests that reach it
+    # in-process (no simulated build)
+    "margins": (
+        ["src/idfra/margins.py"],
+        [
+            "tests/test_margins.py",
+            *(
+                f"tests/test_check.py::test_{name}"
+                for name in (
+                    "margins_are_reported_per_block_and_for_the_plan_when_asked",
+                    "margins_can_be_added_to_a_check_afterwards",
+                )
+            ),
+        ],
+    ),
+    "joints": (
+        ["src/idfra/joints.py"],
+        [
+            "tests/test_joints.py",
+            "tests/test_check.py::test_a_tower_past_its_lowest_joint_names_the_blocks_it_carries",
+            "tests/test_check_fast_path.py::"
+            "test_a_stack_that_tips_as_a_whole_is_judged_without_an_equilibrium_lp",
+        ],
+    ),
+    "reach": (
+        ["src/idfra/reach.py"],
+        [
+            "tests/test_reach.py",
+            "tests/test_check_fast_path.py::"
+            "test_a_falling_plan_finds_its_contacts_once_and_its_order_search_reuses_the_prefixes",
+        ],
+    ),
+    # the stack proof against the check tests that need no full simulation (the verdicts'
+    # comparison with the full checks settles each plan in PyBullet: seconds per mutant)
+    "stack_proof": (
+        ["src/idfra/stack_proof.py"],
+        [
+            "tests/test_stack_proof.py",
+            *(
+                f"tests/test_check_fast_path.py::test_{name}"
+                for name in (
+                    "the_plans_straddle_the_brief_simulations_margin",
+                    "the_lp_runs_only_on_the_prefixes_the_stack_proof_misses",
+                    "a_falling_plan_finds_its_contacts_once_and_its_order_search_reuses_the_prefixes",
+                    "a_stack_that_tips_as_a_whole_is_judged_without_an_equilibrium_lp",
+                )
+            ),
+        ],
+    ),
+    "sim/protective": (["src/idfra/sim/protective.py"], ["tests/sim/test_protective.py"]),
+    "sim/clearpath": (["src/idfra/sim/clearpath.py"], ["tests/sim/test_clearpath.py"]),
     "report": (["src/idfra/report/*.py"], ["tests/report", "tests/cli/test_report.py"]),
 }
 COPIED = ("tests", "examples", "blocksets")  # besides src/: what the tests read
