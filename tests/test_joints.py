@@ -4,12 +4,13 @@ import pytest
 
 from idfra.config import PHYSICS
 from idfra.geometry import resolve_heights
-from idfra.joints import FailingContact, analyse_joints, describe, ranges
+from idfra.joints import FailingContact, JointAnalysis, Opening, analyse_joints, describe, ranges
 from idfra.statics import GROUND_BODY, plan_contacts
 from tests.plans import cuboid, plan
 
 CUBE = (25, 25, 25)
 CUBE_WEIGHT_N = 0.025**3 * PHYSICS.density_kg_m3 * -PHYSICS.gravity
+MU = PHYSICS.lateral_friction**2  # block–block
 
 
 def _joints(*blocks):
@@ -93,3 +94,72 @@ def test_ranges_join_consecutive_blocks():
     assert ranges([5, 1, 2, 3]) == "1\u20133, 5"
     assert ranges([4]) == "4"
     assert ranges([0, 2]) == "0, 2"
+
+
+def test_failing_contact_json_names_a_block_below_by_its_index():
+    assert FailingContact(2, 1, 0.5).to_json() == {"upper": 2, "lower": 1, "tension_n": 0.5}
+
+
+def test_a_cube_barely_past_its_posts_edge_still_opens_its_joint():
+    # 0.01 mm past the edge: the least tension at the contact's far edge, 12.49 mm from the
+    # pivot, balances the overhang's moment: t = w · 0.01 / 12.49, about 2.7e-4 of the
+    # structure's weight (a post of two cubes' weight and the cube): above the 1e-4 share
+    analysis = _joints(cuboid(0, 0, 25, (25, 25, 50)), cuboid(12.51, 0, 62.5, CUBE))
+    (joint,) = analysis.failing
+    assert (joint.upper, joint.lower) == (1, 0)
+    assert joint.tension_n == pytest.approx(CUBE_WEIGHT_N * 0.01 / 12.49, rel=1e-4)
+    assert describe(analysis) == ["block 1 tips off block 0 towards +x"]
+
+
+def test_a_cube_held_only_by_the_side_of_a_wall_slides_down_it():
+    # nothing under the cube: only the wall's face, a line in plan (no area), can hold it,
+    # with a pull as large as its weight over μ (friction μ times the squeeze)
+    analysis = _joints(cuboid(25, 0, 60, CUBE), cuboid(0, 0, 50, (25, 25, 100)))
+    (joint,) = analysis.failing
+    assert (joint.upper, joint.lower) == (0, 1)
+    assert joint.tension_n == pytest.approx(CUBE_WEIGHT_N / MU, rel=1e-6)
+    (opening,) = analysis.openings
+    assert opening.tips is False and opening.direction == "+x"  # away from the wall's face
+    assert analysis.moving == [0] and analysis.unsupported == []
+    assert describe(analysis) == ["block 0 slides on block 1 towards +x"]
+
+
+def test_a_single_floating_block_is_unsupported():
+    analysis = _joints(cuboid(0, 0, 60, CUBE))
+    assert analysis.unsupported == [0] and analysis.moving == [0] and analysis.failing == []
+
+
+def test_every_block_that_moves_is_named_when_several_fail_apart():
+    two_towers = _joints(
+        cuboid(0, 0, None, CUBE),
+        cuboid(17, 0, None, CUBE),
+        cuboid(100, 0, None, CUBE),
+        cuboid(83, 0, None, CUBE),
+    )
+    assert two_towers.moving == [1, 3]
+    assert describe(two_towers) == [
+        "block 1 tips off block 0 towards +x",
+        "block 3 tips off block 2 towards -x",
+    ]
+    two_floating = _joints(
+        cuboid(0, 0, 12.5, CUBE), cuboid(60, 0, 60, CUBE), cuboid(-60, 0, 60, CUBE)
+    )
+    assert two_floating.unsupported == [1, 2] and two_floating.moving == [1, 2]
+
+
+def test_describe_names_slides_two_supports_and_only_the_unsupported_blocks_no_joint_carries():
+    analysis = JointAnalysis(
+        failing=[],
+        openings=[
+            Opening(upper=3, lowers=[GROUND_BODY, 2], carried=[3, 4], tips=False, direction=""),
+            Opening(upper=6, lowers=[5], carried=[6], tips=True, direction="-y"),
+        ],
+        unsupported=[4, 8],
+        moving=[3, 4, 6, 8],
+    )
+    assert describe(analysis) == [
+        "blocks 3\u20134 slide on block 2 and the table",
+        "block 6 tips off block 5 towards -y",
+        "block 8 has nothing that can hold it",
+    ]
+    assert describe(analysis, "step", 1)[0] == "steps 4\u20135 slide on step 3 and the table"

@@ -1,6 +1,7 @@
 """Tilt and placement margins against their closed forms (rigid blocks, PHYSICS μ = 0.25)."""
 
 import math
+from dataclasses import replace
 
 import pytest
 
@@ -129,3 +130,109 @@ def test_placement_margin_resolution_and_cap_are_the_callers():
         cuboid(0, 0, None, CUBE), cuboid(3.05, 0.05, None, CUBE), cap_mm=16.0, resolution_mm=1.0
     )
     assert coarse == PlacementMargin(9.0, 0.0)
+
+
+def test_a_tower_offset_towards_y_tips_towards_y_as_one_offset_towards_x_does_towards_x():
+    # the top (25 x 25 x 100) 10 mm past the base's centre in +y: tan θ = (12.5 - 10) / 50
+    _, top = _tilt(cuboid(0, 0, None, CUBE), cuboid(0, 10, None, (25, 25, 100)))
+    assert top.degrees == pytest.approx(_deg(2.5 / 50), abs=1e-6)
+    assert top.direction_deg == 90.0
+
+
+def test_a_grippier_table_lets_the_squat_block_take_more_tilt():
+    # μ = 1 (lateral friction 1 on both sides): it slides at atan(μ cos(π/8)) of the 8-edge
+    # pyramid (the cube would tip only at atan(b/h) = 45°)
+    grippy = replace(PHYSICS, lateral_friction=1.0)
+    (margin,) = _tilt(cuboid(0, 0, None, CUBE), params=grippy)
+    assert margin.degrees == pytest.approx(_deg(math.cos(math.pi / 8)), abs=1e-6)
+
+
+def test_tilt_directions_on_the_pyramids_edges_see_the_full_friction():
+    # 8 directions from +x lie on the 8 edges of the friction pyramid: the whole μ holds
+    (margin,) = _tilt(cuboid(0, 0, None, CUBE), directions=8)
+    assert margin.degrees == pytest.approx(_deg(MU), abs=1e-6)
+    assert margin.direction_deg == 0.0
+
+
+def _solves(monkeypatch) -> list[int]:
+    """The number of sub-problems of every margin LP solved from now on."""
+    import idfra.margins as margins_module
+
+    sizes: list[int] = []
+    solve = margins_module._StackedLP.solve
+
+    def counted(lp):
+        sizes.append(len(lp.extras))
+        return solve(lp)
+
+    monkeypatch.setattr(margins_module._StackedLP, "solve", counted)
+    return sizes
+
+
+def test_each_prefix_tilt_margin_is_one_lp_of_its_directions(monkeypatch):
+    solved = _solves(monkeypatch)
+    _tilt(cuboid(0, 0, None, CUBE), cuboid(3, 0, None, CUBE), cuboid(6, 0, None, CUBE))
+    assert solved == [16, 16, 16]
+
+
+def test_placement_bisects_from_the_cap_to_the_resolution_in_one_lp_per_probe(monkeypatch):
+    # 25.6 mm down to 0.1: one LP at the cap, then 8 halvings (25.6 / 2**8 = 0.1); the base
+    # rests on the table alone: no LP; at the cap the top fails in 3 of the 8 directions
+    solved = _solves(monkeypatch)
+    _, top = _placement(cuboid(0, 0, None, CUBE), cuboid(3.05, 0.05, None, CUBE))
+    assert top == PlacementMargin(9.4, 0.0)
+    assert len(solved) == 9 and solved[0] == 8
+
+
+def test_blocks_alone_on_the_table_have_the_cap_without_an_lp(monkeypatch):
+    solved = _solves(monkeypatch)
+    margins = _placement(cuboid(0, 0, None, CUBE), cuboid(60, 0, None, CUBE))
+    assert margins == [PlacementMargin(PLACEMENT_MARGIN_CAP_MM, None)] * 2
+    assert solved == []
+
+
+def test_a_wall_in_plus_y_blocks_that_direction():
+    # the top cube 9.45 mm from the base's +y edge; a wall 1.2 mm beyond its +y face: it
+    # cannot go that way, so the worst becomes +x, 12.45 mm to the edge (12.4 on the grid)
+    base = cuboid(0, 0, None, CUBE)
+    top = cuboid(0.05, 3.05, None, CUBE)
+    wall = cuboid(0, 3.05 + 12.5 + 1.2 + 12.5, None, (25, 25, 50))
+    assert _placement(base, top)[1] == PlacementMargin(9.4, 90.0)
+    assert _placement(base, wall, top)[2] == PlacementMargin(12.4, 0.0)
+
+
+def test_the_placement_margin_is_the_exact_distance_on_the_grid_far_from_the_centre():
+    # a cube at x = 3.01 on a 50 x 50 base: 21.99 mm to the +x edge, so 21.9 stands and 22.0
+    # falls (every other direction is further or beyond the cap)
+    base = cuboid(0, 0, None, (50, 50, 25))
+    _, top = _placement(base, cuboid(3.01, 0, None, CUBE))
+    assert top == PlacementMargin(21.9, 0.0)
+
+
+def test_a_block_that_props_an_earlier_overhang_has_a_margin():
+    # a cube 2.5 mm past its post's edge rests on a second post too (1 mm beside the first):
+    # it stands only with that post. Moved +x, the second post keeps holding the overhang
+    # until their overlap (14 mm x 24.95 mm) is down to the 1 mm² of a contact: at 13.96 mm
+    # (13.9 on the grid); towards -x it meets the first post (blocked); sideways the hull of
+    # the two supports keeps the cube's centre
+    first = cuboid(0, 0, 25, (25, 25, 50))
+    cube = cuboid(15, 0.05, 62.5, CUBE)
+    prop = cuboid(26, 0, 25, (25, 25, 50))
+    margins = _placement(first, cube, prop)
+    assert [m.mm for m in margins[:2]] == [PLACEMENT_MARGIN_CAP_MM, 0.0]  # the cube alone falls
+    assert margins[2] == PlacementMargin(13.9, 0.0)
+
+
+def test_how_far_a_top_held_by_a_wall_can_slide_along_it_depends_on_the_friction():
+    # the top cube overhangs its post by 3 mm into a wall beside it: the wall's push and the
+    # post's friction hold it (3 / 25 < μ). Sliding along the wall (+y) it keeps less and less
+    # of the wall's face; how far it gets depends on μ and on the friction pyramid
+    post = cuboid(0, 0, 25, (25, 25, 50))
+    wall = cuboid(15.5 + 25, 0, 37.5, (25, 25, 75))
+    top = cuboid(15.5, 0, 62.5, CUBE)
+    grippy = replace(PHYSICS, lateral_friction=1.0)
+    assert _placement(post, wall, top)[2] == PlacementMargin(13.4, 90.0)
+    assert _placement(post, wall, top, facets=4)[2] == PlacementMargin(13.3, 90.0)
+    resolved = resolve_heights(plan(post, wall, top))
+    standing = [r.equilibrium for r in prefix_equilibria(resolved, grippy)]
+    assert placement_margins(resolved, standing, params=grippy)[2] == PlacementMargin(17.6, 135.0)

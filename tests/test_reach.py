@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import pytest
+
 from idfra.blocks import load_blockset
 from idfra.check import check_plan
+from idfra.plan import AssemblyPlan
 from idfra.reach import (
     UNREACHABLE,
+    Reachability,
     obstructions,
     order_for_reach,
     reachability,
@@ -136,3 +140,73 @@ def test_the_search_takes_the_prefixes_it_is_given_and_counts_them_as_solves(mon
     solved.clear()
     reach = reachability(arch, prefix_standing=[True, True, True, True])
     assert reach.suggested_order == [0, 1, 3, 2] and solved == [[0, 1, 3]]
+
+
+def test_the_arch_anywhere_on_the_table_has_the_same_blocked_infill_and_order():
+    for dx, dy in ((100, -60), (-100, 60)):
+        moved = plan(
+            *(
+                cuboid(b.position.x + dx, b.position.y + dy, b.position.z, dims, name=b.name)
+                for b, dims in zip(
+                    arch_with_infill().blocks, (PILLAR, PILLAR, LINTEL, PILLAR), strict=True
+                )
+            )
+        )
+        reach = reachability(moved)
+        assert reach.blocked_by == {3: [2]} and reach.suggested_order == [0, 1, 3, 2]
+
+
+def test_a_neighbour_reaching_into_the_held_block_from_below_is_not_in_its_way():
+    # a post overlapping the cube's side by 0.4 mm (a collision the geometry check reports)
+    # rises past the cube's top but starts below it, clear of the rod (12 mm around the
+    # centre) and below the flange
+    cube_then_post = plan(cuboid(0, 0, 12.5, (25, 25, 25)), cuboid(24.6, 0, 25, PILLAR))
+    assert obstructions(cube_then_post)[0] == set()
+
+
+def test_an_overhang_over_a_corner_of_the_held_block_is_in_its_way():
+    # a cube on a post overhangs the held cube's corner (x, y <= -9: 3.5 x 3.5 mm of its
+    # footprint) at the height of its top: clear of the rod (12 mm around the centre, 12.7 mm
+    # from that corner) and far below the flange, it is in the held block's own column
+    overhang = plan(
+        cuboid(-30, -30, 12.5, (25, 25, 25), name="post"),
+        cuboid(-21.5, -21.5, 37.5, (25, 25, 25), name="over"),
+        cuboid(0, 0, 12.5, (25, 25, 25), name="held"),
+    )
+    assert reachability(overhang, suggest=False).blocked_by == {2: [1]}
+
+
+def test_the_wrists_column_starts_the_tool_length_above_the_held_blocks_top():
+    # the flange is 120 mm above the low block's top (25 mm); a post beside it counts once it
+    # reaches more than the contact tolerance (2 mm) above that: 147 mm
+    def beside(height_mm: float) -> AssemblyPlan:
+        return plan(
+            cuboid(0, 0, height_mm / 2, (25, 25, height_mm), name="post"),
+            cuboid(45, 0, 12.5, (25, 25, 25), name="low"),
+        )
+
+    assert reachability(beside(146.9), suggest=False).blocked_by == {}
+    assert reachability(beside(147.1), suggest=False).blocked_by == {1: [0]}
+
+
+def test_the_detail_names_every_block_in_the_way_by_index_and_name():
+    tower = [cuboid(0, 0, 25 + 50 * k, PILLAR, name=f"t{k}") for k in range(4)]
+    near = plan(*tower, cuboid(45, 0, 12.5, (25, 25, 25), name=""))
+    reach = reachability(near)
+    assert unreachable_detail(near, 4, reach) == (
+        "block 4 cannot be lowered straight onto its target: block(s) 2 (t2), 3 (t3), placed "
+        "earlier, stand in the column of the held block, the cup or the wrist; fix: build in "
+        "the order 0, 1, 4, 2, 3 (reachable and stable at every step)"
+    )
+    unsolved = Reachability(blocked_by={4: [2, 3]}, suggested_order=None, searched=True)
+    assert unreachable_detail(near, 4, unsolved).endswith(
+        "; fix: place block 4 before block(s) 2, 3, or move it out of their column (no order "
+        "of these blocks that is both reachable and stable at every step was found)"
+    )
+
+
+def test_an_order_that_is_not_a_permutation_is_refused_naming_it():
+    with pytest.raises(
+        ValueError, match=r"^order \[0, 0, 1, 2\] is not a permutation of the plan's blocks$"
+    ):
+        reorder(arch_with_infill(), [0, 0, 1, 2])

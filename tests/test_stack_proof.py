@@ -1,6 +1,10 @@
+from dataclasses import replace
+
+import numpy as np
 import pytest
 
-from idfra.stack_proof import prefix_statics, prove_stack
+from idfra.config import PHYSICS
+from idfra.stack_proof import plan_statics, prefix_statics, prove_stack
 from idfra.statics import prefix_equilibria
 from tests.plans import cuboid, cylinder, plan
 
@@ -114,3 +118,62 @@ def test_side_contacts_and_bridges_are_never_shown_to_tip():
     )
     assert prove_stack(lean).tips == [False, False, False]
     assert prove_stack(bridge).tips == [False, False, False]
+
+
+def test_a_cube_held_only_by_a_walls_side_is_left_to_the_lp():
+    # its one contact is the wall's face (a line in plan): not a support the proof can use
+    hung = plan(cuboid(25, 0, 60, CUBE), cuboid(0, 0, 50, (25, 25, 100)))
+    proof = prove_stack(hung)
+    assert proof.margins_mm == [None, None] and proof.tips == [False, False]
+
+
+@pytest.mark.parametrize("centre", [(15.0, 12.5), (12.5, 15.0)])
+def test_a_centre_in_line_with_an_edge_beyond_a_corner_is_its_distance_from_the_corner(centre):
+    # the cube's overlap with the post is a 10 x 12.5 mm quarter; its centre lies on the line
+    # of one of its edges, 2.5 mm beyond the corner: outside by 2.5 mm, so the stack tips
+    x, y = centre
+    proof = prove_stack(plan(cuboid(0, 0, 25, POST), cuboid(x, y, 62.5, CUBE)))
+    assert proof.margins_mm == [pytest.approx(12.5), None]
+    assert proof.tips == [False, True]
+
+
+def test_a_triangular_contact_holds_a_centre_inside_it():
+    from idfra.stack_proof import _convex_hull, _hull_margin_mm
+
+    hull = _convex_hull(np.array([[0.0, 0.0], [0.0, 0.03], [0.03, 0.0]]))
+    assert hull.tolist() == [[0.0, 0.0], [0.03, 0.0], [0.0, 0.03]]  # counter-clockwise
+    # inside: 5 mm from both legs (14.1 mm from the long side); outside: 10 mm from a corner
+    assert _hull_margin_mm(hull, np.array([0.005, 0.005])) == pytest.approx(5.0)
+    assert _hull_margin_mm(hull, np.array([0.04, 0.0])) == pytest.approx(-10.0)
+
+
+def test_the_lp_prefixes_take_the_plans_friction():
+    # the top cube overhangs its post by 3 mm into a wall beside it: the wall's push and the
+    # post's friction hold it while 3 / 25 < μ (0.25 here), not with μ = 0.09
+    held = plan(
+        cuboid(0, 0, 25, POST), cuboid(40.5, 0, 37.5, (25, 25, 75)), cuboid(15.5, 0, 62.5, CUBE)
+    )
+    slippery = replace(PHYSICS, lateral_friction=0.3)
+    assert [p.equilibrium for p in plan_statics(held).prefixes] == [True, True, True]
+    assert [p.equilibrium for p in plan_statics(held, slippery).prefixes] == [True, True, False]
+    prefixes, _ = prefix_statics(held, slippery)
+    assert [p.equilibrium for p in prefixes] == [True, True, False]
+
+
+def test_an_empty_plan_has_no_prefixes():
+    found = plan_statics(plan())
+    assert found.prefixes == [] and found.proof.margins_mm == [] and found.proof.tips == []
+
+
+def test_a_whole_stack_shown_to_tip_can_be_left_to_the_caller_to_solve():
+    # the top cube 4.5 mm past the middle one's edge: only the whole stack tips
+    stack = plan(cuboid(0, 0, 25, POST), cuboid(0, 0, 62.5, CUBE), cuboid(17, 0, 87.5, CUBE))
+    assert prove_stack(stack).tips == [False, False, True]
+    solved = plan_statics(stack)
+    assert solved.prefixes[-1].equilibrium is False and solved.prefixes[-1].unbalanced == [2]
+    left = plan_statics(stack, solve_tipping_whole=False)
+    assert [p.equilibrium for p in left.prefixes] == [True, True, False]
+    assert left.prefixes[-1].unbalanced == []  # shown to tip: no LP named anything
+    whole = left.solve_whole()
+    assert whole.equilibrium is False and whole.unbalanced == [2]
+    assert whole.residuals == solved.prefixes[-1].residuals

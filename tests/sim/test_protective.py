@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Iterator
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -10,7 +11,7 @@ from tests.plans import cuboid, plan
 
 from idfra.blocks import Shape, load_blockset
 from idfra.check import check_plan
-from idfra.config import PROTECTIVE_STOP_FORCE_N
+from idfra.config import PHYSICS, PROTECTIVE_STOP_FORCE_N
 from idfra.reach import reorder
 from idfra.sim.executor import Build, BuildOptions, execute_plan
 from idfra.sim.primitives import Arm
@@ -136,3 +137,94 @@ def test_the_cup_touches_a_block_down_well_below_the_force_limit(seed):
         assert build.guard.peak_force_n < 10.0
     finally:
         build.close()
+
+
+class _ScriptedStop(ProtectiveStop):
+    """The stop fed a given sequence of summed contact forces, one per check, instead of
+    PyBullet's contact points (its averaging and limit are what is under test)."""
+
+    def __init__(self, world: World, forces: list[tuple[float, float, float]], **options):
+        self.samples = iter(forces)
+        self.read = 0
+        super().__init__(world, -1, lambda: None, **options)
+
+    def contact_force(self) -> tuple[float, float, float]:
+        self.read += 1
+        return next(self.samples)
+
+
+def _peaks(stop: _ScriptedStop, checks: int) -> list[float]:
+    """The peak averaged force after each of ``checks`` checks (one per 2 physics steps)."""
+    peaks = []
+    for _ in range(checks):
+        stop.world.step(2)
+        peaks.append(round(stop.peak_force_n, 9))
+    return peaks
+
+
+def test_the_stop_averages_the_force_vector_over_its_last_five_checks():
+    # 0.02 s of checks every 2 steps of 1/480 s: 4.8, so 5 samples. |(150, 200, 600)| = 650
+    with World() as world:
+        stop = _ScriptedStop(
+            world, [(0.0, 0.0, 0.0)] * 5 + [(150.0, 200.0, 600.0)] * 6, force_limit_n=1e9
+        )
+        assert _peaks(stop, 11) == [0.0] * 5 + [130.0, 260.0, 390.0, 520.0, 650.0, 650.0]
+        assert stop.read == 11 and stop.tripped is None
+
+
+def test_a_push_against_the_last_ones_takes_away_from_their_average():
+    # -100 then +600 in x: (-100 + 600) / 2 = 250 (not 350: vectors, not magnitudes); the
+    # sixth check drops the -100
+    with World() as world:
+        stop = _ScriptedStop(world, [(-100.0, 0.0, 0.0)] + [(600.0, 0.0, 0.0)] * 5)
+        stop.force_limit_n = 1e9
+        assert _peaks(stop, 6) == [100.0, 250.0, 366.666666667, 425.0, 460.0, 600.0]
+
+
+def test_a_window_before_it_fills_averages_what_it_has():
+    with World() as world:
+        stop = _ScriptedStop(world, [(0.0, 0.0, 500.0)] + [(0.0, 0.0, 0.0)] * 3, force_limit_n=1e9)
+        _peaks(stop, 4)
+        assert stop.peak_force_n == 500.0  # one sample: the sample itself
+
+
+def test_the_stop_trips_above_its_limit_and_stays_tripped_without_reading_more():
+    with World() as world:
+        stop = _ScriptedStop(world, [(0.0, 0.0, 0.0)] * 4 + [(0.0, 0.0, 760.0)])
+        _peaks(stop, 8)  # the checks after the fifth read nothing
+        assert stop.tripped == "contact force 152 N above the 150 N limit"
+        assert stop.read == 5 and stop.peak_force_n == 152.0
+
+
+@pytest.mark.parametrize(("push_n", "trips"), [(740.0, False), (750.0, False), (755.0, True)])
+def test_the_limit_itself_does_not_trip(push_n, trips):
+    # averaged over 5 checks: 148, 150 (the limit: not above it), 151 N
+    with World() as world:
+        stop = _ScriptedStop(
+            world, [(0.0, 0.0, 0.0)] * 4 + [(0.0, 0.0, push_n)] * 1 + [(0.0, 0.0, 0.0)] * 3
+        )
+        _peaks(stop, 8)
+        assert (stop.tripped is not None) is trips
+        assert stop.peak_force_n == push_n / 5
+
+
+def test_with_a_coarse_time_step_the_window_is_one_check():
+    # checks 2 x 0.02 s apart: a 0.02 s window holds less than one, so each check stands alone
+    with World(replace(PHYSICS, dt=0.02)) as world:
+        stop = _ScriptedStop(world, [(0.0, 0.0, 100.0), (0.0, 0.0, 0.0), (0.0, 0.0, 140.0)])
+        assert _peaks(stop, 3) == [100.0, 100.0, 140.0] and stop.tripped is None
+
+
+def test_the_force_on_a_resting_cube_is_its_weight_from_the_table():
+    weight_n = 0.025**3 * PHYSICS.density_kg_m3 * -PHYSICS.gravity
+    with World() as world:
+        lower = world.add_block(CUBE, (0.0, -0.5, 0.0125), np.eye(3))
+        upper = world.add_block(CUBE, (0.0, -0.5, 0.0375), np.eye(3))
+        world.step(240)
+        # the arm and the block it holds: forces between the two do not count
+        stop = ProtectiveStop(world, lower, lambda: upper)
+        fx, fy, fz = stop.contact_force()
+        assert fz == pytest.approx(2 * weight_n, rel=1e-3)
+        assert abs(fx) < 0.02 * weight_n and abs(fy) < 0.02 * weight_n  # friction's residue
+        alone = ProtectiveStop(world, upper, lambda: None)
+        assert alone.contact_force()[2] == pytest.approx(weight_n, rel=1e-3)  # from the lower
