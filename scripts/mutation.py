@@ -186,6 +186,21 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
             ),
         ],
     ),
+    "robustness": (
+        ["src/idfra/robustness.py"],
+        [
+            "tests/test_robustness.py",
+            *(
+                f"tests/test_check.py::test_{name}"
+                for name in (
+                    "a_tower_past_its_lowest_joint_names_the_blocks_it_carries",
+                    "margins_are_reported_per_block_and_for_the_plan_when_asked",
+                    "margins_can_be_added_to_a_check_afterwards",
+                )
+            ),
+        ],
+    ),
+    "lp": (["src/idfra/lp.py"], ["tests/test_lp.py", "tests/test_joints.py"]),
     "sim/protective": (["src/idfra/sim/protective.py"], ["tests/sim/test_protective.py"]),
     "sim/clearpath": (["src/idfra/sim/clearpath.py"], ["tests/sim/test_clearpath.py"]),
     "report": (["src/idfra/report/*.py"], ["tests/report", "tests/cli/test_report.py"]),

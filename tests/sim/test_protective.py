@@ -10,6 +10,7 @@ import pytest
 from tests.plans import cuboid, plan
 
 from idfra.blocks import Shape, load_blockset
+from idfra.bullet import pybullet
 from idfra.check import check_plan
 from idfra.config import PHYSICS, PROTECTIVE_STOP_FORCE_N
 from idfra.reach import reorder
@@ -228,3 +229,35 @@ def test_the_force_on_a_resting_cube_is_its_weight_from_the_table():
         assert abs(fx) < 0.02 * weight_n and abs(fy) < 0.02 * weight_n  # friction's residue
         alone = ProtectiveStop(world, upper, lambda: None)
         assert alone.contact_force()[2] == pytest.approx(weight_n, rel=1e-3)  # from the lower
+
+
+def test_a_sliding_cube_feels_its_weight_and_the_friction_against_its_slide():
+    # sliding on the table (μ = 0.5 x 0.5): the table's normal force w and friction μ w
+    # across it, summed over the contact points: |f| = w sqrt(1 + μ²)
+    weight_n = 0.025**3 * PHYSICS.density_kg_m3 * -PHYSICS.gravity
+    mu = PHYSICS.lateral_friction**2
+    with World() as world:
+        cube = world.add_block(CUBE, (0.0, -0.5, 0.0125), np.eye(3))
+        world.step(240)
+        pybullet.resetBaseVelocity(
+            cube, [0.3, 0.4, 0.0], [0.0, 0.0, 0.0], physicsClientId=world.cid
+        )
+        world.step(1)
+        force = np.array(ProtectiveStop(world, cube, lambda: None).contact_force())
+        assert float(np.linalg.norm(force)) == pytest.approx(
+            weight_n * (1 + mu**2) ** 0.5, rel=1e-3
+        )
+        assert np.linalg.norm(force[:2]) == pytest.approx(mu * weight_n, rel=1e-3)
+        assert force[2] == pytest.approx(weight_n, rel=1e-3)
+
+
+def test_a_neighbour_touching_a_side_at_rest_adds_no_force():
+    weight_n = 0.025**3 * PHYSICS.density_kg_m3 * -PHYSICS.gravity
+    with World() as world:
+        cube = world.add_block(CUBE, (0.0, -0.5, 0.0125), np.eye(3))
+        beside = world.add_block(CUBE, (0.025, -0.5, 0.0125), np.eye(3))
+        world.step(240)
+        touching = pybullet.getContactPoints(bodyA=cube, bodyB=beside, physicsClientId=world.cid)
+        assert len(touching) == 4  # the side faces touch, pushing nothing
+        force = ProtectiveStop(world, cube, lambda: None).contact_force()
+        assert force == pytest.approx((0.0, 0.0, weight_n), abs=1e-6)
