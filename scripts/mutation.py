@@ -137,6 +137,29 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
             ),
         ],
     ),
+    # the replay and the recorded build against one-block programs and builds (a mutant of
+    # either needs a simulated build; the three-block replays of test_replay.py are slow)
+    "export/replay": (
+        ["src/idfra/export/replay.py"],
+        ["tests/export/test_replay_statements.py", "tests/export/test_replay.py"],
+    ),
+    "export/build": (
+        ["src/idfra/export/build.py"],
+        ["tests/export/test_build.py", "tests/export/test_replay.py"],
+    ),
+    # the designs and the evaluation against the evaluation of a hand-made experiment
+    "experiment/results/designs": (
+        ["src/idfra/experiment/results/designs.py"],
+        ["tests/experiment/test_store.py", "tests/experiment/results/test_evaluate.py"],
+    ),
+    "experiment/results/evaluate": (
+        ["src/idfra/experiment/results/evaluate.py"],
+        [
+            "tests/experiment/results/test_evaluate.py",
+            "tests/experiment/test_store.py",
+            "tests/experiment/results/test_table1.py",
+        ],
+    ),
     "report": (["src/idfra/report/*.py"], ["tests/report", "tests/cli/test_report.py"]),
 }
 COPIED = ("tests", "examples", "blocksets")  # besides src/: what the tests read
