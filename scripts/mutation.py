@@ -137,6 +137,10 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
             ),
         ],
     ),
+    "export/script_parser": (
+        ["src/idfra/export/script_parser.py"],
+        ["tests/export/test_script_parser.py", "tests/export/test_script_parser_edges.py"],
+    ),
     # the replay and the recorded build against one-block programs and builds (a mutant of
     # either needs a simulated build; the three-block replays of test_replay.py are slow)
     "export/replay": (
