@@ -159,6 +159,7 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
     "experiment/results/evaluate": (
         ["src/idfra/experiment/results/evaluate.py"],
         [
+            "tests/experiment/results/test_evaluate_parts.py",
             "tests/experiment/results/test_evaluate.py",
             "tests/experiment/test_store.py",
             "tests/experiment/results/test_table1.py",
