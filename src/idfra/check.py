@@ -3,9 +3,10 @@
 Runs inventory allocation, geometry and the stability checks, and reports per block.
 Stability is judged two ways (``Stability``): the simulation (``physics``: settle, measure
 drift) and exact static equilibrium (``statics``: do contact forces exist?). With both, a
-prefix of the build order that statics proves to stand is not simulated again, and a plan
-that statics proves far from tipping at every step (``PROVEN_MARGIN_MM``) is simulated
-only briefly (a longer run would find it standing too).
+prefix of the build order that statics proves to stand is not simulated again, nor one it
+shows to tip by more than ``PROVEN_MARGIN_MM``; a plan that statics proves far from tipping
+as a whole (``proven``: ``PROVEN_MARGIN_MM``) is simulated only briefly (a longer run would
+find it standing too: all its blocks are spawned at once).
 """
 
 from __future__ import annotations
@@ -26,9 +27,10 @@ from idfra.physics import (
     check_stable_in_order,
 )
 from idfra.plan import AssemblyPlan
+from idfra.proven import far_from_tipping
 from idfra.reach import UNREACHABLE, reachability, unreachable_detail
 from idfra.robustness import FailingJoint, Robustness, assess
-from idfra.stack_proof import StackProof, plan_statics
+from idfra.stack_proof import PlanStatics, plan_statics
 from idfra.statics import (
     Contact,
     EquilibriumResult,
@@ -112,24 +114,30 @@ class PlanCheck(BaseModel):
 def _in_order(
     resolved: AssemblyPlan,
     stability: StabilityResult | None,
-    prefixes: list[EquilibriumResult] | None,
+    found: PlanStatics | None,
     mode: Stability,
 ) -> bool | None:
     """Does every prefix of the build order stand? Statics alone, simulation alone, or the
-    simulation on the prefixes that statics could not prove."""
+    simulation on the prefixes that statics could not prove (none where statics shows a
+    prefix tips by more than ``PROVEN_MARGIN_MM``: the simulation tips it too)."""
+    prefixes = found.prefixes if found is not None else None
     if not mode.simulates:
         return all(p.equilibrium for p in prefixes) if prefixes is not None else None
     if stability is None or not stability.stable:
         return False if stability is not None else None
-    proven = [p.equilibrium for p in prefixes] if prefixes is not None else None
-    return check_stable_in_order(resolved, proven=proven)
+    if found is None:
+        return check_stable_in_order(resolved)
+    proven = [p.equilibrium for p in found.prefixes]
+    return check_stable_in_order(
+        resolved, proven=proven, falls=found.proof.tips_by(PROVEN_MARGIN_MM)
+    )
 
 
-def _simulate(plan: AssemblyPlan, proof: StackProof | None, settle_falls: bool) -> StabilityResult:
-    """The whole-plan simulation: brief where statics proved every prefix with room to
-    spare, in full otherwise (and whenever the brief run saw a block move)."""
-    least = proof.least_margin_mm if proof is not None else None
-    if least is not None and least >= PROVEN_MARGIN_MM:
+def _simulate(plan: AssemblyPlan, found: PlanStatics | None, settle_falls: bool) -> StabilityResult:
+    """The whole-plan simulation: brief where statics proved the whole plan with room to
+    spare (``proven.far_from_tipping``), in full otherwise (and whenever the brief run saw a
+    block move)."""
+    if found is not None and far_from_tipping(found):
         brief = check_stability(plan, max_seconds=PROVEN_SETTLE_SECONDS)
         if brief.stable:
             return brief
@@ -166,16 +174,15 @@ def check_plan(
     result: StabilityResult | None = None
     prefixes: list[EquilibriumResult] | None = None
     whole: EquilibriumResult | None = None
-    proof: StackProof | None = None
+    found: PlanStatics | None = None
     in_order: bool | None = None
     standing: list[bool] | None = None
     robust = Robustness()
     if physics and resolved.blocks and mode.solves_statics:
         statics: tuple[list[RigidBlock], list[Contact]] | None = None
-        found = None
         if len(resolved.blocks) <= MAX_PREFIX_CHECK_BLOCKS:
             found = plan_statics(resolved, solve_tipping_whole=False)
-            prefixes, proof, whole = found.prefixes, found.proof, found.prefixes[-1]
+            prefixes, whole = found.prefixes, found.prefixes[-1]
             statics = (found.blocks, found.contacts)
             standing = [p.equilibrium for p in prefixes]
         else:  # as the simulation: very large plans are judged whole only
@@ -189,8 +196,8 @@ def check_plan(
         geometry[i].flag(geometry[i].errors, UNREACHABLE, unreachable_detail(resolved, i, reach))
     if physics and resolved.blocks:
         if mode.simulates:
-            result = _simulate(resolved, proof, settle_falls)
-        in_order = _in_order(resolved, result, prefixes, mode)
+            result = _simulate(resolved, found, settle_falls)
+        in_order = _in_order(resolved, result, found, mode)
     # the blocks that move where the lowest joints open; the LP's residual if none opens
     unbalanced = robust.moving or (list(whole.unbalanced) if whole else [])
     blocks = []

@@ -185,9 +185,13 @@ STACK_PROOF_TOL_MM = 1e-3
 # an LP: the LP's residual tolerance (STATICS_RESIDUAL_TOL of weight times size) admits a
 # centre of mass at most ~1e-6 of the plan's extent (< 0.001 mm) outside; 10× beyond that
 STACK_TIP_MM = 0.01
-# a plan whose every prefix statics proves this far from tipping (mm) is simulated only
-# briefly: the calibrated simulation tips stacks within 0.3 mm of the rigid boundary, so
-# with 2 mm to spare it keeps them standing, and a short run measures the drift it reports
+# a plan that statics proves this far from tipping as a whole (mm: every contact's resultant
+# this far inside its edges, ``idfra.proven``) is simulated only briefly: the calibrated
+# simulation tips stacks within 0.3 mm of the rigid boundary, so with 2 mm to spare it
+# keeps them standing, and a short run measures the drift it reports (the whole plan is
+# spawned at once, so its prefixes do not matter there). The mirror: a stack prefix whose
+# carried centre of mass lies this far outside its support tips in the simulation too, so
+# it is not simulated
 PROVEN_MARGIN_MM = 2.0
 PROVEN_SETTLE_SECONDS = 0.05  # the short run: long enough for contacts to take the load
 POOLED_CLIENTS = 4  # idle PyBullet clients kept per thread for the next stability world

@@ -239,6 +239,7 @@ def check_stable_in_order(
     *,
     skip_full: bool = True,
     proven: Sequence[bool] | None = None,
+    falls: Sequence[bool] | None = None,
 ) -> bool | None:
     """Is every prefix of the build order stable on its own? None for very large plans.
 
@@ -246,11 +247,15 @@ def check_stable_in_order(
         skip_full: the full plan is the last prefix; skip it when the caller checked it.
         proven: per prefix (entry k: blocks 0..k), True where another check (statics)
             already showed it stands; those prefixes are not simulated.
+        falls: per prefix, True where another check (statics) showed it tips clearly, so
+            that the simulation would tip it too: any such prefix answers False unsimulated.
     """
     n = len(plan.blocks)
     if n > MAX_PREFIX_CHECK_BLOCKS:
         return None
     last = n - 1 if skip_full else n
+    if falls is not None and any(falls[:last]):
+        return False
     if proven is not None and all(proven[:last]):
         return True  # nothing left to simulate
     with StabilityWorld(params) as world:

@@ -38,11 +38,18 @@ from idfra.statics import (
 @dataclass(frozen=True)
 class StackProof:
     """Per prefix (entry k: blocks 0..k), the proven margin (mm), or None where no proof;
-    and whether the prefix is a stack shown to tip (a carried centre of mass outside its
-    support by more than ``STACK_TIP_MM``)."""
+    whether the prefix is a stack shown to tip (a carried centre of mass outside its
+    support by more than ``STACK_TIP_MM``); and its signed margin wherever it is a stack
+    (negative: that far outside), None where it is not."""
 
     margins_mm: list[float | None]
     tips: list[bool] = field(default_factory=list)
+    signed_mm: list[float | None] = field(default_factory=list)
+
+    def tips_by(self, distance_mm: float) -> list[bool]:
+        """Per prefix: a stack whose carried centre of mass lies more than ``distance_mm``
+        outside its support."""
+        return [m is not None and m < -distance_mm for m in self.signed_mm]
 
     @property
     def all_proven(self) -> bool:
@@ -170,12 +177,14 @@ def _prove(blocks: list[RigidBlock], contacts: list[Contact]) -> StackProof:
     hulls = {id(c): _convex_hull(c.points_m[:, :2]) for c in contacts}
     margins: list[float | None] = []
     tips: list[bool] = []
+    signed: list[float | None] = []
     for k in range(1, len(blocks) + 1):
         supports = _supports([c for c in contacts if max(c.body, c.other) < k], k)
         margin = None if supports is None else _prefix_margin(blocks, supports, hulls, k)
         margins.append(margin if margin is not None and margin > STACK_PROOF_TOL_MM else None)
         tips.append(margin is not None and margin < -STACK_TIP_MM)
-    return StackProof(margins, tips)
+        signed.append(margin)
+    return StackProof(margins, tips, signed)
 
 
 @dataclass(frozen=True)

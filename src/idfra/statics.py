@@ -23,6 +23,7 @@ squeezes); it says whether equilibrium *can* exist, not which forces the simulat
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -49,6 +50,7 @@ from idfra.plan import AssemblyPlan
 
 GROUND_BODY = -1  # ``Contact.other`` for the table
 DENSE_LP_ENTRIES = 400_000  # LPs up to this many matrix entries are passed dense
+CONE_CACHE_SIZE = 256  # friction pyramids kept (one per distinct normal, friction, facets)
 
 
 @dataclass(frozen=True)
@@ -99,10 +101,22 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def cone_edges(normal: np.ndarray, friction: float, facets: int) -> np.ndarray:
-    """Edges (facets, 3) of the pyramid inscribed in the friction cone about ``normal``."""
-    t1, t2 = _tangents(np.asarray(normal, dtype=float))
+    """Edges (facets, 3) of the pyramid inscribed in the friction cone about ``normal``
+    (read-only: the same normal, friction and facets give the same array)."""
+    key = np.asarray(normal, dtype=float)
+    return _cone_edges(key.tobytes(), float(friction), int(facets))
+
+
+@functools.lru_cache(maxsize=CONE_CACHE_SIZE)
+def _cone_edges(normal_bytes: bytes, friction: float, facets: int) -> np.ndarray:
+    """``cone_edges`` of a normal given by its bytes: a plan's contacts share a few normals
+    (every bottom face is +z), so each pyramid is built once."""
+    normal = np.frombuffer(normal_bytes, dtype=float)
+    t1, t2 = _tangents(normal)
     angles = 2.0 * np.pi * np.arange(facets) / facets
-    return normal + friction * (np.outer(np.cos(angles), t1) + np.outer(np.sin(angles), t2))
+    edges = normal + friction * (np.outer(np.cos(angles), t1) + np.outer(np.sin(angles), t2))
+    edges.setflags(write=False)
+    return edges
 
 
 @dataclass(frozen=True)
