@@ -194,6 +194,15 @@ STACK_TIP_MM = 0.01
 # it is not simulated
 PROVEN_MARGIN_MM = 2.0
 PROVEN_SETTLE_SECONDS = 0.05  # the short run: long enough for contacts to take the load
+# a fall is over (``sim.settle``, ``fallen``) once no block moved more than this (mm, rad)
+# over each of the last FALL_REST_CHECKS rest checks (1/60 s each): a landed block's motion
+# then dies away geometrically, so it ends where the long drift window would end it (on 41
+# falling plans, benchmarks/check_fields.py's corpus and blocks tipped off posts and
+# towers: within 0.00001 mm and 1e-6 rad; 1e-3 mm and 3e-6 rad would stop a little sooner
+# but 0.0003 mm and 6e-6 rad off, at the report's rounding of 0.001 mm and 1e-5 rad)
+FALL_REST_DRIFT_MM = 3e-4
+FALL_REST_DRIFT_RAD = 1e-6
+FALL_REST_CHECKS = 2
 POOLED_CLIENTS = 4  # idle PyBullet clients kept per thread for the next stability world
 TEMPERATURES = Temperatures()
 JUDGE_MAX_KEYFRAMES = 8  # placement keyframes shown to the Judge (the final views come on top)

@@ -33,7 +33,7 @@ from idfra.config import (
 from idfra.plan import AssemblyPlan, PlacedBlock
 from idfra.sim.bodies import create_block_body
 from idfra.sim.contact import configure_solver, configure_surface
-from idfra.sim.settle import settle, turn_angle
+from idfra.sim.settle import Pose, settle, turn_angle
 
 GROUND_HALF_EXTENT_M = 5.0
 # Beyond this many blocks the prefix-by-prefix check is skipped (reported as unknown).
@@ -94,6 +94,14 @@ class StabilityResult:
     @property
     def max_displacement_mm(self) -> float:
         return max((d.displacement_mm for d in self.drifts), default=0.0)
+
+
+def _drift(
+    now: tuple[Sequence[float], Sequence[float]], planned: tuple[Sequence[float], Sequence[float]]
+) -> BlockDrift:
+    """How far a body at pose ``now`` is from its ``planned`` one."""
+    (now_pos, now_orn), (position, orientation) = now, planned
+    return BlockDrift(1000.0 * math.dist(now_pos, position), turn_angle(now_orn, orientation))
 
 
 def planned_pose(block: PlacedBlock) -> tuple[tuple[float, float, float], tuple[float, ...]]:
@@ -166,22 +174,35 @@ class StabilityWorld:
             self.client.resetBaseVelocity(body, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0])
 
     def drifts(self) -> list[BlockDrift]:
-        result = []
-        for body, (position, orientation) in zip(self.bodies, self.poses, strict=True):
-            now_pos, now_orn = self.client.getBasePositionAndOrientation(body)
-            moved = 1000.0 * math.dist(now_pos, position)
-            result.append(BlockDrift(moved, turn_angle(now_orn, orientation)))
-        return result
+        return [
+            _drift(self.client.getBasePositionAndOrientation(body), planned)
+            for body, planned in zip(self.bodies, self.poses, strict=True)
+        ]
 
     def settle(
-        self, *, stop_when_unstable: bool, max_seconds: float | None = None
+        self,
+        *,
+        stop_when_unstable: bool,
+        max_seconds: float | None = None,
+        end_fall_at_rest: bool = False,
     ) -> StabilityResult:
         """Step until everything rests (the drift rule of ``sim.settle``), a block leaves
         tolerance (when asked to stop then), or the settle time (``max_seconds``, else
-        ``params.settle_seconds``) runs out."""
+        ``params.settle_seconds``) runs out.
+
+        Args:
+            end_fall_at_rest: once a block has left tolerance, stop as soon as the fall has
+                come to rest (``sim.settle``'s ``fallen``), not after the long window.
+        """
 
         def left_tolerance() -> bool:
             return not all(d.within(self.tolerance) for d in self.drifts())
+
+        def fallen(poses: list[Pose]) -> bool:
+            return not all(
+                _drift(now, planned).within(self.tolerance)
+                for now, planned in zip(poses, self.poses, strict=True)
+            )
 
         outcome = settle(
             self.client,
@@ -190,6 +211,7 @@ class StabilityWorld:
             self._step,
             max_seconds=max_seconds,
             stop=left_tolerance if stop_when_unstable else None,
+            fallen=fallen if end_fall_at_rest else None,
         )
         drifts = self.drifts()
         return StabilityResult(
@@ -230,7 +252,11 @@ def check_stability(
     with StabilityWorld(params) as world:
         for block in plan.blocks:
             world.add(block)
-        return world.settle(stop_when_unstable=not settle_falls, max_seconds=max_seconds)
+        return world.settle(
+            stop_when_unstable=not settle_falls,
+            max_seconds=max_seconds,
+            end_fall_at_rest=settle_falls,
+        )
 
 
 def check_stable_in_order(

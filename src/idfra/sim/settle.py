@@ -16,7 +16,12 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from idfra.bullet import BulletClient
-from idfra.config import PhysicsParams
+from idfra.config import (
+    FALL_REST_CHECKS,
+    FALL_REST_DRIFT_MM,
+    FALL_REST_DRIFT_RAD,
+    PhysicsParams,
+)
 
 Pose = tuple[tuple[float, float, float], tuple[float, float, float, float]]
 
@@ -52,12 +57,18 @@ def settle(
     *,
     max_seconds: float | None = None,
     stop: Callable[[], bool] | None = None,
+    fallen: Callable[[list[Pose]], bool] | None = None,
 ) -> SettleOutcome:
     """Step (``step(n)`` advances n physics steps) until the bodies rest or time runs out.
 
     Args:
         max_seconds: the budget; ``params.settle_seconds`` when None.
         stop: checked after every rest check; True ends settling (say, a block already fell).
+        fallen: given the bodies' poses, whether a block has left its place. Where it has,
+            the bodies are at rest as soon as none moved more than ``FALL_REST_DRIFT_MM`` or
+            turned more than ``FALL_REST_DRIFT_RAD`` over each of the last
+            ``FALL_REST_CHECKS`` rest checks: the long window guards a verdict, and this
+            one is known (the motion of a fall that has ended dies away geometrically).
     """
     p = params
     budget = p.settle_seconds if max_seconds is None else max_seconds
@@ -68,6 +79,7 @@ def settle(
     history: deque[list[Pose]] = deque(maxlen=window + 1)
     bodies = list(bodies)
     steps = 0
+    still = 0  # rest checks in a row over which no body moved beyond the fall's rest drift
     while steps < max_steps:
         n = min(every, max_steps - steps)
         step(n)
@@ -75,6 +87,11 @@ def settle(
         if stop is not None and stop():
             return SettleOutcome(steps * p.dt, False, True)
         history.append([client.getBasePositionAndOrientation(b) for b in bodies])
+        if fallen is not None and len(history) >= 2:
+            quiet = drift_within(history[-2], history[-1], FALL_REST_DRIFT_MM, FALL_REST_DRIFT_RAD)
+            still = still + 1 if quiet else 0
+            if still >= FALL_REST_CHECKS and fallen(history[-1]):
+                return SettleOutcome(steps * p.dt, True, False)
         if (
             steps >= min_steps
             and len(history) == history.maxlen
