@@ -6,12 +6,13 @@ steps at 1/240 s, no early stop; it ends at the first prefix whose newest block 
 place ("falls at"). ``baseline`` is idfra's port of it (``idfra.baseline.first_unstable``:
 prefixes in one world, each settled with the drift rule and stopped early). ``check_plan``
 with ``both`` proves stacks in closed form (standing or tipping; else solves the statics LP
-of the prefix), simulates the whole plan (briefly when statics proved every prefix far from
-tipping) and simulates only the prefixes statics could not prove. ``verdict`` is
-``check_plan(..., settle_falls=False)``: the same verdicts, with the simulation of a plan
-that falls stopped at the first block that leaves tolerance (``check`` lets the fall finish,
-so its displacements say where the blocks came to rest). Both sides use the same contact
-model (``PhysicsParams``).
+of the prefix), simulates the whole plan (briefly when statics proved it far from tipping:
+``idfra.proven``) and simulates only the prefixes statics could neither prove nor show to
+tip by more than ``PROVEN_MARGIN_MM``; a fall it lets finish ends once it has come to rest.
+``verdict`` is ``check_plan(..., settle_falls=False)``: the same verdicts, with the
+simulation of a plan that falls stopped at the first block that leaves tolerance (``check``
+lets the fall finish, so its displacements say where the blocks came to rest). Both sides
+use the same contact model (``PhysicsParams``).
 
 Three families per size, each checked to be what it says ("family" column):
 ``stands`` (towers of two cubes: every prefix and the whole plan rest), ``falls`` (the last

@@ -151,3 +151,16 @@ def test_a_prefix_statics_shows_tipping_clearly_is_not_simulated(monkeypatch):
     assert near.stable is True and near.stable_in_order is False
     assert worlds.opened == 2
     assert check_stable_in_order(_bridge(13.5), proven=[True, False, True]) is False
+
+
+def test_blocks_that_interpenetrate_get_the_full_run():
+    # two cubes on the table 2 mm into each other: each proven 12.5 mm inside its footprint,
+    # but the simulation pushes them apart, past tolerance only after the brief run
+    overlapping = resolve_heights(plan(cuboid(0, 0, 12.5, CUBE), cuboid(23, 0, 12.5, CUBE)))
+    assert far_from_tipping(plan_statics(overlapping)) is True
+    assert check_stability(overlapping, max_seconds=PROVEN_SETTLE_SECONDS).stable is True
+    full = check_stability(overlapping)
+    report = check_plan(overlapping, PRINTED, stability="both").report
+    assert full.stable is False and report.stable is False
+    assert [b.errors for b in report.blocks] == [["overlap"], ["overlap"]]
+    assert report.max_displacement_mm == round(full.max_displacement_mm, 3)

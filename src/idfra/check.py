@@ -18,7 +18,7 @@ from pydantic import BaseModel, Field
 
 from idfra.blocks import BlockSet
 from idfra.config import CHECK_TOL_MM, CHECK_TOL_RAD, PROVEN_MARGIN_MM, PROVEN_SETTLE_SECONDS
-from idfra.geometry import analyse, resolve_heights
+from idfra.geometry import OVERLAP, analyse, resolve_heights
 from idfra.inventory import Allocation, allocate, rotations_deg
 from idfra.physics import (
     MAX_PREFIX_CHECK_BLOCKS,
@@ -133,11 +133,14 @@ def _in_order(
     )
 
 
-def _simulate(plan: AssemblyPlan, found: PlanStatics | None, settle_falls: bool) -> StabilityResult:
+def _simulate(
+    plan: AssemblyPlan, found: PlanStatics | None, overlapping: bool, settle_falls: bool
+) -> StabilityResult:
     """The whole-plan simulation: brief where statics proved the whole plan with room to
     spare (``proven.far_from_tipping``), in full otherwise (and whenever the brief run saw a
-    block move)."""
-    if found is not None and far_from_tipping(found):
+    block move). Blocks that interpenetrate (``overlapping``) get the full run: the
+    simulation pushes them apart, slowly, which statics does not see."""
+    if found is not None and not overlapping and far_from_tipping(found):
         brief = check_stability(plan, max_seconds=PROVEN_SETTLE_SECONDS)
         if brief.stable:
             return brief
@@ -196,7 +199,8 @@ def check_plan(
         geometry[i].flag(geometry[i].errors, UNREACHABLE, unreachable_detail(resolved, i, reach))
     if physics and resolved.blocks:
         if mode.simulates:
-            result = _simulate(resolved, found, settle_falls)
+            overlapping = any(OVERLAP in g.errors for g in geometry)
+            result = _simulate(resolved, found, overlapping, settle_falls)
         in_order = _in_order(resolved, result, found, mode)
     # the blocks that move where the lowest joints open; the LP's residual if none opens
     unbalanced = robust.moving or (list(whole.unbalanced) if whole else [])
