@@ -4,13 +4,16 @@ max(calls x delay / max_concurrent_requests, CPU work / cores).
 
 The spec: 4 targets x 2 methods (IDfRA, Blox-Net) x 2 runs, IDfRA with 3 iterations, Blox-Net
 with 2 candidates and no corrections, on a three-block set (quick robot builds), ``agent =
-"llm"``, on a local Ray of ``--workers`` CPUs (2). Each setting runs in a fresh Python process;
+"llm"``, with ``--workers`` (2) on each ``--backend`` side by side: worker processes forked from
+the driver (``processes``, the default of ``--workers K``) and a local Ray of that many CPUs
+(``ray``). Each setting runs in a fresh Python process;
 "CPU work" is measured, not assumed: the CPU time of one more run of the same spec in a
 single process (``--workers 1``, no Ray) against a server that answers at once (or
 ``--cpu-s`` from an earlier run). The same script runs main's code for the "before" column:
 ``PYTHONPATH=/path/to/main/src python benchmarks/bench_throughput.py --cpu-s S``.
 
 Run: .venv/bin/python benchmarks/bench_throughput.py [--delay 1] [--requests 2 8 16]
+[--backend processes ray]
 """
 
 from __future__ import annotations
@@ -30,50 +33,9 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 from benchmarks.experiment_setup import driver_env  # noqa: E402
-from tests.small_set import small_set_file  # noqa: E402
+from tests.small_set import small_set_file, small_set_replies  # noqa: E402
 
 TARGETS = ("tower", "table", "bench", "stool")
-FEEDBACK = {
-    "unavailable_blocks": "none",
-    "missing_block_impact": "none",
-    "resemblance": "a slab on two legs",
-    "suggestions": ["widen the legs"],
-    "shape_score": 0.5,
-}
-
-
-def design(with_z: bool) -> str:
-    """Two cubes as legs under the slab (stable, three blocks)."""
-
-    def block(name: str, size: tuple[int, int, int], x: float, z: float) -> dict[str, Any]:
-        dims = dict(zip("xyz", size, strict=True))
-        where = {"x": x, "y": 0, **({"z": z} if with_z else {})}
-        return {"name": name, "shape": "cuboid", "dimensions": dims,
-                "color": [0.6, 0.4, 0.2, 1], "position": where, "yaw": 0}  # fmt: skip
-
-    blocks = [block("left leg", (25, 25, 25), -30, 12.5),
-              block("right leg", (25, 25, 25), 30, 12.5),
-              block("top", (90, 70, 20), 0, 35)]  # fmt: skip
-    return json.dumps({"checks": [], "blocks": blocks})
-
-
-def answer(request: dict[str, Any]) -> str:
-    """Every answer of both methods, by the request alone (concurrent runs get the same)."""
-    from tests.fake_openai_server import last_user_text
-
-    temperature = request.get("temperature")
-    schema = json.dumps(request.get("response_format") or {})
-    if temperature == 0.5:
-        return design(with_z=False)
-    if temperature == 0.25:
-        return design(with_z=True)
-    if temperature == 0.4:
-        return json.dumps(FEEDBACK)
-    if "WinnerAnswer" in schema:
-        return '{"winner": "A"}'
-    if "1 to 5" in last_user_text(request):
-        return json.dumps({"reason": "a flat top", "rating": 4})
-    return json.dumps({"description": "a slab on legs", "guesses": ["table", "bench"]})
 
 
 def spec_body(blocks: Path, base_url: str, max_requests: int) -> dict[str, Any]:
@@ -113,7 +75,7 @@ def _ready_s(pid: int) -> float:
 
 
 def _descendants(root_pid: int) -> dict[int, ProcessTimes]:
-    """The figures of every live descendant of ``root_pid`` (Ray's processes), by pid."""
+    """The figures of every live descendant of ``root_pid`` (worker processes, Ray's), by pid."""
     tick = os.sysconf("SC_CLK_TCK")
     parents: dict[int, int] = {}
     stats: dict[int, tuple[str, list[str]]] = {}
@@ -167,7 +129,9 @@ class CpuSampler:
         return by_name, round(ready, 1)
 
 
-def child(max_requests: int, workers: int, delay_s: float, out: Path, result: Path) -> None:
+def child(
+    max_requests: int, workers: int, backend: str, delay_s: float, out: Path, result: Path
+) -> None:
     """Runs in a fresh process: the tasks (no evaluation), against the scripted server."""
     from tests.fake_openai_server import FakeOpenAIServer, Text
 
@@ -175,40 +139,43 @@ def child(max_requests: int, workers: int, delay_s: float, out: Path, result: Pa
 
     blocks = small_set_file(out.parent)
     os.environ["OPENAI_API_KEY"] = "sk-bench"
-    with FakeOpenAIServer(default=lambda r: Text(answer(r), delay_s=delay_s)) as server:
+    with FakeOpenAIServer(default=lambda r: Text(small_set_replies(r), delay_s=delay_s)) as server:
         spec = parse_spec(spec_body(blocks, server.url, max_requests))
         sampler = CpuSampler()
         started = time.perf_counter()
-        record = run_experiment(spec, out, workers=workers)
+        record = run_experiment(spec, out, workers=workers, local=backend)  # type: ignore[arg-type]
         wall = time.perf_counter() - started
-        ray_cpu, waited = sampler.stop()
+        workers_cpu, waited = sampler.stop()
         calls, peak = len(server.requests), server.max_in_flight
     failed = [t.error for t in record.tasks if t.status != "completed"]
     if failed:
         raise SystemExit(f"tasks failed: {failed}")
     own = resource.getrusage(resource.RUSAGE_SELF)
     cpu = own.ru_utime + own.ru_stime  # all of the work with --workers 1 (in this process)
-    figures = {"max_concurrent_requests": max_requests, "workers": workers, "tasks":
+    figures = {"backend": backend if workers > 1 else "in process",
+               "max_concurrent_requests": max_requests, "workers": workers, "tasks":
                len(record.tasks), "calls": calls, "most_in_flight": peak,
                "wall_s": round(wall, 1), "cpu_s": round(cpu, 1),
-               "spent_cpu_s": round(cpu + sum(ray_cpu.values()), 1),
-               "ray_cpu_s": ray_cpu, "waited_for_cpu_s": waited}  # fmt: skip
+               "spent_cpu_s": round(cpu + sum(workers_cpu.values()), 1),
+               "workers_cpu_s": workers_cpu, "waited_for_cpu_s": waited}  # fmt: skip
     result.write_text(json.dumps(figures))  # a file: the simulator may hold this stdout
 
 
-def measure(max_requests: int, workers: int, delay_s: float, cpu_s: float) -> dict[str, Any]:
+def measure(
+    max_requests: int, workers: int, backend: str, delay_s: float, cpu_s: float
+) -> dict[str, Any]:
     env = driver_env()
     with tempfile.TemporaryDirectory() as scratch:
         result = Path(scratch) / "result.json"
         done = subprocess.run(
             [sys.executable, __file__, "--child", str(max_requests), "--workers", str(workers),
-             "--delay", str(delay_s), "--out", str(Path(scratch) / "exp"),
+             "--backend", backend, "--delay", str(delay_s), "--out", str(Path(scratch) / "exp"),
              "--result", str(result)],
             capture_output=True, text=True, timeout=3600, env=env,
         )  # fmt: skip
         if done.returncode != 0 or not result.is_file():
             raise SystemExit(
-                f"max_concurrent_requests {max_requests} failed:\n{done.stderr[-3000:]}"
+                f"{backend}, max_concurrent_requests {max_requests} failed:\n{done.stderr[-3000:]}"
             )
         figures: dict[str, Any] = json.loads(result.read_text())
     if cpu_s <= 0:
@@ -226,33 +193,40 @@ def main() -> None:
     parser.add_argument("--delay", type=float, default=1.0, help="the server's seconds per answer")
     parser.add_argument("--requests", type=int, nargs="+", default=[2, 8, 16])
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument(
+        "--backend", nargs="+", choices=("processes", "ray"), default=["processes", "ray"],
+        help="the backends of --workers K, run side by side for each setting",
+    )  # fmt: skip
     parser.add_argument("--cpu-s", type=float, help="CPU work of the spec, measured before")
     parser.add_argument("--child", type=int, help=argparse.SUPPRESS)
     parser.add_argument("--out", type=Path, help=argparse.SUPPRESS)
     parser.add_argument("--result", type=Path, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child is not None:
-        child(args.child, args.workers, args.delay, args.out, args.result)
+        child(args.child, args.workers, args.backend[0], args.delay, args.out, args.result)
         return
     import idfra
 
     print(f"code: {Path(idfra.__file__).parents[1]}  cpus: {os.cpu_count()}  "
           f"load average before: {os.getloadavg()}", flush=True)  # fmt: skip
     if args.cpu_s is None:
-        reference = measure(args.requests[0], 1, 0.0, 0.0)
+        reference = measure(args.requests[0], 1, "processes", 0.0, 0.0)
         print("CPU work (in process, no delay):", json.dumps(reference), flush=True)
         args.cpu_s = float(reference["cpu_s"])
     rows = []
     for max_requests in args.requests:
-        figures = measure(max_requests, args.workers, args.delay, args.cpu_s)
-        print(json.dumps(figures), flush=True)
-        rows.append(figures)
-    print("\n| max_concurrent_requests | calls | most in flight | CPU work s | bound s | wall s "
-          "| wall / bound | CPU spent s (driver + Ray) | waited for a core s |")  # fmt: skip
-    print("|---|---|---|---|---|---|---|---|---|")
+        for backend in args.backend:  # side by side: the same load for both
+            figures = measure(max_requests, args.workers, backend, args.delay, args.cpu_s)
+            print(json.dumps(figures), flush=True)
+            rows.append(figures)
+    print("\n| backend | max_concurrent_requests | calls | most in flight | CPU work s "
+          "| bound s | wall s | wall / bound | CPU spent s (driver + workers) "
+          "| waited for a core s |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
-        cells = ("max_concurrent_requests", "calls", "most_in_flight", "cpu_s", "bound_s",
-                 "wall_s", "wall_over_bound", "spent_cpu_s", "waited_for_cpu_s")  # fmt: skip
+        cells = ("backend", "max_concurrent_requests", "calls", "most_in_flight", "cpu_s",
+                 "bound_s", "wall_s", "wall_over_bound", "spent_cpu_s",
+                 "waited_for_cpu_s")  # fmt: skip
         print("| " + " | ".join(str(r[c]) for c in cells) + " |")
     print(f"load average after: {os.getloadavg()}")
 

@@ -1,5 +1,5 @@
 """``idfra experiment`` through the command line: bad specs exit 2 naming the key before any
-task starts; an offline experiment on two Ray workers; resuming after a kill."""
+task starts; an offline experiment on two worker processes; resuming after a kill."""
 
 from __future__ import annotations
 
@@ -156,7 +156,7 @@ def experiment_process(*args: str) -> list[str]:
 
 
 @pytest.mark.slow
-def test_offline_experiment_on_two_ray_workers(tmp_path: Path):
+def test_offline_experiment_on_two_worker_processes(tmp_path: Path):
     spec = write_spec(tmp_path, OFFLINE)
     out = tmp_path / "exp"
     done = subprocess.run(
@@ -178,8 +178,8 @@ def test_offline_experiment_on_two_ray_workers(tmp_path: Path):
         assert (folder / ("run.json" if task["method"] == "idfra" else "bloxnet.json")).is_file()
         assert (folder / "final_plan.json").is_file()
         pids.add(task["worker"]["pid"])
-    assert len(pids) == 2  # two Ray workers, neither of them the driver
-    for pid in pids:  # the local Ray was shut down with its workers
+    assert len(pids) == 2  # two worker processes, neither of them the driver
+    for pid in pids:  # the workers were stopped at the end
         with pytest.raises(ProcessLookupError):
             os.kill(pid, 0)
     assert {(r["method"], r["target"]) for r in summary["table2"]} == {

@@ -1,5 +1,6 @@
 """The in-process backend runs a real task into its run directory; bad worker counts are
-refused. (Ray's backend runs in the CLI's end-to-end test.)"""
+refused. (The worker processes' backend is in test_processes.py, Ray's in test_local_ray.py
+and test_cluster.py.)"""
 
 from __future__ import annotations
 

@@ -1,6 +1,7 @@
-"""LLM tasks on a local Ray (``--workers 2``): as many run at once as
+"""LLM tasks on a local Ray (``--workers 2 --backend ray``): as many run at once as
 ``max_concurrent_requests`` allows, as threads of one worker process per CPU; a worker process
-killed in the middle of a task is started again and the task retried."""
+killed in the middle of a task is started again and the task retried. (The same behaviours of
+the default local backend, forked worker processes, are in test_processes.py.)"""
 
 from __future__ import annotations
 
@@ -30,7 +31,7 @@ def test_llm_tasks_on_a_local_ray_run_as_threads_of_one_process_per_cpu(tmp_path
         out = tmp_path / "exp"
         done = subprocess.run(
             experiment_process("run", str(spec_file(tmp_path, body)), "--out", str(out),
-                               "--workers", str(CPUS), "--json"),
+                               "--workers", str(CPUS), "--backend", "ray", "--json"),
             capture_output=True, text=True, timeout=500,
             env=clean_env({"OPENAI_API_KEY": "sk-local-ray-test"}),
         )  # fmt: skip
@@ -90,7 +91,7 @@ def test_a_task_runner_killed_mid_task_is_restarted_and_its_task_retried(tmp_pat
         out = tmp_path / "exp"
         process = subprocess.Popen(
             experiment_process("run", str(spec_file(tmp_path, body)), "--out", str(out),
-                               "--workers", str(CPUS), "--json"),
+                               "--workers", str(CPUS), "--backend", "ray", "--json"),
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
             env=clean_env({"OPENAI_API_KEY": "sk-local-ray-test"}),
         )  # fmt: skip

@@ -36,9 +36,22 @@ def run_command(
     workers: Annotated[
         int,
         typer.Option(
-            "--workers", "-w", min=1, max=1024, help="Local Ray CPUs (1: in this process, no Ray)"
+            "--workers",
+            "-w",
+            min=1,
+            max=1024,
+            help="Tasks' CPUs on this machine (1: in this process; K: see --backend)",
         ),
     ] = 1,
+    backend: Annotated[
+        str | None,
+        typer.Option(
+            "--backend",
+            help="--workers K on this machine: processes (the default: K worker processes "
+            "forked from this one, no Ray) or ray (a local Ray of K CPUs); --address is "
+            "always Ray",
+        ),
+    ] = None,
     address: Annotated[
         str | None,
         typer.Option("--address", help="Join a Ray cluster: auto, or ray://HOST:10001"),
@@ -61,11 +74,12 @@ def run_command(
         run_experiment,
     )
     from idfra.experiment.limiter import FileSlots
-    from idfra.experiment.runner import check_address
+    from idfra.experiment.runner import check_address, check_backend
 
     say = say_unless(json_out)
     spec = load_spec(spec_path)
     check_address(address)
+    local = check_backend(backend, address)
     tasks = plan_tasks(spec)
     found = estimate(spec, evaluator=evaluator_configured(spec))
     if dry_run:
@@ -100,6 +114,7 @@ def run_command(
         out,
         workers=workers,
         address=address,
+        local=local,
         progress=None if json_out else RichProgress(),
         say=say,
     )

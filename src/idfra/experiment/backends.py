@@ -1,13 +1,16 @@
-"""Where tasks run: in this process (``--workers 1``), or as Ray tasks on a local Ray with K
-CPUs (``--workers K``) or on an existing cluster (``--address auto|HOST:PORT|ray://HOST:10001``).
+"""Where tasks run: in this process (``--workers 1``); on this machine in K worker processes
+forked from the driver (``--workers K``, `idfra.experiment.processes`, the default) or on a local
+Ray with K CPUs (``--backend ray``); or on an existing Ray cluster (``--address
+auto|HOST:PORT|ray://HOST:10001``, always Ray).
 
 A backend takes task submissions and hands back outcomes in the order they finish; its
 ``capacity()`` is how many tasks it runs at once. An offline task takes one CPU. A task of
 ``agent = "llm"`` mostly waits for answers, so as many run at once as
 ``max_concurrent_requests`` (or as CPUs, if more), and the request limiter is the only bound on
-the requests in flight: on a local Ray, as threads of one `TaskRunner` actor per CPU (a worker
-process, and its imports, per CPU rather than per task); on a joined cluster, whose nodes come
-and go, as Ray tasks of a fraction of a CPU each.
+the requests in flight: on this machine as threads of one worker process per CPU (forked
+workers, or one `TaskRunner` actor per CPU on a local Ray: a process, and its imports, per CPU
+rather than per task); on a joined cluster, whose nodes come and go, as Ray tasks of a
+fraction of a CPU each.
 """
 
 from __future__ import annotations
@@ -20,7 +23,7 @@ import time
 from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any, Literal, Protocol
 
 from idfra.errors import ConfigError
 from idfra.experiment.limiter import ActorSlots, FileSlots, RequestLimiter, SlotCounter
@@ -45,6 +48,8 @@ RUNNER_REPLACEMENTS = 3
 # simulation, renders: about a third of its time), and meanwhile another's request keeps the
 # slot busy; with two, both often compute at once and the slot idles
 LLM_TASKS_PER_SLOT = 3
+LocalBackend = Literal["processes", "ray"]  # what runs ``--workers K`` without ``--address``
+LOCAL_BACKENDS: tuple[LocalBackend, ...] = ("processes", "ray")
 
 
 @dataclass(frozen=True)
@@ -339,11 +344,24 @@ def _ray_task(
 
 
 def open_backend(
-    settings: TaskSettings, root: Path, max_requests: int, *, workers: int, address: str | None
+    settings: TaskSettings,
+    root: Path,
+    max_requests: int,
+    *,
+    workers: int,
+    address: str | None,
+    local: LocalBackend = "processes",
 ) -> Backend:
-    """In process for one worker and no address; else Ray."""
+    """In process for one worker and no address; K worker processes (``local = "processes"``)
+    or a local Ray (``"ray"``) for K workers; Ray for an address."""
     if workers < 1:
         raise ConfigError(f"--workers must be at least 1, got {workers}")
+    if local not in LOCAL_BACKENDS:
+        raise ConfigError(f"--backend must be one of {', '.join(LOCAL_BACKENDS)}, got {local!r}")
     if workers == 1 and address is None:
         return InProcessBackend(settings, root, max_requests)
+    if address is None and local == "processes":
+        from idfra.experiment.processes import ProcessBackend
+
+        return ProcessBackend(settings, root, max_requests, workers=workers)
     return RayBackend(settings, root, max_requests, workers=workers, address=address)

@@ -12,7 +12,13 @@ from pathlib import Path
 from typing import Any
 
 from idfra.errors import InputError
-from idfra.experiment.backends import Backend, Submission, open_backend
+from idfra.experiment.backends import (
+    LOCAL_BACKENDS,
+    Backend,
+    LocalBackend,
+    Submission,
+    open_backend,
+)
 from idfra.experiment.budget import BudgetReached, CostGuard
 from idfra.experiment.record import (
     RECORD_FILE,
@@ -120,12 +126,15 @@ def run_experiment(
     progress: ProgressSink | None = None,
     say: Callable[[str], None] = lambda message: None,
     backend: Backend | None = None,
+    local: LocalBackend = "processes",
 ) -> ExperimentRecord:
     """Every task of ``spec`` into ``root``; returns the final record.
 
     At most ``backend.capacity()`` tasks are in flight, and none starts while the cost guard
-    (``max_cost_usd``) holds it back. ``backend`` replaces the one ``workers`` and ``address``
-    choose (tests script outcomes).
+    (``max_cost_usd``) holds it back. ``workers`` > 1 without ``address`` runs on this
+    machine in worker processes (``local = "processes"``) or on a local Ray (``"ray"``).
+    ``backend`` replaces the one ``workers``, ``address`` and ``local`` choose (tests script
+    outcomes).
 
     Raises:
         InputError: the directory holds another spec; bad ``--workers`` / ``--address``.
@@ -157,6 +166,7 @@ def run_experiment(
         spec.max_concurrent_requests,
         workers=workers,
         address=address,
+        local=local,
     )
     if backend.started_s:
         say(f"ray: started in {backend.started_s:.1f} s")
@@ -237,3 +247,23 @@ def check_address(address: str | None) -> None:
     if re.fullmatch(r"(ray://)?[A-Za-z0-9_.\-\[\]:]+:\d{1,5}", address):
         return
     raise InputError(f"--address must be auto, ray://HOST:PORT or HOST:PORT, got {address!r}")
+
+
+def check_backend(backend: str | None, address: str | None) -> LocalBackend:
+    """``--backend``: "processes" (also when left out) or "ray"; with ``--address`` only "ray"
+    or none (a cluster is Ray's).
+
+    Raises:
+        InputError: anything else.
+    """
+    if backend is None:
+        return "processes"  # --address ignores it
+    for known in LOCAL_BACKENDS:
+        if backend == known:
+            if address is not None and known != "ray":
+                raise InputError(
+                    f"--backend {backend} runs on this machine only; --address joins a Ray "
+                    "cluster (leave out --backend, or give --backend ray)"
+                )
+            return known
+    raise InputError(f"--backend must be one of {', '.join(LOCAL_BACKENDS)}, got {backend!r}")
