@@ -256,20 +256,22 @@ def test_no_worker_outlives_its_driver(
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
         env=clean_env(KEY),
     )  # fmt: skip
+    workers: list[int] = []
     try:
         wait_until(lambda: len(server.requests) >= 2, "requests of both tasks", 120)
-        workers = sorted(descendants(process.pid))
+        workers += sorted(descendants(process.pid))
         assert len(workers) == 2 and all(parent_of(p) == process.pid for p in workers)
         if how == "driver killed":
             os.kill(process.pid, signal.SIGKILL)  # the driver alone: it cannot clean up
         else:
             os.killpg(process.pid, signal.SIGINT)  # a terminal's Ctrl-C: the whole group
-        process.communicate(timeout=60)
+        process.wait(timeout=60)  # (its output is short: no pipe fills)
         wait_until(lambda: not any(alive(p) for p in workers), "end of the workers", 10)
     finally:
-        if process.poll() is None:
-            os.killpg(process.pid, signal.SIGKILL)
-            process.communicate(timeout=30)
+        for pid in [process.pid, *workers]:  # whatever is left (the workers hold its stdout)
+            if alive(pid):
+                os.kill(pid, signal.SIGKILL)
+        process.communicate(timeout=30)
     assert process.returncode == (-signal.SIGKILL if how == "driver killed" else 130)
 
 
