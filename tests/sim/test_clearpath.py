@@ -9,10 +9,12 @@ import numpy as np
 import pytest
 
 from idfra.blocks import Shape
+from idfra.bullet import pybullet
 from idfra.config import PATH_CLEARANCE_M
+from idfra.sim import kinematics
 from idfra.sim.clearpath import Hit, PathCheck
 from idfra.sim.primitives import Arm
-from idfra.sim.robot import UR5e
+from idfra.sim.robot import HOME_TIP, UR5e
 from idfra.sim.suction import Suction
 from idfra.sim.world import BlockSpec, World, pose_matrix
 
@@ -94,4 +96,101 @@ def test_a_way_down_through_a_block_is_refused_and_one_beside_a_neighbour_is_not
     assert not arm.column_clear([hover, goal], 0, "lower", grip, body)
     assert [e.type for e in arm.events] == ["no_clear_path"]
     assert f"from body {lintel}" in arm.events[0].detail
+    assert arm.events[0].detail.startswith("lower: the held block would come ")
     assert neighbour != lintel
+
+
+def _tip_line(
+    robot: UR5e, start: tuple[float, float, float], end: tuple[float, float, float], n: int
+):
+    """Joints for ``n`` cup-down tip poses evenly along a straight line (world = base frame)."""
+    poses = np.repeat(HOME_TIP[None], n, axis=0)
+    poses[:, :3, 3] = np.linspace(start, end, n)
+    found = kinematics.solve_tip_path(poses, robot.home)
+    assert found.all_ok
+    return found.joints
+
+
+@pytest.fixture
+def second_world() -> Iterator[PathCheck]:
+    """A path check in a world that is not PyBullet's first client (another is open)."""
+    with World() as first, World() as world:
+        assert world.cid != first.cid
+        first.add_block(TOWER, (0.3, -0.3, 0.1), np.eye(3))  # what a check of the wrong world meets
+        yield PathCheck(world, UR5e(world))
+
+
+def test_the_path_check_reads_its_own_world_and_counts_its_queries(second_world):
+    check = second_world
+    world = check.world
+    tower = world.add_block(TOWER, (0.0, -0.4, 0.1), np.eye(3))
+    clear = world.add_block(CUBE, (0.2, -0.2, 0.0125), np.eye(3))
+    # 0.1 m of tip travel in 21 waypoints, checked every 0.01 m: waypoints 0, 2, ..., 20
+    through = _tip_line(check.robot, (-0.05, -0.4, 0.1), (0.05, -0.4, 0.1), 21)
+    assert check.queries == 0
+    hit = check.first_hit(through, [clear, tower], min_distance_m=0.0)
+    assert hit is not None and hit.what == "the arm" and hit.obstacle == tower
+    over = _tip_line(check.robot, (-0.05, -0.4, 0.3), (0.05, -0.4, 0.3), 21)
+    before = check.queries
+    assert check.first_hit(over, [clear, tower], min_distance_m=0.005) is None
+    assert check.queries - before == 11 * 2  # each checked waypoint against each obstacle
+
+
+def test_an_empty_path_hits_nothing_and_a_single_waypoint_is_checked(second_world):
+    check = second_world
+    wall = check.world.add_block(TOWER, (0.0, -0.4, 0.1), np.eye(3))
+    assert check.first_hit(np.zeros((0, 6)), [wall], min_distance_m=0.0) is None
+    inside = _tip_line(check.robot, (0.0, -0.4, 0.15), (0.0, -0.4, 0.15), 1)
+    assert check.first_hit(inside, [], min_distance_m=0.0) is None  # nothing to meet
+    hit = check.first_hit(inside, [wall], min_distance_m=0.0)
+    assert hit is not None and hit.distance_m < 0 and hit.at == pytest.approx((0.0, -0.4, 0.15))
+
+
+def test_a_waypoint_just_inside_the_clearance_is_a_hit_and_just_outside_is_not(second_world):
+    check = second_world
+    world, robot = check.world, check.robot
+    wall = world.add_block(TOWER, (0.0, -0.4, 0.1), np.eye(3))
+    above = _tip_line(robot, (0.0, -0.4, 0.25), (0.0, -0.4, 0.25), 1)
+    robot.reset(above[0])
+    distance = min(
+        p[8] for p in pybullet.getClosestPoints(robot.body, wall, 0.2, physicsClientId=world.cid)
+    )
+    assert 0.0 < distance < 0.1
+    hit = check.first_hit(above, [wall], min_distance_m=distance + 5e-5)
+    assert hit is not None and hit.distance_m == pytest.approx(distance, abs=1e-9)
+    assert check.first_hit(above, [wall], min_distance_m=distance - 5e-5) is None
+
+
+def test_the_check_puts_the_arm_and_the_held_block_back_with_their_velocities(second_world):
+    check = second_world
+    world, robot = check.world, check.robot
+    cid = world.cid
+    held = world.add_block(CUBE, (0.2, -0.3, 0.2), np.eye(3))
+    wall = world.add_block(TOWER, (0.0, -0.4, 0.1), np.eye(3))
+    for k, j in enumerate(robot.joints):
+        pybullet.resetJointState(
+            robot.body, j, float(robot.home[k]), 0.1 * (k + 1), physicsClientId=cid
+        )
+    pybullet.resetBaseVelocity(held, [0.1, -0.2, 0.3], [1.0, 2.0, -3.0], physicsClientId=cid)
+    joints_before = pybullet.getJointStates(robot.body, robot.joints, physicsClientId=cid)
+    pose_before = pybullet.getBasePositionAndOrientation(held, physicsClientId=cid)
+    grip = np.eye(4)
+    grip[2, 3] = 0.05
+    path = _tip_line(robot, (-0.05, -0.4, 0.3), (0.05, -0.4, 0.3), 11)
+    check.first_hit(path, [wall], min_distance_m=0.005, held=held, grip=grip)
+    after = pybullet.getJointStates(robot.body, robot.joints, physicsClientId=cid)
+    assert [s[:2] for s in after] == [s[:2] for s in joints_before]
+    assert pybullet.getBasePositionAndOrientation(held, physicsClientId=cid) == pose_before
+    linear, angular = pybullet.getBaseVelocity(held, physicsClientId=cid)
+    assert linear == pytest.approx((0.1, -0.2, 0.3)) and angular == pytest.approx((1.0, 2.0, -3.0))
+
+
+def test_waypoints_are_sampled_every_step_of_tip_travel_with_the_last():
+    from idfra.sim.clearpath import _samples
+
+    line = np.column_stack([np.arange(8) * 0.005, np.zeros(8), np.zeros(8)])  # 0.035 m
+    assert _samples(line, 0.01) == [0, 2, 4, 6, 7]
+    short = line[:3] * 0.4  # 0.004 m, under one step: its ends only
+    assert _samples(short, 0.01) == [0, 2]
+    still = np.zeros((3, 3))
+    assert _samples(still, 0.01) == [0, 2]
