@@ -1,11 +1,14 @@
 """The joint that opens: least-tension equilibrium, named joints and the blocks they carry."""
 
+import math
+
+import numpy as np
 import pytest
 
 from idfra.config import PHYSICS
 from idfra.geometry import resolve_heights
 from idfra.joints import FailingContact, JointAnalysis, Opening, analyse_joints, describe, ranges
-from idfra.statics import GROUND_BODY, plan_contacts
+from idfra.statics import GROUND_BODY, Contact, RigidBlock, plan_contacts
 from tests.plans import cuboid, plan
 
 CUBE = (25, 25, 25)
@@ -113,8 +116,9 @@ def test_a_cube_barely_past_its_posts_edge_still_opens_its_joint():
 
 def test_a_cube_held_only_by_the_side_of_a_wall_slides_down_it():
     # nothing under the cube: only the wall's face, a line in plan (no area), can hold it,
-    # with a pull as large as its weight over μ (friction μ times the squeeze)
-    analysis = _joints(cuboid(25, 0, 60, CUBE), cuboid(0, 0, 50, (25, 25, 100)))
+    # with a pull as large as its weight over μ (friction μ times the squeeze); away from the
+    # plan's origin (y = 100), so that the direction is the cube's from the face, not from 0
+    analysis = _joints(cuboid(25, 100, 60, CUBE), cuboid(0, 100, 50, (25, 25, 100)))
     (joint,) = analysis.failing
     assert (joint.upper, joint.lower) == (0, 1)
     assert joint.tension_n == pytest.approx(CUBE_WEIGHT_N / MU, rel=1e-6)
@@ -163,3 +167,29 @@ def test_describe_names_slides_two_supports_and_only_the_unsupported_blocks_no_j
         "block 8 has nothing that can hold it",
     ]
     assert describe(analysis, "step", 1)[0] == "steps 4\u20135 slide on step 3 and the table"
+
+
+def test_a_block_on_a_slope_steeper_than_its_friction_slides_down_it():
+    # a 30° slope (tan 30° > μ = 0.25), the centre of mass over the middle of the contact: a
+    # squeeze C with friction μ C holds the weight's share along the slope, w sin θ, and the
+    # pull takes back what the normal does not need: t = C − w cos θ = w (sin θ / μ − cos θ)
+    theta = math.radians(30)
+    normal = np.array([math.sin(theta), 0.0, math.cos(theta)])
+    down_slope = np.array([math.cos(theta), 0.0, -math.sin(theta)])
+    across = np.array([0.0, 1.0, 0.0])
+    corners = [a * down_slope + b * across for a in (-0.0125, 0.0125) for b in (-0.0125, 0.0125)]
+    block = RigidBlock(mass_kg=0.1, com_m=np.array([0.0, 0.0, 0.02]), size_m=0.025)
+    weight_n = 0.1 * -PHYSICS.gravity
+
+    def on_slope(friction: float):
+        contact = Contact(0, GROUND_BODY, np.array(corners), normal, friction)
+        return analyse_joints([block], [contact])
+
+    sliding = on_slope(0.25)
+    (joint,) = sliding.failing
+    expected = weight_n * (math.sin(theta) / 0.25 - math.cos(theta))
+    assert joint.tension_n == pytest.approx(expected, rel=1e-6)
+    (opening,) = sliding.openings
+    assert opening.tips is False and opening.direction == ""  # over the contact's middle
+    assert describe(sliding) == ["block 0 slides on the table"]
+    assert on_slope(0.8).failing == []  # tan 30° < 0.8 cos(π/8): friction holds it

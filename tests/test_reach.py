@@ -162,6 +162,9 @@ def test_a_neighbour_reaching_into_the_held_block_from_below_is_not_in_its_way()
     # centre) and below the flange
     cube_then_post = plan(cuboid(0, 0, 12.5, (25, 25, 25)), cuboid(24.6, 0, 25, PILLAR))
     assert obstructions(cube_then_post)[0] == set()
+    # the same from 5 mm below the cube's top (a 30 mm post from 20 to 50 mm)
+    high_post = plan(cuboid(0, 0, 12.5, (25, 25, 25)), cuboid(24.6, 0, 35, (25, 25, 30)))
+    assert obstructions(high_post)[0] == set()
 
 
 def test_an_overhang_over_a_corner_of_the_held_block_is_in_its_way():
