@@ -194,3 +194,20 @@ def test_waypoints_are_sampled_every_step_of_tip_travel_with_the_last():
     assert _samples(short, 0.01) == [0, 2]
     still = np.zeros((3, 3))
     assert _samples(still, 0.01) == [0, 2]
+    uneven = np.array([[0.0, 0.0, 0.0], [0.02, 0.0, 0.0], [0.03, 0.0, 0.0]])
+    assert _samples(uneven, 0.01) == [0, 1, 2]  # a first step longer than the sampling one
+
+
+def test_the_held_block_is_carried_along_the_path_and_named_when_it_hits(second_world):
+    # the tip passes 4 cm over a 0.2 m tower; the cube held 5 cm under it does not clear it
+    check = second_world
+    world, robot = check.world, check.robot
+    held = world.add_block(CUBE, (0.2, -0.3, 0.0125), np.eye(3))
+    tower = world.add_block(TOWER, (0.0, -0.4, 0.1), np.eye(3))
+    path = _tip_line(robot, (-0.08, -0.4, 0.24), (0.08, -0.4, 0.24), 17)
+    assert check.first_hit(path, [tower], min_distance_m=0.005) is None  # the arm alone
+    grip = np.eye(4)
+    grip[2, 3] = 0.05  # along the tip's z, which points down
+    hit = check.first_hit(path, [tower], min_distance_m=0.005, held=held, grip=grip)
+    assert hit is not None and hit.what == "the held block" and hit.obstacle == tower
+    assert hit.at[0] < 0.0  # on the way in, before the tip is over the tower
