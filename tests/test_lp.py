@@ -41,3 +41,23 @@ def test_an_lp_without_an_optimum_names_itself():
             np.array([1.0]), csc_matrix(np.array([[1.0]])), np.array([5.0]),
             np.array([0.0]), np.array([1.0]), what="contact",
         )  # fmt: skip
+
+
+def test_an_lp_that_does_not_fit_together_is_refused_naming_itself():
+    # one cost for two columns: HiGHS refuses the model before solving it
+    with pytest.raises(SimulationError, match=r"^the short LP could not be set up$"):
+        minimise(
+            np.array([1.0]), csc_matrix(np.array([[1.0, 1.0]])), np.array([1.0]),
+            np.zeros(2), np.full(2, np.inf), what="short",
+        )  # fmt: skip
+
+
+def test_integer_arrays_are_taken_as_numbers_and_the_solver_prints_nothing(capfd):
+    # min x0 + 2 x1, x0 + x1 = 3, 0 <= x <= 5: all on the cheaper column
+    x = minimise(
+        np.array([1, 2]), csc_matrix(np.array([[1, 1]])), np.array([3]),
+        np.array([0, 0]), np.array([5, 5]), what="test",
+    )  # fmt: skip
+    np.testing.assert_allclose(x, [3.0, 0.0], atol=1e-9)
+    out, err = capfd.readouterr()
+    assert out == "" and err == ""

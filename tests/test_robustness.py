@@ -6,6 +6,7 @@ import pytest
 
 from idfra.config import PLACEMENT_MARGIN_CAP_MM
 from idfra.geometry import resolve_heights
+from idfra.joints import analyse_joints
 from idfra.robustness import FailingJoint, Robustness, assess, joint_failure
 from idfra.statics import plan_contacts, prefix_equilibria
 from tests.plans import cuboid, plan
@@ -72,7 +73,9 @@ def test_joint_failure_names_steps_and_the_table_and_rounds_the_tension():
     resolved = _resolved(*[cuboid(13 * k, 0, None, CUBE) for k in range(3)])
     joints, words, moving = joint_failure(resolved, "step", 1)
     assert [(j.upper, j.lower) for j in joints] == [(0, "table"), (1, 0), (2, 1)]
-    assert all(j.tension_n == round(j.tension_n, 4) and j.tension_n > 0 for j in joints)
+    least = analyse_joints(*plan_contacts(resolved)).failing
+    assert [j.tension_n for j in joints] == [round(f.tension_n, 4) for f in least]
+    assert all(j.tension_n > 0 for j in joints)
     assert words == ["steps 1\u20133 tip off the table towards +x"]
     assert moving == [0, 1, 2]
     given = joint_failure(resolved, statics=plan_contacts(resolved))
@@ -88,3 +91,22 @@ def test_a_failing_joint_keeps_its_fields():
 def test_the_least_placement_margin_is_the_smallest_or_none(margins):
     found = Robustness(placement_margin_mm=margins)
     assert found.least_placement_margin_mm == (min(margins) if margins else None)
+
+
+def test_the_contacts_given_are_the_ones_used(monkeypatch):
+    import idfra.robustness as robustness_module
+
+    resolved = _resolved(cuboid(0, 0, 25, (25, 25, 50)), cuboid(17, 0, 62.5, CUBE))
+    given = plan_contacts(resolved)
+    found: list[int] = []
+    contacts = robustness_module.plan_contacts
+
+    def counted(plan_):
+        found.append(len(plan_.blocks))
+        return contacts(plan_)
+
+    monkeypatch.setattr(robustness_module, "plan_contacts", counted)
+    assert joint_failure(resolved, statics=given)[2] == [1]
+    assert assess(resolved, None, False, statics=given).moving == [1]
+    assert found == []  # neither found them again
+    assert joint_failure(resolved)[2] == [1] and found == [2]
