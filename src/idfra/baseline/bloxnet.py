@@ -14,6 +14,7 @@ ties go to the earlier candidate (no pairwise tournament).
 from __future__ import annotations
 
 from collections.abc import Callable
+from contextlib import AbstractContextManager, nullcontext
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
@@ -154,21 +155,29 @@ class BloxNet:
         return self.root / "candidates" / f"{index:02d}"
 
     def run(
-        self, candidates: int, corrections: int, *, parallel: int = 1
+        self,
+        candidates: int,
+        corrections: int,
+        *,
+        parallel: int = 1,
+        candidate_thread: Callable[[], AbstractContextManager[object]] = nullcontext,
     ) -> tuple[list[CandidateResult], int | None, str]:
         """Every candidate, then the selection: (results, selected index or None, reason).
 
         ``parallel`` candidates are worked on at once, in threads (each has its own designer,
         folder and simulator; a shared LLM client is thread-safe): a model-bound run waits for
-        several answers at a time. The results are in candidate order either way.
+        several answers at a time. Each such thread works inside ``candidate_thread()``. The
+        results are in candidate order either way.
         """
         if parallel > 1 and candidates > 1:
             from concurrent.futures import ThreadPoolExecutor
 
+            def in_thread(k: int) -> CandidateResult:
+                with candidate_thread():
+                    return self.candidate(k, corrections)
+
             with ThreadPoolExecutor(max_workers=min(parallel, candidates)) as pool:
-                results = list(
-                    pool.map(lambda k: self.candidate(k, corrections), range(candidates))
-                )
+                results = list(pool.map(in_thread, range(candidates)))
         else:
             results = [self.candidate(k, corrections) for k in range(candidates)]
         designed = [r for r in results if r.plan is not None and r.report is not None]

@@ -46,6 +46,7 @@ from idfra.experiment.backends import (
 )
 from idfra.experiment.limiter import FileSlots, RequestLimiter
 from idfra.experiment.tasks import Task, TaskOutcome, TaskSettings, execute_task, run_cost_usd
+from idfra.experiment.turns import ComputeTurn, TaskTurn, TurnLimiter
 
 # what a task imports (the runs, both methods, the robot, the model client), imported by the
 # driver before it forks so that no worker imports them again
@@ -274,10 +275,16 @@ def _worker_main(
     sys.stdout = open(1, "w", closefd=False, buffering=1)  # noqa: SIM115
     sys.stderr = open(2, "w", closefd=False, buffering=1)  # noqa: SIM115
     sending = threading.Lock()
+    turn = ComputeTurn() if threads > 1 else None  # tasks side by side compute oldest first
 
     def run(ticket: int, task: Task) -> None:
         try:
-            outcome = execute_task(task, settings, root, limiter)
+            if turn is None:
+                outcome = execute_task(task, settings, root, limiter)
+            else:
+                task_turn = TaskTurn(turn, ticket)
+                with task_turn.computing():
+                    outcome = execute_task(task, settings, root, TurnLimiter(limiter, task_turn))
         except BaseException as exc:  # execute_task never raises; an interpreter error may
             outcome = TaskOutcome("failed", 0.0, socket.gethostname(), os.getpid(), 0.0,
                                   f"{type(exc).__name__}: {exc}")  # fmt: skip

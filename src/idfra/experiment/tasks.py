@@ -21,6 +21,7 @@ import numpy as np
 
 from idfra.experiment.limiter import RequestLimiter
 from idfra.experiment.spec import ExperimentSpec, Method
+from idfra.experiment.turns import TurnLimiter
 from idfra.storage import slugify
 
 RUNS_DIR = "runs"
@@ -267,9 +268,19 @@ def _run_bloxnet(
         )
     # an LLM run waits on answers: its candidates are asked for at once (the limiter bounds it)
     parallel = settings.candidates if settings.agent == "llm" else 1
-    results, selected, reason = run.run(
-        settings.candidates, settings.corrections, parallel=parallel
-    )
+    if isinstance(limiter, TurnLimiter) and parallel > 1:
+        # the candidates' threads compute in the task's turn; this one only waits for them
+        with limiter.turn.waiting():
+            results, selected, reason = run.run(
+                settings.candidates,
+                settings.corrections,
+                parallel=parallel,
+                candidate_thread=limiter.turn.computing,
+            )
+    else:
+        results, selected, reason = run.run(
+            settings.candidates, settings.corrections, parallel=parallel
+        )
     run.write_summary(
         results,
         selected,
