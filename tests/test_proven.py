@@ -164,3 +164,28 @@ def test_blocks_that_interpenetrate_get_the_full_run():
     assert full.stable is False and report.stable is False
     assert [b.errors for b in report.blocks] == [["overlap"], ["overlap"]]
     assert report.max_displacement_mm == round(full.max_displacement_mm, 3)
+
+
+def test_where_the_margin_proof_holds_the_whole_plan_needs_no_plain_lp(monkeypatch):
+    import idfra.statics as statics
+
+    solved: list[int] = []
+    least_residual = statics._least_residual
+
+    def counted(blocks, wrenches, gravity):
+        solved.append(len(blocks))
+        return least_residual(blocks, wrenches, gravity)
+
+    monkeypatch.setattr(statics, "_least_residual", counted)
+    # the whole bridge: the margin LP alone; then the order search's set {0, 2}
+    report = check_plan(_bridge(17.0), PRINTED, stability="both").report
+    assert solved == [3, 2] and report.equilibrium is True
+    assert report.suggested_order == [0, 2, 1]
+    # not proven by margin: the plain LP follows it
+    solved.clear()
+    assert check_plan(_bridge(13.5), PRINTED, stability="both").report.equilibrium is True
+    assert solved == [3, 3, 2]
+    # statics alone needs no margin: the plain LP only
+    solved.clear()
+    assert check_plan(_bridge(17.0), PRINTED, stability="statics").report.equilibrium is True
+    assert solved == [3, 2]

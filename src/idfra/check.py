@@ -27,7 +27,7 @@ from idfra.physics import (
     check_stable_in_order,
 )
 from idfra.plan import AssemblyPlan
-from idfra.proven import far_from_tipping
+from idfra.proven import far_from_tipping, margin_proof
 from idfra.reach import UNREACHABLE, reachability, unreachable_detail
 from idfra.robustness import FailingJoint, Robustness, assess
 from idfra.stack_proof import PlanStatics, plan_statics
@@ -184,7 +184,9 @@ def check_plan(
     if physics and resolved.blocks and mode.solves_statics:
         statics: tuple[list[RigidBlock], list[Contact]] | None = None
         if len(resolved.blocks) <= MAX_PREFIX_CHECK_BLOCKS:
-            found = plan_statics(resolved, solve_tipping_whole=False)
+            # the margin proof first: where it holds, the whole plan needs no plain LP
+            prove = margin_proof if mode.simulates else None
+            found = plan_statics(resolved, solve_tipping_whole=False, prove_whole=prove)
             prefixes, whole = found.prefixes, found.prefixes[-1]
             statics = (found.blocks, found.contacts)
             standing = [p.equilibrium for p in prefixes]

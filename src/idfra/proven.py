@@ -58,6 +58,11 @@ def stands_with_margin(
     return solve_equilibrium(blocks, shrunk, gravity=gravity).equilibrium
 
 
+def margin_proof(blocks: list[RigidBlock], contacts: list[Contact]) -> bool:
+    """``stands_with_margin`` by ``PROVEN_MARGIN_MM``: for ``plan_statics``' ``prove_whole``."""
+    return stands_with_margin(blocks, contacts, PROVEN_MARGIN_MM)
+
+
 def far_from_tipping(found: PlanStatics, margin_mm: float = PROVEN_MARGIN_MM) -> bool:
     """Does the whole plan stand with ``margin_mm`` to spare? The stack proof's margin where
     the plan is a stack (no LP), else ``stands_with_margin`` (one LP) if it stands at all."""
@@ -66,6 +71,8 @@ def far_from_tipping(found: PlanStatics, margin_mm: float = PROVEN_MARGIN_MM) ->
         return margin >= margin_mm
     if not found.blocks or found.proof.signed_mm[-1] is not None:
         return False  # a stack that is not proven: on or past its edge
+    if found.far is not None and margin_mm == PROVEN_MARGIN_MM:
+        return found.far  # ``plan_statics`` asked ``margin_proof`` already
     if not found.prefixes[-1].equilibrium:
         return False
     return stands_with_margin(found.blocks, found.contacts, margin_mm)

@@ -18,6 +18,7 @@ support's hull (by ``STACK_TIP_MM``) cannot stand: it *tips* without an LP.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -195,6 +196,7 @@ class PlanStatics:
     contacts: list[Contact]
     prefixes: list[EquilibriumResult]  # entry k: blocks 0..k
     proof: StackProof
+    far: bool | None = None  # what ``plan_statics``' ``prove_whole`` found (None: not asked)
 
     def solve_whole(self, gravity: float = PHYSICS.gravity) -> EquilibriumResult:
         """The whole plan's equilibrium by the LP (its residuals and unbalanced blocks)."""
@@ -202,7 +204,11 @@ class PlanStatics:
 
 
 def plan_statics(
-    plan: AssemblyPlan, params: PhysicsParams = PHYSICS, *, solve_tipping_whole: bool = True
+    plan: AssemblyPlan,
+    params: PhysicsParams = PHYSICS,
+    *,
+    solve_tipping_whole: bool = True,
+    prove_whole: Callable[[list[RigidBlock], list[Contact]], bool] | None = None,
 ) -> PlanStatics:
     """Equilibrium of every prefix: in closed form where the proof holds (it stands, or it
     tips), by the LP (``statics.contact_prefix_equilibria``) for the others; with the
@@ -212,13 +218,21 @@ def plan_statics(
         solve_tipping_whole: the whole plan goes to the LP even when it is shown to tip, so
             that its result names the blocks the LP cannot balance; False leaves it to the
             caller (``PlanStatics.solve_whole``), which may not need them.
+        prove_whole: a test of the whole plan's blocks and contacts that implies its
+            equilibrium (``proven``' margin proof), asked where the whole plan is not a
+            stack; where it holds, the whole plan needs no equilibrium LP. Its answer is
+            ``PlanStatics.far``.
     """
     blocks, contacts = plan_contacts(plan, params)
     proof = _prove(blocks, contacts)
     proven = [m is not None for m in proof.margins_mm]
+    far = None
+    if prove_whole is not None and blocks and proof.signed_mm[-1] is None:
+        far = prove_whole(blocks, contacts)
+        proven[-1] = far
     tips = [*proof.tips[:-1], proof.tips[-1] and not solve_tipping_whole] if blocks else []
     prefixes = contact_prefix_equilibria(blocks, contacts, params.gravity, proven, tips=tips)
-    return PlanStatics(blocks, contacts, prefixes, proof)
+    return PlanStatics(blocks, contacts, prefixes, proof, far)
 
 
 def prefix_statics(
