@@ -149,6 +149,12 @@ def test_the_results_take_the_token_under_any_case_of_bearer(server: SurveyServe
     assert status == 200
 
 
+def test_the_results_take_the_token_after_more_than_one_space(server: SurveyServer):
+    status, _, _ = raw(server.port, "GET", "/api/results",
+                       {"Authorization": f"Bearer   {ADMIN_TOKEN}"})  # fmt: skip
+    assert status == 200
+
+
 def test_a_refused_results_request_names_the_header_and_the_scheme(server: SurveyServer):
     status, headers, body = raw(server.port, "GET", "/api/results", {"Authorization": "Bearer x"})
     assert status == 401 and headers["www-authenticate"] == "Bearer"
