@@ -95,6 +95,10 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
             "tests/survey/test_app_answers.py",
             "tests/survey/test_invites.py",
             "tests/survey/test_limits.py",
+            # the middleware the app is made with: the allowed hosts first, then the body cap
+            "tests/survey/test_headers.py::test_only_the_allowed_hosts_are_answered",
+            "tests/survey/test_headers.py::test_another_host_is_refused_before_its_body_is_measured",
+            "tests/survey/test_body_cap.py::test_a_declared_length_over_the_cap_is_413_before_any_body_is_sent",
         ],
     ),
     # headers.py only against the tests that drive its middleware directly: uvicorn probes

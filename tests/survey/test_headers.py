@@ -10,9 +10,11 @@ import re
 
 import pytest
 
+from idfra.config import SURVEY_MAX_BODY_BYTES
 from idfra.survey.server import serving_warnings
 from idfra.survey.settings import ServeSettings
 from tests.survey.helpers import ADMIN_TOKEN, Client
+from tests.survey.test_body_cap import exchange
 
 ALWAYS = {
     "x-frame-options": "DENY",
@@ -108,6 +110,18 @@ def test_only_the_allowed_hosts_are_answered(make_server):
         got, headers, _ = fetch(server.port, "GET", "/healthz", {"Host": host})
         assert got == status, host
         assert headers["x-frame-options"] == "DENY"
+
+
+def test_another_host_is_refused_before_its_body_is_measured(make_server):
+    server = make_server(allowed_hosts=("survey.example",))
+    body = b"x" * (SURVEY_MAX_BODY_BYTES + 1)  # over the cap: 413 were it measured first
+    request = (
+        f"POST /api/votes HTTP/1.1\r\nHost: evil.example\r\nConnection: close\r\n"
+        f"Content-Type: application/json\r\nContent-Length: {len(body)}\r\n\r\n"
+    ).encode()
+    reply, closed = exchange(server.port, request + body)
+    assert reply.startswith(b"HTTP/1.1 400 ") and closed
+    assert reply.endswith(b"Invalid host header")
 
 
 def test_any_host_is_answered_without_allowed_hosts(server):
