@@ -3,6 +3,7 @@ what each sends, byte for byte, for each kind of request."""
 
 from __future__ import annotations
 
+import asyncio
 import base64
 import hashlib
 import json
@@ -208,3 +209,29 @@ def test_the_policy_names_each_inline_script_and_style_by_hash():
         "connect-src 'self'; base-uri 'none'; form-action 'none'; frame-ancestors 'none'"
     )
     assert inline_hashes('<script src="x.js"></script>') == {"script": [], "style": []}
+
+
+def test_after_the_body_the_disconnect_is_awaited_past_the_body_time_limit():
+    sent: list[dict] = []
+    received: list[dict] = []
+    pending = [{"type": "http.request", "body": b"{}"}]
+
+    async def receive() -> dict:
+        await asyncio.sleep(0)  # a client's message takes a turn of the loop to arrive
+        return pending.pop(0) if pending else {"type": "http.disconnect"}
+
+    async def send(message: dict) -> None:
+        sent.append(message)
+
+    async def app(scope: dict, receive_: Any, send_: Any) -> None:
+        received.append(await receive_())
+        await asyncio.sleep(0.1)  # the body is in: its time limit no longer applies
+        received.append(await receive_())
+        await send_({"type": "http.response.start", "status": 200, "headers": []})
+
+    async def main() -> None:
+        await BodyCap(app, max_bytes=CAP, timeout_s=0.05)(http(), receive, send)
+
+    run_async(main)
+    assert received == [{"type": "http.request", "body": b"{}"}, {"type": "http.disconnect"}]
+    assert sent == [{"type": "http.response.start", "status": 200, "headers": []}]
