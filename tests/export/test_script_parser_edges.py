@@ -153,7 +153,7 @@ def test_a_program_outside_the_subset_is_refused_word_for_word(text: str, messag
 
 
 def test_comments_and_blank_lines_are_skipped_and_lines_keep_their_numbers():
-    text = "# header\n\ndef f():   \n  # note\n  sync()  # why\n\nend\nf()\n"
+    text = "# header\n\ndef f():   \n  # note\n  sync()  # why # and why not\n\nend\nf()\n"
     assert parse_script(text).main == Block("def", "f", (), None, [Call("sync", (), (), 5)], 3)
 
 
