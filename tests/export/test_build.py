@@ -3,6 +3,8 @@ centres), and the refusals when there is no build to trust."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
@@ -13,7 +15,7 @@ from idfra.export.build import _top_centre, record_build
 from idfra.plan import parse_plan
 from idfra.sim.layout import SpawnPose
 from idfra.sim.world import pose_matrix
-from tests.export.test_replay import ONE_POST, PRINTED, _cuboid
+from tests.export.test_replay import ONE_POST, PRINTED, TOWER, _cuboid
 
 EXTENTS = (0.02, 0.04, 0.06)
 
@@ -41,7 +43,8 @@ def test_the_top_face_is_the_one_whose_axis_looks_most_up(turn: Rotation, top: t
 
 def test_the_guarded_moves_aim_below_the_spawned_and_the_planned_top_faces():
     layout = {"25x25x50-cuboid_1": SpawnPose(0.12, -0.38, 0.3)}
-    program, result = record_build(ONE_POST, PRINTED, layout=layout)
+    params = replace(EXPORT, guard_overshoot_m=0.02)
+    program, result = record_build(ONE_POST, PRINTED, layout=layout, params=params)
     assert result.success
     [block] = program.blocks
     assert (block.index, block.name, block.instance) == (0, "post", "25x25x50-cuboid_1")
@@ -49,24 +52,32 @@ def test_the_guarded_moves_aim_below_the_spawned_and_the_planned_top_faces():
     assert block.pick_tip[:3, 3] == pytest.approx([0.12, -0.38, 0.05], abs=1e-4)
     assert block.place_tip[:3, 3] == pytest.approx([0.0, -0.5, 0.05], abs=1e-4)
     limits = [step.tip[:3, 3] for step in program.steps if step.kind == "guarded"]
-    below = EXPORT.guard_overshoot_m
+    below = 0.02  # the given overshoot, not the default's
     assert np.array(limits) == pytest.approx(
         np.array([[0.12, -0.38, 0.05 - below], [0.0, -0.5, 0.05 - below]]), abs=1e-4
     )
-    assert program.params == EXPORT
+    assert program.params == params
 
 
 def test_a_plan_the_set_cannot_build_is_refused_naming_the_blocks():
-    plan = parse_plan([_cuboid("big", (33, 33, 33), 0, 0)], source="big")
+    plan = parse_plan(
+        [_cuboid("big", (33, 33, 33), 0, 0), _cuboid("bigger", (33, 33, 33), 50, 0)], source="big"
+    )
     with pytest.raises(SimulationError) as caught:
         record_build(plan, PRINTED)
-    assert str(caught.value) == "the plan needs blocks the set lacks: 33x33x33-cuboid_1"
+    assert str(caught.value) == (
+        "the plan needs blocks the set lacks: 33x33x33-cuboid_1, 33x33x33-cuboid_2"
+    )
 
 
 def test_a_build_that_fails_gives_no_program_and_names_the_blocks_off_the_plan():
-    out_of_reach = {"25x25x50-cuboid_1": SpawnPose(1.5, 0.0, 0.0)}
+    out_of_reach = {
+        "25x25x50-cuboid_1": SpawnPose(1.5, 0.0, 0.0),
+        "25x25x25-cuboid_1": SpawnPose(1.5, 0.2, 0.0),
+    }
     with pytest.raises(SimulationError) as caught:
-        record_build(ONE_POST, PRINTED, layout=out_of_reach)
+        record_build(TOWER, PRINTED, layout=out_of_reach)
     assert str(caught.value) == (
-        "the simulated build failed (25x25x50-cuboid_1 not where planned): no program"
+        "the simulated build failed (25x25x50-cuboid_1, 25x25x25-cuboid_1 not where planned): "
+        "no program"
     )
