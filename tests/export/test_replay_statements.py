@@ -7,7 +7,7 @@ from __future__ import annotations
 import pytest
 
 from idfra.export import replay
-from idfra.export.replay import BlockReplay, ReplayResult, replay_script
+from idfra.export.replay import BlockReplay, ReplayResult, replay_script, verify_script
 from idfra.export.script_parser import ScriptError, parse_script
 from idfra.sim.world import World
 from tests.export.test_replay import ONE_POST, PRINTED
@@ -217,3 +217,29 @@ def test_the_number_of_statements_is_bounded(monkeypatch):
     monkeypatch.setattr(replay, "MAX_REPLAY_STATEMENTS", 2)
     assert _replay("sleep(0)\nsleep(0)").moves == {"sleep": 2}
     assert _refusal("sleep(0)\nsleep(0)\nsleep(0)") == "3 statements: more than 2"
+
+
+def test_a_program_file_that_cannot_be_read_or_is_not_utf8_is_refused_naming_it(tmp_path):
+    missing = tmp_path / "missing.script"
+    with pytest.raises(ScriptError) as caught:
+        verify_script(missing, ONE_POST, PRINTED)
+    assert str(caught.value) == f"{missing}: cannot read (No such file or directory)"
+    latin = tmp_path / "latin.script"
+    latin.write_bytes(b"def build():\n  sleep(0) # caf\xe9\nend\nbuild()\n")
+    with pytest.raises(ScriptError) as caught:
+        verify_script(latin, ONE_POST, PRINTED)
+    assert str(caught.value) == f"{latin}: not UTF-8 text (byte 0xe9 at offset 29)"
+
+
+def test_a_program_file_is_replayed_with_the_options_given(tmp_path):
+    path = tmp_path / "still.script"
+    path.write_text(_program("sleep(0)"))
+    for seed in (0, 5):
+        from_file = verify_script(path, ONE_POST, PRINTED, seed=seed)
+        direct = (
+            _replay("sleep(0)")
+            if seed == 5
+            else replay_script(parse_script(_program("sleep(0)")), ONE_POST, PRINTED)
+        )
+        assert from_file.blocks == direct.blocks
+    assert verify_script(path, ONE_POST, PRINTED).blocks != _replay("sleep(0)").blocks
