@@ -4,11 +4,14 @@ block and runs a few statements."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from idfra.export import replay
 from idfra.export.replay import BlockReplay, ReplayResult, replay_script, verify_script
 from idfra.export.script_parser import ScriptError, parse_script
+from idfra.sim import kinematics
 from idfra.sim.world import World
 from tests.export.test_replay import ONE_POST, PRINTED
 
@@ -243,3 +246,28 @@ def test_a_program_file_is_replayed_with_the_options_given(tmp_path):
         )
         assert from_file.blocks == direct.blocks
     assert verify_script(path, ONE_POST, PRINTED).blocks != _replay("sleep(0)").blocks
+
+
+def test_a_straight_move_goes_at_the_speed_it_gives(monkeypatch):
+    steps: list[int] = []
+    step = World.step
+
+    def counted(self: World, n: int = 1) -> None:
+        steps.append(n)
+        step(self, n)
+
+    monkeypatch.setattr(World, "step", counted)
+    joints = [-1.231046, -1.306184, -1.971238, -1.434971, 1.570797, -2.801842]
+    tip = kinematics.forward_tip(np.array(joints))
+    x, y, z = tip[:3, 3]
+    rx, ry, rz = Rotation.from_matrix(tip[:3, :3]).as_rotvec()
+    movej = f"movej([{', '.join(f'{q:.6f}' for q in joints)}], a=1.4, v=1.05, r=0)"
+    rise = (
+        f"movel(p[{x:.6f}, {y:.6f}, {z + 0.05:.6f}, {rx:.6f}, {ry:.6f}, {rz:.6f}], a=1.2, v=0.025)"
+    )
+    assert _replay(movej).problems == []
+    before = sum(steps)
+    steps.clear()
+    assert _replay(f"{movej}\n{rise}").problems == []
+    # 50 mm at 25 mm/s: 2 s of the world's 1/480 s steps, and little more
+    assert 960 <= sum(steps) - before < 1000
