@@ -8,12 +8,15 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from idfra.errors import SimulationError
 from idfra.export import replay
 from idfra.export.replay import BlockReplay, ReplayResult, replay_script, verify_script
 from idfra.export.script_parser import ScriptError, parse_script
+from idfra.plan import parse_plan
 from idfra.sim import kinematics
+from idfra.sim.layout import SpawnPose
 from idfra.sim.world import World
-from tests.export.test_replay import ONE_POST, PRINTED
+from tests.export.test_replay import ONE_POST, PRINTED, _cuboid
 
 # the guard as idfra writes it (the definitions of an exported program)
 GUARD = """\
@@ -271,3 +274,23 @@ def test_a_straight_move_goes_at_the_speed_it_gives(monkeypatch):
     assert _replay(f"{movej}\n{rise}").problems == []
     # 50 mm at 25 mm/s: 2 s of the world's 1/480 s steps, and little more
     assert 960 <= sum(steps) - before < 1000
+
+
+def test_a_block_left_where_the_layout_put_it_is_off_by_its_distance_and_turn():
+    layout = {"25x25x50-cuboid_1": SpawnPose(0.2, -0.3, 0.12345678)}
+    [block] = _replay("sleep(0)", layout=layout).blocks
+    # from (0.2, -0.3) to the plan's (0, -0.5): 200 mm along each axis; turned 0.1235 rad
+    assert block.error_mm == pytest.approx(282.843, abs=0.005)
+    assert block.error_mm == round(block.error_mm, 3) != round(block.error_mm)
+    assert block.orientation_error_rad == 0.1235
+    assert not block.ok
+
+
+def test_a_plan_the_set_cannot_build_is_not_replayed():
+    plan = parse_plan([_cuboid("big", (33, 33, 33), 0, 0), _cuboid("bigger", (33, 33, 33), 50, 0)],
+                      source="big")  # fmt: skip
+    with pytest.raises(SimulationError) as caught:
+        replay_script(parse_script(_program("sleep(0)")), plan, PRINTED)
+    assert str(caught.value) == (
+        "the plan needs blocks the set lacks: 33x33x33-cuboid_1, 33x33x33-cuboid_2"
+    )
