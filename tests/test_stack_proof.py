@@ -177,3 +177,15 @@ def test_a_whole_stack_shown_to_tip_can_be_left_to_the_caller_to_solve():
     whole = left.solve_whole()
     assert whole.equilibrium is False and whole.unbalanced == [2]
     assert whole.residuals == solved.prefixes[-1].residuals
+
+
+def test_the_signed_margin_says_how_far_outside_a_stack_tips_and_tips_by_compares_it():
+    # the cube 17 mm out on its post: its centre 4.5 mm past the post's edge
+    proof = prove_stack(plan(cuboid(0, 0, 25, POST), cuboid(17, 0, 62.5, CUBE)))
+    assert proof.signed_mm == [pytest.approx(12.5), pytest.approx(-4.5)]
+    assert proof.tips_by(4.0) == [False, True]
+    assert proof.tips_by(5.0) == [False, False]  # not that far outside
+    bridge = plan(
+        cuboid(-30, 0, 25, POST), cuboid(30, 0, 25, POST), cuboid(0, 0, 62.5, (100, 25, 25))
+    )
+    assert prove_stack(bridge).signed_mm == [pytest.approx(12.5), pytest.approx(12.5), None]
