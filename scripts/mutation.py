@@ -224,7 +224,11 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
     # the designs and the evaluation against the evaluation of a hand-made experiment
     "experiment/results/designs": (
         ["src/idfra/experiment/results/designs.py"],
-        ["tests/experiment/test_store.py", "tests/experiment/results/test_evaluate.py"],
+        [
+            "tests/experiment/results/test_designs.py",
+            "tests/experiment/test_store.py",
+            "tests/experiment/results/test_evaluate.py",
+        ],
     ),
     "experiment/results/evaluate": (
         ["src/idfra/experiment/results/evaluate.py"],
