@@ -128,6 +128,34 @@ def test_a_cube_held_only_by_the_side_of_a_wall_slides_down_it():
     assert describe(analysis) == ["block 0 slides on block 1 towards +x"]
 
 
+def test_the_cube_hung_on_a_wall_placed_before_it_is_the_block_that_slides():
+    # the wall first: the side contact's body is the wall (the lower index), yet the wall
+    # still stands on the table once the joint lets go, and the cube has nothing else
+    analysis = _joints(cuboid(0, 100, 50, (25, 25, 100)), cuboid(25, 100, 60, CUBE))
+    (joint,) = analysis.failing
+    assert (joint.upper, joint.lower) == (1, 0)
+    assert joint.tension_n == pytest.approx(CUBE_WEIGHT_N / MU, rel=1e-6)
+    assert analysis.moving == [1] and analysis.unsupported == []
+    assert describe(analysis) == ["block 1 slides on block 0 towards +x"]
+
+
+def test_a_cube_held_under_a_slab_drops_from_under_it():
+    # a post, a slab balanced on it, a cube touching the slab's bottom 1 mm beside the post:
+    # only a pull at the slab's underside holds the cube; the slab and the post stay
+    analysis = _joints(
+        cuboid(0, 0, 25, (25, 25, 50)),
+        cuboid(0, 0, 55, (100, 25, 10)),
+        cuboid(26, 0, 37.5, CUBE),
+    )
+    (joint,) = analysis.failing
+    assert (joint.upper, joint.lower) == (2, 1)
+    assert joint.tension_n == pytest.approx(CUBE_WEIGHT_N, rel=1e-6)
+    (opening,) = analysis.openings
+    assert opening.hangs is True and opening.carried == [2] and opening.lowers == [1]
+    assert analysis.moving == [2] and analysis.unsupported == []
+    assert describe(analysis) == ["block 2 drops from under block 1"]
+
+
 def test_a_single_floating_block_is_unsupported():
     analysis = _joints(cuboid(0, 0, 60, CUBE))
     assert analysis.unsupported == [0] and analysis.moving == [0] and analysis.failing == []

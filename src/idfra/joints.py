@@ -64,6 +64,7 @@ class Opening:
     carried: list[int]  # ``upper`` and every block resting on it, ascending
     tips: bool  # the carried blocks' centre of mass is past the contact's edge
     direction: str  # "+x", "-x+y", ...; "" when the centre of mass is over the contact's middle
+    hangs: bool = False  # ``upper`` was held under what it comes off: it drops
 
 
 @dataclass(frozen=True)
@@ -106,14 +107,15 @@ def _direction(offset: np.ndarray) -> str:
 
 def _opening(
     upper: int,
-    joints: list[tuple[Contact, float]],
+    joints: list[tuple[int, Contact]],
     blocks: Sequence[RigidBlock],
     carried: set[int],
 ) -> Opening:
+    """``upper`` coming off each (lower, contact) of ``joints``, carrying ``carried``."""
     masses = np.array([blocks[k].mass_kg for k in sorted(carried)])
     coms = np.array([blocks[k].com_m[:2] for k in sorted(carried)])
     com = (masses[:, None] * coms).sum(axis=0) / masses.sum()
-    points = np.vstack([c.points_m[:, :2] for c, _ in joints])
+    points = np.vstack([c.points_m[:, :2] for _, c in joints])
     region = MultiPoint([tuple(p) for p in points]).convex_hull
     centre = Point(float(com[0]), float(com[1]))
     tips = region.area > 0 and not region.buffer(1e-9).contains(centre)
@@ -123,8 +125,10 @@ def _opening(
     else:
         middle = region.centroid
         offset = com - np.array([middle.x, middle.y])
-    lowers = sorted({c.other for c, _ in joints})
-    return Opening(upper, lowers, sorted(carried), bool(tips), _direction(offset))
+    lowers = sorted({lower for lower, _ in joints})
+    # under a contact whose normal points up into the other block: nothing holds it from below
+    hangs = any(c.body != upper and c.normal[2] > 0.5 for _, c in joints)
+    return Opening(upper, lowers, sorted(carried), bool(tips), _direction(offset), hangs)
 
 
 def analyse_joints(
@@ -192,19 +196,61 @@ def analyse_joints(
         if t > OPENING_TENSION_FRACTION * weight
     ]
     opened.sort(key=lambda ct: (float(ct[0].points_m[:, 2].min()), ct[0].body, ct[0].other))
+    kept = [c for c in contacts if not any(c is o for o, _ in opened)]
+    oriented = _oriented(opened, _grounded(kept, n))
     carried = _carried(contacts, n)
-    uppers = sorted({c.body for c, _ in opened})
+    # a block that comes off what it was under, or off a side, carries what still rests on it
+    carried_kept = _carried(kept, n)
+    for upper, lower, _, _ in oriented:
+        if lower != GROUND_BODY and lower in carried[upper]:
+            carried[upper] = carried_kept[upper]
+    uppers = sorted({upper for upper, _, _, _ in oriented})
     lowest = [u for u in uppers if not any(u in carried[v] for v in uppers if v != u)]
     openings = [
-        _opening(u, [(c, t) for c, t in opened if c.body == u], blocks, carried[u]) for u in lowest
+        _opening(u, [(lo, c) for up, lo, c, _ in oriented if up == u], blocks, carried[u])
+        for u in lowest
     ]
     moving: set[int] = set()
     for opening in openings:
         moving |= set(opening.carried)
     for block in unsupported:
         moving |= carried[block]
-    failing = [FailingContact(c.body, c.other, t) for c, t in opened]
+    failing = [FailingContact(upper, lower, t) for upper, lower, _, t in oriented]
     return JointAnalysis(failing, openings, unsupported, sorted(moving))
+
+
+def _grounded(contacts: Sequence[Contact], n: int) -> set[int]:
+    """The blocks joined to the table through ``contacts`` (either way across each)."""
+    links: list[list[int]] = [[] for _ in range(n)]
+    grounded: set[int] = set()
+    for contact in contacts:
+        if contact.other == GROUND_BODY:
+            grounded.add(contact.body)
+        else:
+            links[contact.body].append(contact.other)
+            links[contact.other].append(contact.body)
+    stack = list(grounded)
+    while stack:
+        for nxt in links[stack.pop()]:
+            if nxt not in grounded:
+                grounded.add(nxt)
+                stack.append(nxt)
+    return grounded
+
+
+def _oriented(
+    opened: list[tuple[Contact, float]], grounded: set[int]
+) -> list[tuple[int, int, Contact, float]]:
+    """Each opening joint as (the block that moves, what it leaves, contact, tension): the
+    contact's ``body`` unless only its ``other`` has lost its way to the table once the open
+    joints let go (a block hung on a wall's side, or hanging under the block above it)."""
+    out = []
+    for contact, tension in opened:
+        upper, lower = contact.body, contact.other
+        if lower != GROUND_BODY and upper in grounded and lower not in grounded:
+            upper, lower = lower, upper
+        out.append((upper, lower, contact, tension))
+    return out
 
 
 def ranges(indices: Sequence[int]) -> str:
@@ -231,12 +277,14 @@ def describe(analysis: JointAnalysis, noun: str = "block", offset: int = 0) -> l
     lines = []
     for opening in analysis.openings:
         several = len(opening.carried) > 1
-        verb = ("tip" if opening.tips else "slide") + ("" if several else "s")
+        verb = ("drop" if opening.hangs else "tip" if opening.tips else "slide") + (
+            "" if several else "s"
+        )
         blocks = [i for i in opening.lowers if i != GROUND_BODY]
         under = [named(blocks)] if blocks else []
         if GROUND_BODY in opening.lowers:
             under.append("the table")
-        preposition = "off" if opening.tips else "on"
+        preposition = "from under" if opening.hangs else "off" if opening.tips else "on"
         line = f"{named(opening.carried)} {verb} {preposition} {' and '.join(under)}"
         if opening.direction:
             line += f" towards {opening.direction}"
