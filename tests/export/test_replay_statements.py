@@ -4,13 +4,19 @@ block and runs a few statements."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
+from idfra.errors import SimulationError
 from idfra.export import replay
-from idfra.export.replay import BlockReplay, ReplayResult, replay_script
+from idfra.export.replay import BlockReplay, ReplayResult, replay_script, verify_script
 from idfra.export.script_parser import ScriptError, parse_script
+from idfra.plan import parse_plan
+from idfra.sim import kinematics
+from idfra.sim.layout import SpawnPose
 from idfra.sim.world import World
-from tests.export.test_replay import ONE_POST, PRINTED
+from tests.export.test_replay import ONE_POST, PRINTED, _cuboid
 
 # the guard as idfra writes it (the definitions of an exported program)
 GUARD = """\
@@ -217,3 +223,74 @@ def test_the_number_of_statements_is_bounded(monkeypatch):
     monkeypatch.setattr(replay, "MAX_REPLAY_STATEMENTS", 2)
     assert _replay("sleep(0)\nsleep(0)").moves == {"sleep": 2}
     assert _refusal("sleep(0)\nsleep(0)\nsleep(0)") == "3 statements: more than 2"
+
+
+def test_a_program_file_that_cannot_be_read_or_is_not_utf8_is_refused_naming_it(tmp_path):
+    missing = tmp_path / "missing.script"
+    with pytest.raises(ScriptError) as caught:
+        verify_script(missing, ONE_POST, PRINTED)
+    assert str(caught.value) == f"{missing}: cannot read (No such file or directory)"
+    latin = tmp_path / "latin.script"
+    latin.write_bytes(b"def build():\n  sleep(0) # caf\xe9\nend\nbuild()\n")
+    with pytest.raises(ScriptError) as caught:
+        verify_script(latin, ONE_POST, PRINTED)
+    assert str(caught.value) == f"{latin}: not UTF-8 text (byte 0xe9 at offset 29)"
+
+
+def test_a_program_file_is_replayed_with_the_options_given(tmp_path):
+    path = tmp_path / "still.script"
+    path.write_text(_program("sleep(0)"))
+    for seed in (0, 5):
+        from_file = verify_script(path, ONE_POST, PRINTED, seed=seed)
+        direct = (
+            _replay("sleep(0)")
+            if seed == 5
+            else replay_script(parse_script(_program("sleep(0)")), ONE_POST, PRINTED)
+        )
+        assert from_file.blocks == direct.blocks
+    assert verify_script(path, ONE_POST, PRINTED).blocks != _replay("sleep(0)").blocks
+
+
+def test_a_straight_move_goes_at_the_speed_it_gives(monkeypatch):
+    steps: list[int] = []
+    step = World.step
+
+    def counted(self: World, n: int = 1) -> None:
+        steps.append(n)
+        step(self, n)
+
+    monkeypatch.setattr(World, "step", counted)
+    joints = [-1.231046, -1.306184, -1.971238, -1.434971, 1.570797, -2.801842]
+    tip = kinematics.forward_tip(np.array(joints))
+    x, y, z = tip[:3, 3]
+    rx, ry, rz = Rotation.from_matrix(tip[:3, :3]).as_rotvec()
+    movej = f"movej([{', '.join(f'{q:.6f}' for q in joints)}], a=1.4, v=1.05, r=0)"
+    rise = (
+        f"movel(p[{x:.6f}, {y:.6f}, {z + 0.05:.6f}, {rx:.6f}, {ry:.6f}, {rz:.6f}], a=1.2, v=0.025)"
+    )
+    assert _replay(movej).problems == []
+    before = sum(steps)
+    steps.clear()
+    assert _replay(f"{movej}\n{rise}").problems == []
+    # 50 mm at 25 mm/s: 2 s of the world's 1/480 s steps, and little more
+    assert 960 <= sum(steps) - before < 1000
+
+
+def test_a_block_left_where_the_layout_put_it_is_off_by_its_distance_and_turn():
+    layout = {"25x25x50-cuboid_1": SpawnPose(0.2, -0.3, 0.12345678)}
+    [block] = _replay("sleep(0)", layout=layout).blocks
+    # from (0.2, -0.3) to the plan's (0, -0.5): 200 mm along each axis; turned 0.1235 rad
+    assert block.error_mm == pytest.approx(282.843, abs=0.005)
+    assert block.error_mm == round(block.error_mm, 3) != round(block.error_mm)
+    assert block.orientation_error_rad == 0.1235
+    assert not block.ok
+
+
+def test_a_plan_the_set_cannot_build_is_not_replayed():
+    plan = parse_plan([_cuboid("big", (33, 33, 33), 0, 0), _cuboid("bigger", (33, 33, 33), 50, 0)],
+                      source="big")  # fmt: skip
+    with pytest.raises(SimulationError) as caught:
+        replay_script(parse_script(_program("sleep(0)")), plan, PRINTED)
+    assert str(caught.value) == (
+        "the plan needs blocks the set lacks: 33x33x33-cuboid_1, 33x33x33-cuboid_2"
+    )
