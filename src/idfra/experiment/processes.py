@@ -6,7 +6,9 @@ and nothing else runs beside them. Each worker runs the tasks it is handed in th
 a time offline (an offline task computes all the time), `runner_threads` at once with
 ``agent = "llm"`` (a task mostly waits for answers; the request limiter, lock files shared by
 every process of this host, is the only bound on requests in flight and shares a 429's
-Retry-After pause). A task goes to the least busy worker.
+Retry-After pause); those threads take turns at the CPU, oldest task first (`ComputeTurn`: a
+task holds it while it computes, not while it waits for an answer). A task goes to the least
+busy worker.
 
 Each worker has its own pipe: tasks go down it, outcomes come back up it (a worker killed in
 the middle of a message leaves no lock held that another worker needs). A worker that dies
