@@ -22,12 +22,18 @@ def test_without_a_model_table1_is_not_assessed_and_the_rest_is_written(
     root = experiment_dir(
         tmp_path / "exp", two_target_spec(None, 1), [(0, True, True), (1, True, True)]
     )
+    record = json.loads((root / "experiment.json").read_text())
+    costs = {"idfra": [0.1234564, 0.2], "bloxnet": [0.0000004, 0.0000004]}
+    for task in record["tasks"]:
+        task["cost_usd"] = costs[task["method"]].pop(0)
+    (root / "experiment.json").write_text(json.dumps(record))
     summary = evaluate_experiment(root, env={})
     assert set(summary) == {"spec", "tasks", "table1", "table2", "fig5", "cost_usd"}
     assert summary["tasks"] == {"total": 4, "completed": 4, "failed": 0}
     assert summary["table1"] == [] and summary["table2"] == []
     assert summary["fig5"] == {"iterations": [1], "mean": [0.0], "std": [0.0]}
-    assert summary["cost_usd"] == {"idfra": 0.0, "bloxnet": 0.0}
+    # each method's task costs summed, rounded to a millionth of a dollar at each step
+    assert summary["cost_usd"] == {"idfra": 0.323456, "bloxnet": 0.0}
     results = root / "results"
     assert "not assessed: no model server configured" in (results / "table1.md").read_text()
     assert json.loads((results / "summary.json").read_text()) == summary
