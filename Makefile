@@ -64,6 +64,9 @@ MUTATION_TIME_LIMIT ?= 1800
 # the modules added since, for MUTATION_MODULES="$(MUTATION_NEWER)" (hours on 2 cores)
 MUTATION_NEWER := statics experiment/results experiment/runner experiment/tasks survey \
 	shape lessons sim/suction sim/timing export report
+# the stability analysis around statics, for MUTATION_MODULES="$(MUTATION_STABILITY)"
+MUTATION_STABILITY := margins joints reach stack_proof robustness lp proven sim/protective \
+	sim/clearpath
 
 # mutmut on each module against its own tests (scratch copies under .mutation/); prints scores.
 # A module is a name of scripts/mutation.py's table or any module or package of src/idfra

@@ -189,3 +189,42 @@ def test_where_the_margin_proof_holds_the_whole_plan_needs_no_plain_lp(monkeypat
     solved.clear()
     assert check_plan(_bridge(17.0), PRINTED, stability="statics").report.equilibrium is True
     assert solved == [3, 2]
+
+
+def test_a_contact_whose_shrunk_part_is_a_sliver_still_counts():
+    # 4.04 mm wide: 0.04 × 21 mm = 0.84 mm² left inside 2 mm of every edge
+    strip = Contact(
+        0,
+        -1,
+        np.array(
+            [
+                [-0.00202, -0.0125, 0.0],
+                [0.00202, -0.0125, 0.0],
+                [0.00202, 0.0125, 0.0],
+                [-0.00202, 0.0125, 0.0],
+            ]
+        ),
+        np.array([0.0, 0.0, 1.0]),
+        0.25,
+    )
+    inner = shrunk_contact(strip, 2.0)
+    assert inner is not None
+    assert _corners_mm(inner) == [(-0.02, -10.5), (-0.02, 10.5), (0.02, -10.5), (0.02, 10.5)]
+
+
+def test_an_empty_plan_or_one_out_of_equilibrium_is_not_far_from_tipping():
+    assert far_from_tipping(plan_statics(resolve_heights(plan()))) is False
+    # a slab on two cubes whose centre of mass lies 11.5 mm beyond the outer one's far edge:
+    # not a stack (two supports), and no equilibrium, asked without the margin LP
+    slab = plan_statics(
+        resolve_heights(
+            plan(
+                cuboid(0, 0, 12.5, CUBE),
+                cuboid(36, 0, 12.5, CUBE),
+                cuboid(60, 0, 30, (100, 25, 10)),
+            )
+        )
+    )
+    assert slab.far is None and slab.proof.signed_mm[-1] is None
+    assert slab.prefixes[-1].equilibrium is False
+    assert far_from_tipping(slab) is False
