@@ -32,21 +32,15 @@ def _corners_mm(contact: Contact) -> list[tuple[float, float]]:
     return sorted((round(x * 1000, 6), round(y * 1000, 6)) for x, y, _ in contact.points_m)
 
 
+def _table_contact(half_x_mm: float, half_y_mm: float) -> Contact:
+    """Block 0's bottom on the table: a rectangle centred on the origin."""
+    x, y = half_x_mm / 1000.0, half_y_mm / 1000.0
+    corners = np.array([[-x, -y, 0.0], [x, -y, 0.0], [x, y, 0.0], [-x, y, 0.0]])
+    return Contact(0, -1, corners, np.array([0.0, 0.0, 1.0]), 0.25)
+
+
 def test_a_contact_is_shrunk_inward_and_a_side_or_thin_one_is_left_out():
-    square = Contact(
-        0,
-        -1,
-        np.array(
-            [
-                [-0.0125, -0.0125, 0.0],
-                [0.0125, -0.0125, 0.0],
-                [0.0125, 0.0125, 0.0],
-                [-0.0125, 0.0125, 0.0],
-            ]
-        ),
-        np.array([0.0, 0.0, 1.0]),
-        0.25,
-    )
+    square = _table_contact(12.5, 12.5)
     inner = shrunk_contact(square, 2.0)
     assert inner is not None
     assert _corners_mm(inner) == [(-10.5, -10.5), (-10.5, 10.5), (10.5, -10.5), (10.5, 10.5)]
@@ -193,20 +187,7 @@ def test_where_the_margin_proof_holds_the_whole_plan_needs_no_plain_lp(monkeypat
 
 def test_a_contact_whose_shrunk_part_is_a_sliver_still_counts():
     # 4.04 mm wide: 0.04 × 21 mm = 0.84 mm² left inside 2 mm of every edge
-    strip = Contact(
-        0,
-        -1,
-        np.array(
-            [
-                [-0.00202, -0.0125, 0.0],
-                [0.00202, -0.0125, 0.0],
-                [0.00202, 0.0125, 0.0],
-                [-0.00202, 0.0125, 0.0],
-            ]
-        ),
-        np.array([0.0, 0.0, 1.0]),
-        0.25,
-    )
+    strip = _table_contact(2.02, 12.5)
     inner = shrunk_contact(strip, 2.0)
     assert inner is not None
     assert _corners_mm(inner) == [(-0.02, -10.5), (-0.02, 10.5), (0.02, -10.5), (0.02, 10.5)]
