@@ -1,5 +1,6 @@
 """A fall that ``check`` lets finish stops once it has come to rest (``sim.settle``'s
-``fallen``), where the long drift window would stop it, to the report's rounding."""
+``fallen``), where the long drift window would stop it, to the report's rounding (here on
+the calibrated solver throughout: ``tests/test_fall_finish.py`` covers the coarser finish)."""
 
 import pytest
 
@@ -24,7 +25,7 @@ def _long_window(blocks: AssemblyPlan):
 def test_a_fall_ends_once_it_rests_where_the_long_window_would_end_it(out_mm):
     # a cube out_mm out on a post: it tips off and lands on the table
     falling = plan(cuboid(0, 0, 25, (25, 25, 50)), cuboid(out_mm, 0, 62.5, CUBE))
-    quick = check_stability(falling)
+    quick = check_stability(falling, finish=None)
     slow = _long_window(falling)
     assert not quick.stable and not slow.stable
     assert quick.drifts[1].displacement_mm > 20.0
@@ -45,7 +46,7 @@ def test_a_fall_ends_once_it_rests_where_the_long_window_would_end_it(out_mm):
 
 def test_a_plan_that_stands_settles_by_the_long_window_alone():
     standing = plan(cuboid(0, 0, 25, (25, 25, 50)), cuboid(8, 0, 62.5, CUBE))
-    quick = check_stability(standing)
+    quick = check_stability(standing, finish=None)
     slow = _long_window(standing)
     assert quick.stable and slow.stable
     assert quick.sim_seconds == slow.sim_seconds

@@ -203,6 +203,32 @@ PROVEN_SETTLE_SECONDS = 0.05  # the short run: long enough for contacts to take 
 FALL_REST_DRIFT_MM = 3e-4
 FALL_REST_DRIFT_RAD = 1e-6
 FALL_REST_CHECKS = 2
+
+
+@dataclass(frozen=True)
+class FallFinish(_Validated):
+    """How ``check`` (``settle_falls``) finishes a fall once a block has left tolerance: the
+    verdict is known, and only where the blocks come to rest still matters, to millimetres.
+    ``PhysicsParams``' 1/480 s and 200 solver passes resolve the tipping boundary to 0.3 mm,
+    which no longer matters then; PyBullet's default 50 passes at 1/240 s land the blocks on
+    the same faces (the collision margin, frictions and restitution stay the calibrated
+    ones, per body) in about half the steps, each cheaper. 1/120 s does not: a stair block
+    then lands on another face (18 mm and 90° away). A landed block creeps on under either
+    solver, its speed falling by a constant factor per rest check, so the fall is over once
+    no block moved more than ``rest_drift_mm`` or turned more than ``rest_drift_rad`` over
+    each of the last ``FALL_REST_CHECKS`` rest checks: the creep left adds up to a few times
+    that. On benchmarks/check_fields.py's 31 falling plans the rest positions end within
+    0.26-1.1 mm of the calibrated solver's where a block tips off and lands (2.5 mm for a
+    deck), a spread like the calibrated solver's own between 190 and 200 passes; a collapsing
+    tower or a rolling cylinder ends tens of mm away under either change, its pile chaotic."""
+
+    dt: float = 1.0 / 240.0
+    solver_iterations: int = 50
+    rest_drift_mm: float = 0.1
+    rest_drift_rad: float = 1e-3
+
+
+FALL_FINISH = FallFinish()
 POOLED_CLIENTS = 4  # idle PyBullet clients kept per thread for the next stability world
 TEMPERATURES = Temperatures()
 JUDGE_MAX_KEYFRAMES = 8  # placement keyframes shown to the Judge (the final views come on top)

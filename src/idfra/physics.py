@@ -14,20 +14,22 @@ from __future__ import annotations
 
 import math
 import threading
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
 
 from idfra.blocks import volume_m3
 from idfra.bullet import BulletClient, pybullet
 from idfra.config import (
     CHECK_TOL_MM,
     CHECK_TOL_RAD,
+    FALL_FINISH,
     PHYSICS,
     PLACE_TOL_MM,
     PLACE_TOL_RAD,
     POOLED_CLIENTS,
     RENDER_TABLE_RGBA,
     TABLE_HALF_EXTENT_M,
+    FallFinish,
     PhysicsParams,
 )
 from idfra.plan import AssemblyPlan, PlacedBlock
@@ -111,6 +113,11 @@ def planned_pose(block: PlacedBlock) -> tuple[tuple[float, float, float], tuple[
     return position, tuple(pybullet.getQuaternionFromEuler((0.0, 0.0, math.radians(block.yaw))))
 
 
+def finishing(params: PhysicsParams, finish: FallFinish = FALL_FINISH) -> PhysicsParams:
+    """``params`` with the solver that finishes a decided fall (``FallFinish``)."""
+    return replace(params, dt=finish.dt, solver_iterations=finish.solver_iterations)
+
+
 def block_mass_kg(block: PlacedBlock, density: float) -> float:
     ex, ey, ez = block.extents_mm
     return density * volume_m3(block.shape, (ex / 1000.0, ey / 1000.0, ez / 1000.0))
@@ -185,6 +192,7 @@ class StabilityWorld:
         stop_when_unstable: bool,
         max_seconds: float | None = None,
         end_fall_at_rest: bool = False,
+        finish: FallFinish | None = None,
     ) -> StabilityResult:
         """Step until everything rests (the drift rule of ``sim.settle``), a block leaves
         tolerance (when asked to stop then), or the settle time (``max_seconds``, else
@@ -193,6 +201,10 @@ class StabilityWorld:
         Args:
             end_fall_at_rest: once a block has left tolerance, stop as soon as the fall has
                 come to rest (``sim.settle``'s ``fallen``), not after the long window.
+            finish: once a block has left tolerance (the verdict is known), step on with
+                this solver (``FallFinish``) for the rest of the settle time, until the
+                fall rests by its drift bounds (with ``end_fall_at_rest``) or the long
+                window; the world's own solver is set back before returning.
         """
 
         def left_tolerance() -> bool:
@@ -204,19 +216,60 @@ class StabilityWorld:
                 for now, planned in zip(poses, self.poses, strict=True)
             )
 
-        outcome = settle(
+        end_fall = fallen if end_fall_at_rest else None
+        if stop_when_unstable or finish is None:
+            outcome = settle(
+                self.client,
+                self.bodies,
+                self.params,
+                self._step,
+                max_seconds=max_seconds,
+                stop=left_tolerance if stop_when_unstable else None,
+                fallen=end_fall,
+            )
+            seconds = outcome.seconds
+        else:
+            seconds = self._settle_then_finish(max_seconds, left_tolerance, end_fall, finish)
+        drifts = self.drifts()
+        return StabilityResult(all(d.within(self.tolerance) for d in drifts), drifts, seconds)
+
+    def _settle_then_finish(
+        self,
+        max_seconds: float | None,
+        left_tolerance: Callable[[], bool],
+        fallen: Callable[[list[Pose]], bool] | None,
+        finish: FallFinish,
+    ) -> float:
+        """Settle with the world's solver until a block leaves tolerance, then with
+        ``finish``'s for what is left of the settle time; the simulated seconds."""
+        budget = self.params.settle_seconds if max_seconds is None else max_seconds
+        verdict = settle(
             self.client,
             self.bodies,
             self.params,
             self._step,
-            max_seconds=max_seconds,
-            stop=left_tolerance if stop_when_unstable else None,
-            fallen=fallen if end_fall_at_rest else None,
+            max_seconds=budget,
+            stop=left_tolerance,
         )
-        drifts = self.drifts()
-        return StabilityResult(
-            all(d.within(self.tolerance) for d in drifts), drifts, outcome.seconds
-        )
+        left = budget - verdict.seconds
+        if not verdict.stopped or left < 0.5 * finish.dt:
+            return verdict.seconds
+        solver = finishing(self.params, finish)
+        configure_solver(self.client, solver)
+        try:
+            rest = settle(
+                self.client,
+                self.bodies,
+                solver,
+                self._step,
+                max_seconds=left,
+                fallen=fallen,
+                fall_rest_mm=finish.rest_drift_mm,
+                fall_rest_rad=finish.rest_drift_rad,
+            )
+        finally:
+            configure_solver(self.client, self.params)
+        return verdict.seconds + rest.seconds
 
     def _step(self, n: int) -> None:
         for _ in range(n):
@@ -240,6 +293,7 @@ def check_stability(
     *,
     max_seconds: float | None = None,
     settle_falls: bool = True,
+    finish: FallFinish | None = FALL_FINISH,
 ) -> StabilityResult:
     """The whole plan at once: does every block stay where it was planned?
 
@@ -248,6 +302,8 @@ def check_stability(
         settle_falls: let a plan that falls come to rest, so the drifts say where its blocks
             ended; False stops as soon as a block leaves tolerance (the verdict is known;
             the drifts are then those of that moment).
+        finish: with ``settle_falls``, the solver that finishes a fall once a block has
+            left tolerance (``FallFinish``); None keeps ``params``' to the end.
     """
     with StabilityWorld(params) as world:
         for block in plan.blocks:
@@ -256,6 +312,7 @@ def check_stability(
             stop_when_unstable=not settle_falls,
             max_seconds=max_seconds,
             end_fall_at_rest=settle_falls,
+            finish=finish,
         )
 
 

@@ -58,6 +58,8 @@ def settle(
     max_seconds: float | None = None,
     stop: Callable[[], bool] | None = None,
     fallen: Callable[[list[Pose]], bool] | None = None,
+    fall_rest_mm: float = FALL_REST_DRIFT_MM,
+    fall_rest_rad: float = FALL_REST_DRIFT_RAD,
 ) -> SettleOutcome:
     """Step (``step(n)`` advances n physics steps) until the bodies rest or time runs out.
 
@@ -65,10 +67,11 @@ def settle(
         max_seconds: the budget; ``params.settle_seconds`` when None.
         stop: checked after every rest check; True ends settling (say, a block already fell).
         fallen: given the bodies' poses, whether a block has left its place. Where it has,
-            the bodies are at rest as soon as none moved more than ``FALL_REST_DRIFT_MM`` or
-            turned more than ``FALL_REST_DRIFT_RAD`` over each of the last
-            ``FALL_REST_CHECKS`` rest checks: the long window guards a verdict, and this
-            one is known (the motion of a fall that has ended dies away geometrically).
+            the bodies are at rest as soon as none moved more than ``fall_rest_mm`` or
+            turned more than ``fall_rest_rad`` over each of the last ``FALL_REST_CHECKS``
+            rest checks: the long window guards a verdict, and this one is known (the
+            motion of a fall that has ended dies away geometrically).
+        fall_rest_mm, fall_rest_rad: that rule's drift bounds per rest check.
     """
     p = params
     budget = p.settle_seconds if max_seconds is None else max_seconds
@@ -88,7 +91,7 @@ def settle(
             return SettleOutcome(steps * p.dt, False, True)
         history.append([client.getBasePositionAndOrientation(b) for b in bodies])
         if fallen is not None and len(history) >= 2:
-            quiet = drift_within(history[-2], history[-1], FALL_REST_DRIFT_MM, FALL_REST_DRIFT_RAD)
+            quiet = drift_within(history[-2], history[-1], fall_rest_mm, fall_rest_rad)
             still = still + 1 if quiet else 0
             if still >= FALL_REST_CHECKS and fallen(history[-1]):
                 return SettleOutcome(steps * p.dt, True, False)

@@ -153,7 +153,7 @@ def test_build_facts_name_the_step_that_turned_in_the_check():
     blocks = [
         cuboid(0, 0, 12.5, (25, 25, 25)),
         cuboid(43, 0, 20, (25, 25, 40)),
-        cuboid(18, 0, 37.5, (25, 25, 25)),  # wedges against the post, 4.8° off its pose
+        cuboid(18, 0, 37.5, (25, 25, 25)),  # wedges against the post, 5.2° off its pose
     ]
     plan = parse_plan({"target": "t", "blocks": blocks}, source="test")
     record = IterationRecord(
@@ -161,6 +161,6 @@ def test_build_facts_name_the_step_that_turned_in_the_check():
     )
     line = next(x for x in build_facts_text(record).splitlines() if "Physics check" in x)
     assert line.endswith(
-        "it does not stand; the largest displacement was 0.5 mm; steps 3 moved more than "
+        "it does not stand; the largest displacement was 0.6 mm; steps 3 moved more than "
         "1 mm or turned more than 0.01 rad."
     )

@@ -93,9 +93,9 @@ def test_a_block_that_turned_to_wedge_in_the_check_is_told_to_be_steadied():
     held = leaning(17.0)
     assert [b.left_its_place for b in held.check.blocks] == [False, False, False]
     assert [i for i in diagnose(held, blockset) if i.kind == UNSTABLE] == []
-    wedged = leaning(18.0)  # turns 4.8° and moves 0.5 mm: within 10 mm, beyond 0.01 rad
+    wedged = leaning(18.0)  # turns 5.2° and moves 0.6 mm: within 10 mm, beyond 0.01 rad
     assert [b.left_its_place for b in wedged.check.blocks] == [False, False, True]
     unstable = [i for i in diagnose(wedged, blockset) if i.kind == UNSTABLE]
     assert [(i.index, i.detail) for i in unstable] == [
-        (2, "turned 4.8° and moved 0.5 mm under gravity")
+        (2, "turned 5.2° and moved 0.6 mm under gravity")
     ]
