@@ -8,7 +8,8 @@ prefixes in one world, each settled with the drift rule and stopped early). ``ch
 with ``both`` proves stacks in closed form (standing or tipping; else solves the statics LP
 of the prefix), simulates the whole plan (briefly when statics proved it far from tipping:
 ``idfra.proven``) and simulates only the prefixes statics could neither prove nor show to
-tip by more than ``PROVEN_MARGIN_MM``; a fall it lets finish ends once it has come to rest.
+tip by more than ``PROVEN_MARGIN_MM``; a fall it lets finish is stepped on with the coarser
+``FALL_FINISH`` solver once a block has left tolerance, and ends once it has come to rest.
 ``verdict`` is ``check_plan(..., settle_falls=False)``: the same verdicts, with the
 simulation of a plan that falls stopped at the first block that leaves tolerance (``check``
 lets the fall finish, so its displacements say where the blocks came to rest). Both sides

@@ -230,6 +230,7 @@ class FallFinish(_Validated):
 
 FALL_FINISH = FallFinish()
 POOLED_CLIENTS = 4  # idle PyBullet clients kept per thread for the next stability world
+KEPT_SHAPES = 64  # collision shapes (block sizes) an idle stability world keeps; past it, reset
 TEMPERATURES = Temperatures()
 JUDGE_MAX_KEYFRAMES = 8  # placement keyframes shown to the Judge (the final views come on top)
 DEFAULT_ITERATIONS = 10

@@ -1,9 +1,10 @@
 """Static stability: spawn every block at its planned pose, let gravity act, measure drift.
 
 An empty PyBullet world per check (DESIGN §7: no global simulator state) with the paper's
-parameters (DESIGN §4) and the calibrated contact model (``sim.contact``). A closed world's
-client is reset and kept for the thread's next world (connecting costs more than a short
-check); a world owns its client alone while it is open. A plan is ``stable`` iff after
+parameters (DESIGN §4) and the calibrated contact model (``sim.contact``). A closed world is
+emptied of its blocks and kept, with its ground and collision shapes, for the thread's next
+world (``kept_worlds``: connecting, or resetting, costs more than a short check); a world owns
+its client alone while it is open. A plan is ``stable`` iff after
 settling every block stayed within ``CHECK_TOL_MM`` and ``CHECK_TOL_RAD`` of where it
 started (``CHECK_TOLERANCE``; Blox-Net's check keeps its looser ``PLACE_TOLERANCE``);
 ``stable_in_order`` iff every prefix of the build order is stable on its own (what the
@@ -13,12 +14,12 @@ robot meets while building).
 from __future__ import annotations
 
 import math
-import threading
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
+from idfra import kept_worlds
 from idfra.blocks import volume_m3
-from idfra.bullet import BulletClient, pybullet
+from idfra.bullet import pybullet
 from idfra.config import (
     CHECK_TOL_MM,
     CHECK_TOL_RAD,
@@ -26,44 +27,19 @@ from idfra.config import (
     PHYSICS,
     PLACE_TOL_MM,
     PLACE_TOL_RAD,
-    POOLED_CLIENTS,
     RENDER_TABLE_RGBA,
     TABLE_HALF_EXTENT_M,
     FallFinish,
     PhysicsParams,
 )
 from idfra.plan import AssemblyPlan, PlacedBlock
-from idfra.sim.bodies import create_block_body
+from idfra.sim.bodies import block_collision_shape, create_block_body
 from idfra.sim.contact import configure_solver, configure_surface
 from idfra.sim.settle import Pose, settle, turn_angle
 
 GROUND_HALF_EXTENT_M = 5.0
 # Beyond this many blocks the prefix-by-prefix check is skipped (reported as unknown).
 MAX_PREFIX_CHECK_BLOCKS = 60
-
-
-class _ClientPool(threading.local):
-    """Idle, reset clients of this thread."""
-
-    def __init__(self) -> None:
-        self.idle: list[BulletClient] = []
-
-
-_POOL = _ClientPool()
-
-
-def _take_client() -> BulletClient:
-    return _POOL.idle.pop() if _POOL.idle else BulletClient()
-
-
-def _give_back(client: BulletClient) -> None:
-    if client.id < 0:
-        return
-    if len(_POOL.idle) >= POOLED_CLIENTS:
-        client.disconnect()
-        return
-    client.resetSimulation()
-    _POOL.idle.append(client)
 
 
 @dataclass(frozen=True)
@@ -140,36 +116,55 @@ class StabilityWorld:
         self.params = params
         self.visual = visual
         self.tolerance = tolerance
-        self.client = _take_client()
+        self._kept = kept_worlds.take(params, keep=not visual)
+        self.client = self._kept.client
         self._open = True
         configure_solver(self.client, params)
+        if self._kept.params is None:
+            self.ground = self._make_ground()
+            if not visual:  # kept for the next world of these parameters
+                self._kept.params, self._kept.ground = params, self.ground
+        else:
+            self.ground = self._kept.ground
+        self.bodies: list[int] = []
+        self.poses: list[tuple[tuple[float, float, float], tuple[float, ...]]] = []
+
+    def _make_ground(self) -> int:
+        params = self.params
         half = [GROUND_HALF_EXTENT_M, GROUND_HALF_EXTENT_M, 0.05]
         ground_shape = self.client.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half)
         ground_visual = -1
-        if visual:
+        if self.visual:
             table = [TABLE_HALF_EXTENT_M, TABLE_HALF_EXTENT_M, 0.05]
             ground_visual = self.client.createVisualShape(
                 pybullet.GEOM_BOX, halfExtents=table, rgbaColor=RENDER_TABLE_RGBA
             )
-        self.ground = self.client.createMultiBody(
+        ground: int = self.client.createMultiBody(
             0.0, ground_shape, ground_visual, [0.0, 0.0, -0.05]
         )
-        self.client.changeDynamics(self.ground, -1, lateralFriction=params.lateral_friction)
-        configure_surface(self.client, self.ground, params)
-        self.bodies: list[int] = []
-        self.poses: list[tuple[tuple[float, float, float], tuple[float, ...]]] = []
+        self.client.changeDynamics(ground, -1, lateralFriction=params.lateral_friction)
+        configure_surface(self.client, ground, params)
+        return ground
 
     def add(self, block: PlacedBlock) -> int:
         ex, ey, ez = (e / 1000.0 for e in block.extents_mm)
+        extents = (ex, ey, ez)
         position, orientation = planned_pose(block)
+        shape = None if self.visual else self._kept.collision_shape(block.shape, extents)
+        configured = shape is not None
+        if shape is None and not self.visual:  # kept for the blocks of this size to come
+            shape = block_collision_shape(self.client, block.shape, extents)
+            self._kept.keep_shape(block.shape, extents, shape)
         body = create_block_body(
             self.client,
             block.shape,
-            (ex, ey, ez),
+            extents,
             position,
             orientation,
             self.params,
             rgba=block.color if self.visual else None,
+            collision_shape=shape,
+            shape_configured=configured,
         )
         self.bodies.append(body)
         self.poses.append((position, orientation))
@@ -278,7 +273,7 @@ class StabilityWorld:
     def close(self) -> None:
         if self._open:
             self._open = False
-            _give_back(self.client)
+            kept_worlds.give_back(self._kept)
 
     def __enter__(self) -> StabilityWorld:
         return self

@@ -17,6 +17,33 @@ from idfra.config import PhysicsParams
 from idfra.sim.contact import configure_surface
 
 
+def _geometry(
+    shape: Shape, extents_m: tuple[float, float, float]
+) -> tuple[int, dict[str, Any], dict[str, Any]]:
+    """PyBullet's geometry kind, and its collision and visual shape arguments."""
+    ex, ey, ez = extents_m
+    if shape is Shape.CYLINDER:
+        return (
+            pybullet.GEOM_CYLINDER,
+            {"radius": ex / 2.0, "height": ez},
+            {
+                "radius": ex / 2.0,
+                "length": ez,
+            },
+        )
+    box = {"halfExtents": [ex / 2.0, ey / 2.0, ez / 2.0]}
+    return pybullet.GEOM_BOX, box, box
+
+
+def block_collision_shape(
+    client: BulletClient, shape: Shape, extents_m: tuple[float, float, float]
+) -> int:
+    """A new collision shape for a block of this shape and size (x, y, z extents, m)."""
+    kind, collision, _ = _geometry(shape, extents_m)
+    shape_id: int = client.createCollisionShape(kind, **collision)
+    return shape_id
+
+
 def create_block_body(
     client: BulletClient,
     shape: Shape,
@@ -25,27 +52,28 @@ def create_block_body(
     orientation: Sequence[float],
     params: PhysicsParams,
     rgba: Sequence[float] | None = None,
+    *,
+    collision_shape: int | None = None,
+    shape_configured: bool = False,
 ) -> int:
     """A block body at a pose (m, xyzw quaternion); with a visual shape when ``rgba`` is given.
 
     Args:
         extents_m: the block's own x, y, z extents (a cylinder's x is its diameter).
+        collision_shape: a shape of ``block_collision_shape`` for this shape and size;
+            None makes one.
+        shape_configured: a body of ``params`` already set that shape's collision margin.
     """
-    ex, ey, ez = extents_m
-    collision: dict[str, Any]
-    visual: dict[str, Any]
-    if shape is Shape.CYLINDER:
-        kind = pybullet.GEOM_CYLINDER
-        collision = {"radius": ex / 2.0, "height": ez}
-        visual = {"radius": ex / 2.0, "length": ez}
-    else:
-        kind = pybullet.GEOM_BOX
-        collision = visual = {"halfExtents": [ex / 2.0, ey / 2.0, ez / 2.0]}
-    collision_id = client.createCollisionShape(kind, **collision)
+    kind, _, visual = _geometry(shape, extents_m)
+    collision_id = (
+        block_collision_shape(client, shape, extents_m)
+        if collision_shape is None
+        else collision_shape
+    )
     visual_id = -1
     if rgba is not None:
         visual_id = client.createVisualShape(kind, rgbaColor=list(rgba), **visual)
-    mass = params.density_kg_m3 * volume_m3(shape, (ex, ey, ez))
+    mass = params.density_kg_m3 * volume_m3(shape, extents_m)
     body: int = client.createMultiBody(
         mass, collision_id, visual_id, list(position), list(orientation)
     )
@@ -63,5 +91,5 @@ def create_block_body(
         activationState=pybullet.ACTIVATION_STATE_ENABLE_SLEEPING,
         sleepThreshold=params.sleep_speed,
     )
-    configure_surface(client, body, params)
+    configure_surface(client, body, params, shape_margin=not shape_configured)
     return body

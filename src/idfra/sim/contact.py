@@ -20,11 +20,21 @@ def configure_solver(client: BulletClient, params: PhysicsParams) -> None:
     client.setPhysicsEngineParameter(numSolverIterations=params.solver_iterations)
 
 
-def configure_surface(client: BulletClient, body: int, params: PhysicsParams) -> None:
-    """The contact surface of a block or the table: sharp edges, no bounce."""
-    client.changeDynamics(
-        body,
-        -1,
-        collisionMargin=params.collision_margin_m,
-        restitution=params.restitution,
-    )
+def configure_surface(
+    client: BulletClient, body: int, params: PhysicsParams, *, shape_margin: bool = True
+) -> None:
+    """The contact surface of a block or the table: sharp edges, no bounce.
+
+    Args:
+        shape_margin: set the collision margin of the body's shape; False where the shape
+            is shared with a body that set it already (a margin is the shape's, not the body's).
+    """
+    if shape_margin:
+        client.changeDynamics(
+            body,
+            -1,
+            collisionMargin=params.collision_margin_m,
+            restitution=params.restitution,
+        )
+    else:
+        client.changeDynamics(body, -1, restitution=params.restitution)
