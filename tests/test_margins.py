@@ -5,6 +5,7 @@ from dataclasses import replace
 
 import pytest
 
+import idfra.margins as margins_module
 from idfra.config import NO_EQUILIBRIUM_TILT_DEG, PHYSICS, PLACEMENT_MARGIN_CAP_MM
 from idfra.geometry import resolve_heights
 from idfra.margins import PlacementMargin, placement_margins, tilt_margins
@@ -156,8 +157,6 @@ def test_tilt_directions_on_the_pyramids_edges_see_the_full_friction():
 
 def _solves(monkeypatch) -> list[int]:
     """The number of sub-problems of every margin LP solved from now on."""
-    import idfra.margins as margins_module
-
     sizes: list[int] = []
     solve = margins_module._StackedLP.solve
 
@@ -173,6 +172,32 @@ def test_each_prefix_tilt_margin_is_one_lp_of_its_directions(monkeypatch):
     solved = _solves(monkeypatch)
     _tilt(cuboid(0, 0, None, CUBE), cuboid(3, 0, None, CUBE), cuboid(6, 0, None, CUBE))
     assert solved == [16, 16, 16]
+
+
+def test_wide_structures_solve_their_directions_in_stacks_of_bounded_width(monkeypatch):
+    # a column of three: 32, 64 and 96 force columns for its prefixes, so stacks of at most
+    # 250 columns hold 7, 3 and 2 directions; the margins are those of one wide LP each
+    top = cuboid(8, 0, None, (25, 25, 100))  # tips towards +x, 8.5 mm from the edge below
+    blocks = (cuboid(0, 0, None, CUBE), cuboid(4, 0, None, CUBE), top)
+    wide = _tilt(*blocks)
+    monkeypatch.setattr(margins_module, "TILT_STACK_COLUMNS", 250)
+    solved = _solves(monkeypatch)
+    assert _same_margins(_tilt(*blocks), wide)
+    assert solved == [7, 7, 2] + [3] * 5 + [1] + [2] * 8
+    monkeypatch.setattr(margins_module, "TILT_STACK_COLUMNS", 1)  # narrower than one: alone
+    solved.clear()
+    assert _same_margins(_tilt(*blocks), wide)
+    assert solved == [1] * 48
+
+
+def _same_margins(found, expected) -> bool:
+    """Equal margins; and the same worst direction where it is one (the whole: +x), not one
+    of those in which a squat prefix slides alike."""
+    assert expected[-1].direction_deg == 0.0
+    return found[-1].direction_deg == 0.0 and all(
+        f.degrees == pytest.approx(e.degrees, abs=1e-9)
+        for f, e in zip(found, expected, strict=True)
+    )
 
 
 def test_placement_bisects_from_the_cap_to_the_resolution_in_one_lp_per_probe(monkeypatch):

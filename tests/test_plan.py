@@ -49,6 +49,14 @@ def test_bad_fields_name_block_index_and_field(patch, field):
     assert field in message
 
 
+def test_a_plan_of_more_blocks_than_the_bound_is_refused_naming_it():
+    blocks = [cuboid(30 * (i % 20), 30 * (i // 20), None, (25, 25, 25)) for i in range(201)]
+    assert len(parse_plan(blocks[:200], source="p").blocks) == 200
+    with pytest.raises(PlanError) as err:
+        parse_plan({"blocks": blocks}, source="p.json")
+    assert str(err.value) == "p.json: a plan may have at most 200 blocks, got 201"
+
+
 def test_missing_position_is_reported():
     item = cuboid(0, 0, None, (25, 25, 25))
     del item["position"]

@@ -51,6 +51,10 @@ MIN_BLOCK_DIMENSION_MM = 1.0
 MAX_BLOCK_DIMENSION_MM = 1000.0
 MAX_POSITION_MM = 10000.0  # |x|, |y|, |z| of a block centre in the plan frame
 MAX_BLOCKS_PER_TYPE = 10000  # number_available of one block type
+# Blocks in one plan: several times any tabletop build (the bundled sets hold 6 to 20), and
+# what a check answers within a minute or so (its statics and simulation grow faster than
+# the block count: 300 blocks take over a minute, 2,000 several); more is refused, not run.
+MAX_PLAN_BLOCKS = 200
 
 # --- inventory ---------------------------------------------------------------
 DIM_MATCH_TOL_MM = 0.5  # a requested extent matches a block type's within this
@@ -75,6 +79,12 @@ TILT_DIRECTIONS = 16
 # The horizontal load factor λ = tan θ is searched in [0, this]; ground friction alone bounds
 # it by μ (0.25 with PHYSICS), so the bound only keeps the LP bounded.
 TILT_LOAD_FACTOR_CAP = 1.0
+# The directions' LPs are solved side by side (one block-diagonal LP) up to this many force
+# columns in all: below it one solve saves the separate solves' overhead (3 blocks: 10 ms
+# against 17 ms for 16 directions), while the simplex's cost grows faster than the LP's size,
+# so wider stacks lose (12 blocks: 66 ms at once against 57 ms in stacks of 2000 columns;
+# 100 blocks: 3.5 s against 1.6 s; 300 blocks past LP_TIME_LIMIT_S at once)
+TILT_STACK_COLUMNS = 2000
 NO_EQUILIBRIUM_TILT_DEG = -90.0  # tilt margin of a structure that no tilt can hold
 # Placement margin: one block alone is displaced in these many horizontal directions, up to
 # this distance, by bisection to this resolution (0.1 mm × 2^8 = 25.6 mm: 1 probe at the

@@ -44,6 +44,7 @@ from idfra.config import (
     STATICS_RESIDUAL_TOL,
     TILT_DIRECTIONS,
     TILT_LOAD_FACTOR_CAP,
+    TILT_STACK_COLUMNS,
     PhysicsParams,
 )
 from idfra.lp import minimise
@@ -221,21 +222,27 @@ def tilt_margin(
     not standing: the least λ' that holds it, α first.
     """
     angles = directions_deg(directions)
-    lp = _StackedLP()
     weight = _weight_column(system.height)
     sense = -1.0 if standing else 1.0
-    for direction in _unit(angles):
-        lp.add(
-            system,
-            [_horizontal_column(system.height, direction), weight],
-            [sense, -STATICS_RESIDUAL_PENALTY],
-            [(0.0, TILT_LOAD_FACTOR_CAP), (0.0, 1.0)],
-        )
-    x = lp.solve()
-    first = np.asarray(lp.extras)
-    alpha = x[first + 1]
+    per_stack = max(1, TILT_STACK_COLUMNS // max(1, system.width))
+    loads, weights = [], []
+    for start in range(0, len(angles), per_stack):
+        lp = _StackedLP()
+        for direction in _unit(angles[start : start + per_stack]):
+            lp.add(
+                system,
+                [_horizontal_column(system.height, direction), weight],
+                [sense, -STATICS_RESIDUAL_PENALTY],
+                [(0.0, TILT_LOAD_FACTOR_CAP), (0.0, 1.0)],
+            )
+        x = lp.solve()
+        first = np.asarray(lp.extras)
+        loads.append(x[first])
+        weights.append(x[first + 1])
+    alpha = np.concatenate(weights)
+    load = np.concatenate(loads)
     held = alpha >= 1.0 - STATICS_RESIDUAL_TOL
-    factors = np.where(held, x[first] / np.maximum(alpha, STATICS_RESIDUAL_TOL), 0.0)
+    factors = np.where(held, load / np.maximum(alpha, STATICS_RESIDUAL_TOL), 0.0)
     if standing:
         worst = int(np.argmin(factors))
         return TiltMargin(math.degrees(math.atan(factors[worst])), float(angles[worst]))

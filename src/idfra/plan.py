@@ -16,7 +16,12 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from idfra.blocks import Shape
-from idfra.config import MAX_BLOCK_DIMENSION_MM, MAX_POSITION_MM, MIN_BLOCK_DIMENSION_MM
+from idfra.config import (
+    MAX_BLOCK_DIMENSION_MM,
+    MAX_PLAN_BLOCKS,
+    MAX_POSITION_MM,
+    MIN_BLOCK_DIMENSION_MM,
+)
 from idfra.errors import PlanError, shown
 from idfra.jsonfile import read_json_file
 
@@ -254,6 +259,10 @@ def parse_plan(data: Any, *, source: str) -> AssemblyPlan:
         target = str(raw_target) if raw_target is not None else None
     if not isinstance(items, list):
         raise PlanError(f"{source}: a plan must be a list of blocks or {{'blocks': [...]}}")
+    if len(items) > MAX_PLAN_BLOCKS:
+        raise PlanError(
+            f"{source}: a plan may have at most {MAX_PLAN_BLOCKS} blocks, got {len(items)}"
+        )
     blocks: list[PlacedBlock] = []
     for index, item in enumerate(items):
         if not isinstance(item, dict):

@@ -70,6 +70,7 @@ def test_failing_plan_exits_one(tmp_path):
         "{not json",
         '[{"shape": "cuboid"}]',
         json.dumps([{**cuboid(0, 0, 0, (1, 1, 1)), "shape": "cone"}]),
+        json.dumps([cuboid(30 * (i % 15), 30 * (i // 15), None, (25, 25, 25)) for i in range(201)]),
     ],
 )
 def test_bad_plan_exits_two_with_one_line(tmp_path, content):
@@ -152,3 +153,12 @@ def test_check_prints_the_margins_of_a_standing_plan(tmp_path):
     assert result.returncode == 0, result.stderr
     assert "least placement margin: 9.4 mm" in result.stdout
     assert "fails:" not in result.stdout
+
+
+def test_a_plan_judged_whole_only_shows_no_placement_margin_and_no_unit(tmp_path):
+    # past MAX_PREFIX_CHECK_BLOCKS (60) there are no prefixes, so no placement margins
+    grid = [cuboid(30 * (i % 8) - 105, 30 * (i // 8) - 105, None, (25, 25, 25)) for i in range(61)]
+    plan = tmp_path / "grid.json"
+    plan.write_text(json.dumps(grid))
+    result = idfra("check", str(plan), "--blocks", "giraffe", "--stability", "statics")
+    assert "least placement margin: -\n" in result.stdout

@@ -71,8 +71,8 @@ def _print_check(result: Any) -> None:
             supports,
             moved,
             balanced,
-            _number(block.tilt_margin_deg),
-            _number(block.placement_margin_mm),
+            _number(block.tilt_margin_deg, ""),
+            _number(block.placement_margin_mm, ""),
             problems,
         )
     stdout.print(table)
@@ -95,13 +95,14 @@ def _print_check(result: Any) -> None:
         )
     if report.tilt_margin_deg is not None:
         stdout.print(
-            f"tilt margin: {_number(report.tilt_margin_deg)}°   least placement margin: "
-            f"{_number(report.placement_margin_mm)} mm"
+            f"tilt margin: {_number(report.tilt_margin_deg, '°')}   least placement margin: "
+            f"{_number(report.placement_margin_mm, ' mm')}"
         )
     for line in report.failure:
         stdout.print(f"fails: {line}")
     stdout.print(verdict(report.ok, "OK", "NOT OK"))
 
 
-def _number(value: float | None) -> str:
-    return "-" if value is None else f"{value:.1f}"
+def _number(value: float | None, unit: str) -> str:
+    """One decimal and its unit; "-" where there is no value (no unit then)."""
+    return "-" if value is None else f"{value:.1f}{unit}"
