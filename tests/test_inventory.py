@@ -191,3 +191,17 @@ def test_the_angles_of_every_block_come_in_one_conversion_in_plan_order():
     assert [abs(a) for a in angles[1]] == [0.0, 90.0, 0.0]
     assert abs(angles[2][0]) == 90.0 and angles[2][1] == 0.0
     assert rotations_deg([]) == []
+
+
+def test_blocks_turned_about_z_alone_get_the_angles_of_the_full_conversion():
+    from scipy.spatial.transform import Rotation
+
+    yaws = [0.0, 30.0, -45.0, 89.9999996, 90.0, 179.9999999, 180.0, -180.0, 271.3, -359.5]
+    giraffe = load_blockset("giraffe")
+    standing = [cuboid(40 * i, 0, 25, (25, 25, 50), yaw=y) for i, y in enumerate(yaws)]
+    blocks = allocate(plan(*standing), giraffe).blocks
+    stacked = np.stack([b.orientation for b in blocks])
+    full = Rotation.from_matrix(stacked).as_euler("xyz", degrees=True)
+    expected = [tuple(0.0 if round(a, 6) == 0 else round(a, 6) for a in row) for row in full]
+    assert rotations_deg(blocks) == expected
+    assert [a[2] for a in expected] == [0.0, 30.0, -45.0, 90.0, 90.0, 180.0, 180.0, -180.0, -88.7, 0.5]

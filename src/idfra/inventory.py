@@ -10,6 +10,7 @@ Instances are named ``{X}x{Y}x{Z}-{shape}_{n}`` with the type's own dimensions a
 from __future__ import annotations
 
 import itertools
+import math
 import warnings
 from collections import Counter
 from collections.abc import Sequence
@@ -108,14 +109,25 @@ def rotations_deg(blocks: Sequence[AllocatedBlock]) -> list[tuple[float, float, 
     """``AllocatedBlock.rotation_deg`` of every block, in one conversion."""
     if not blocks:
         return []
+    orientations = [b.orientation for b in blocks]
+    if all(_about_z(m) for m in orientations):
+        # a turn about z alone: its yaw, as scipy's conversion gives it after rounding
+        return [
+            (0.0, 0.0, _clean(math.degrees(math.atan2(m[1, 0], m[0, 0])))) for m in orientations
+        ]
     # imported here: scipy's spatial package is most of a robot process's start-up
     from scipy.spatial.transform import Rotation
 
     with warnings.catch_warnings():  # a laid-down block sits at pitch ±90°: gimbal lock
         warnings.simplefilter("ignore", UserWarning)
-        stacked = np.stack([b.orientation for b in blocks])
-        euler = Rotation.from_matrix(stacked).as_euler("xyz", degrees=True)
+        euler = Rotation.from_matrix(np.stack(orientations)).as_euler("xyz", degrees=True)
     return [(_clean(roll), _clean(pitch), _clean(yaw)) for roll, pitch, yaw in euler]
+
+
+def _about_z(rotation: np.ndarray) -> bool:
+    """The rotation turns about the z axis alone (its z axis stays up)."""
+    m = rotation
+    return bool(m[2, 2] == 1.0 and m[0, 2] == m[1, 2] == m[2, 0] == m[2, 1] == 0.0)
 
 
 def _clean(angle: float) -> float:
