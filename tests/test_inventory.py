@@ -204,4 +204,15 @@ def test_blocks_turned_about_z_alone_get_the_angles_of_the_full_conversion():
     full = Rotation.from_matrix(stacked).as_euler("xyz", degrees=True)
     expected = [tuple(0.0 if round(a, 6) == 0 else round(a, 6) for a in row) for row in full]
     assert rotations_deg(blocks) == expected
-    assert [a[2] for a in expected] == [0.0, 30.0, -45.0, 90.0, 90.0, 180.0, 180.0, -180.0, -88.7, 0.5]
+    assert [a[2] for a in expected] == [
+        0.0,
+        30.0,
+        -45.0,
+        90.0,
+        90.0,
+        180.0,
+        180.0,
+        -180.0,
+        -88.7,
+        0.5,
+    ]

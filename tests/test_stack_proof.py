@@ -147,6 +147,17 @@ def test_a_triangular_contact_holds_a_centre_inside_it():
     assert _hull_margin_mm(hull, np.array([0.04, 0.0])) == pytest.approx(-10.0)
 
 
+def test_a_line_or_a_point_of_contact_holds_no_centre_even_on_it():
+    from idfra.stack_proof import _hull_margin_mm
+
+    line = [[0.0, 0.0], [0.02, 0.0]]
+    assert _hull_margin_mm(line, np.array([0.01, 0.003])) == pytest.approx(-3.0)
+    assert _hull_margin_mm(line, np.array([0.01, 0.0])) == 0.0
+    assert _hull_margin_mm(line, np.array([0.025, 0.0])) == pytest.approx(-5.0)  # past its end
+    assert _hull_margin_mm([[0.01, 0.01]], np.array([0.01, 0.014])) == pytest.approx(-4.0)
+    assert _hull_margin_mm([], np.array([0.0, 0.0])) == -float("inf")
+
+
 def test_the_lp_prefixes_take_the_plans_friction():
     # the top cube overhangs its post by 3 mm into a wall beside it: the wall's push and the
     # post's friction hold it while 3 / 25 < μ (0.25 here), not with μ = 0.09

@@ -18,7 +18,8 @@ support's hull (by ``STACK_TIP_MM``) cannot stand: it *tips* without an LP.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -96,39 +97,37 @@ def _convex_hull(points: np.ndarray) -> np.ndarray:
     return np.array(half(ordered) + half(ordered[::-1]), dtype=float)
 
 
-def _hull_margin_mm(hull: np.ndarray, com_xy: np.ndarray) -> float:
+def _hull_margin_mm(hull: Sequence[Sequence[float]], com_xy: Sequence[float]) -> float:
     """Signed distance (mm) of a point inside a contact's hull (``_convex_hull`` of its
-    points; negative: outside)."""
-    point = np.asarray(com_xy[:2], dtype=float)
-    if len(hull) < 3:  # a degenerate contact (a point or a line) holds nothing
-        if len(hull) == 0:
-            return -float("inf")
-        return -1000.0 * _segments_distance(hull, np.roll(hull, -1, axis=0), point)
-    start, end = hull, np.roll(hull, -1, axis=0)
-    edge = end - start
+    points; negative: outside). Plain floats: a hull has a handful of vertices, and this
+    runs once per block of every prefix."""
+    px, py = float(com_xy[0]), float(com_xy[1])
+    n = len(hull)
+    if n == 0:
+        return -float("inf")
+    edges = [(hull[i], hull[(i + 1) % n]) for i in range(n)]
+    distance = 1000.0 * min(_segment_distance(a, b, px, py) for a, b in edges)
+    if n < 3:  # a degenerate contact (a point or a line) holds nothing
+        return -distance
     # counter-clockwise: the point is inside iff it lies left of every edge
-    cross = edge[:, 0] * (point[1] - start[:, 1]) - edge[:, 1] * (point[0] - start[:, 0])
-    distance = 1000.0 * _segments_distance(start, end, point)
-    return distance if bool(np.all(cross > 0.0)) else -distance
+    inside = all((b[0] - a[0]) * (py - a[1]) - (b[1] - a[1]) * (px - a[0]) > 0.0 for a, b in edges)
+    return distance if inside else -distance
 
 
-def _segments_distance(start: np.ndarray, end: np.ndarray, point: np.ndarray) -> float:
-    """The least distance from a point to segments ``start[i]``-``end[i]``."""
-    edge = end - start
-    length2 = np.einsum("ij,ij->i", edge, edge)
-    t = np.clip(
-        np.einsum("ij,ij->i", point - start, edge) / np.where(length2 > 0.0, length2, 1.0),
-        0.0,
-        1.0,
-    )
-    nearest = start + t[:, None] * edge
-    return float(np.min(np.linalg.norm(nearest - point, axis=1)))
+def _segment_distance(a: Sequence[float], b: Sequence[float], px: float, py: float) -> float:
+    """The distance from a point to the segment a-b."""
+    ex, ey = b[0] - a[0], b[1] - a[1]
+    length2 = ex * ex + ey * ey
+    t = ((px - a[0]) * ex + (py - a[1]) * ey) / (length2 if length2 > 0.0 else 1.0)
+    t = min(max(t, 0.0), 1.0)
+    dx, dy = a[0] + t * ex - px, a[1] + t * ey - py
+    return math.sqrt(dx * dx + dy * dy)
 
 
 def _prefix_margin(
     blocks: list[RigidBlock],
     supports: list[Contact | None],
-    hulls: dict[int, np.ndarray],
+    hulls: dict[int, list[list[float]]],
     k: int,
 ) -> float | None:
     """The least margin of blocks 0..k-1 (negative: a carried centre of mass lies outside
@@ -175,7 +174,7 @@ def prove_stack(plan: AssemblyPlan, params: PhysicsParams = PHYSICS) -> StackPro
 def _prove(blocks: list[RigidBlock], contacts: list[Contact]) -> StackProof:
     """Each prefix on its own contacts (those between its blocks and with the table): a
     block that a later block also supports is still a stack's block until that one comes."""
-    hulls = {id(c): _convex_hull(c.points_m[:, :2]) for c in contacts}
+    hulls = {id(c): _convex_hull(c.points_m[:, :2]).tolist() for c in contacts}
     margins: list[float | None] = []
     tips: list[bool] = []
     signed: list[float | None] = []
