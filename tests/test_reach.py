@@ -213,3 +213,18 @@ def test_an_order_that_is_not_a_permutation_is_refused_naming_it():
         ValueError, match=r"^order \[0, 0, 1, 2\] is not a permutation of the plan's blocks$"
     ):
         reorder(arch_with_infill(), [0, 0, 1, 2])
+
+
+def test_a_discs_box_holds_its_polygon_and_the_polygon_is_the_buffered_centre():
+    from shapely.geometry import Point
+
+    from idfra.reach import _Column
+
+    for x, y, radius in ((0.0, 0.0, 12.0), (-90.0, 37.3, 55.0), (1e-3, -110.0, 12.0)):
+        column = _Column((x, y, radius), 10.0)
+        disc = Point(x, y).buffer(radius)
+        low_x, low_y, high_x, high_y = disc.bounds
+        assert column.bounds[0] < low_x and column.bounds[1] < low_y
+        assert column.bounds[2] > high_x and column.bounds[3] > high_y
+        assert column.bounds[2] - high_x < 1e-5 and low_x - column.bounds[0] < 1e-5
+        assert column.area.equals_exact(disc, 0.0) and column.area is column.area

@@ -516,6 +516,9 @@ PERCEPTION_GATE_FLOOR_RAD = 0.02
 # 80 mm long) turned any way about the tool axis sweeps sqrt(38^2 + 40^2) = 55 mm.
 REACH_ROD_RADIUS_MM = 12.0
 REACH_WRIST_RADIUS_MM = 55.0
+# a rod's or wrist's disc is first tested by its bounding box, taken this much (mm) too large
+# so that no rounding of the disc's vertices lets a box test miss an overlap
+DISC_BOX_SLACK_MM = 1e-6
 REACH_ORDER_MAX_SOLVES = 64  # equilibrium solves the search for a reachable order may use
 PATH_CLEARANCE_M = 0.005  # the arm and the held block keep this far from what stands
 # a descent straight down onto a target may graze a neighbour beside its column this deep

@@ -19,6 +19,7 @@ from shapely.geometry import Point, Polygon
 
 from idfra.config import (
     CONTACT_TOL_MM,
+    DISC_BOX_SLACK_MM,
     MIN_CONTACT_AREA_MM2,
     REACH_ORDER_MAX_SOLVES,
     REACH_ROD_RADIUS_MM,
@@ -32,14 +33,37 @@ from idfra.statics import check_equilibrium
 UNREACHABLE = "unreachable"
 
 
-@dataclass(frozen=True)
 class _Column:
-    """A vertical prism from ``bottom_mm`` upwards; with ``whole``, only a block wholly above
-    its bottom counts (one that reaches in from below overlaps the held block itself)."""
+    """A vertical prism from ``bottom_mm`` upwards over ``area`` (a polygon, or the disc of a
+    radius about a centre, built when first asked for: most columns have nothing beside
+    them that their bounding box meets); with ``whole``, only a block wholly above its
+    bottom counts (one that reaches in from below overlaps the held block itself)."""
 
-    area: Polygon
-    bottom_mm: float
-    whole: bool = False
+    def __init__(
+        self,
+        area: Polygon | tuple[float, float, float],
+        bottom_mm: float,
+        whole: bool = False,
+    ) -> None:
+        """Args:
+        area: the column's cross-section, or (x, y, radius) of a disc.
+        """
+        self.bottom_mm = bottom_mm
+        self.whole = whole
+        self._area = area
+        if isinstance(area, Polygon):
+            self.bounds: tuple[float, ...] = area.bounds
+        else:  # a disc's box, by a hair too large: a box test can only let more through
+            x, y, r = area
+            r += DISC_BOX_SLACK_MM
+            self.bounds = (x - r, y - r, x + r, y + r)
+
+    @property
+    def area(self) -> Polygon:
+        if not isinstance(self._area, Polygon):
+            x, y, radius = self._area
+            self._area = Point(x, y).buffer(radius)
+        return self._area
 
 
 @dataclass
@@ -65,12 +89,12 @@ def _bounds(plan: AssemblyPlan) -> tuple[list[Polygon], list[float], list[float]
 def _columns(plan: AssemblyPlan, i: int, prints: list[Polygon], tops: list[float]) -> list[_Column]:
     """What sweeps down to place block ``i``: the block above its top, the rod, the wrist."""
     block = plan.blocks[i]
-    centre = Point(block.position.x, block.position.y)
+    x, y = block.position.x, block.position.y
     flange = tops[i] + SUCTION_TOOL_LENGTH_M * 1000.0
     return [
         _Column(prints[i], tops[i] - CONTACT_TOL_MM, whole=True),
-        _Column(centre.buffer(REACH_ROD_RADIUS_MM), tops[i]),
-        _Column(centre.buffer(REACH_WRIST_RADIUS_MM), flange),
+        _Column((x, y, REACH_ROD_RADIUS_MM), tops[i]),
+        _Column((x, y, REACH_WRIST_RADIUS_MM), flange),
     ]
 
 
@@ -81,7 +105,7 @@ def obstructions(plan: AssemblyPlan) -> dict[int, set[int]]:
     boxes = [p.bounds for p in prints]
     out: dict[int, set[int]] = {i: set() for i in range(len(plan.blocks))}
     for i, cols in enumerate(columns):
-        col_boxes = [col.area.bounds for col in cols]
+        col_boxes = [col.bounds for col in cols]
         for j in range(len(plan.blocks)):
             if j == i:
                 continue
