@@ -190,3 +190,27 @@ def test_a_bottom_exactly_the_contact_tolerance_above_a_surface_rests_on_it():
     assert low.supports == [GROUND] and low.errors == []
     _, upper = report(cuboid(0, 0, 12.5, CUBE), cuboid(0, 0, 37.5 + CONTACT_TOL_MM, CUBE))
     assert upper.supports == [0] and upper.errors == []
+
+
+def test_a_footprint_is_made_once_per_shape_size_and_pose():
+    from idfra.geometry import _footprint, footprint
+
+    blocks = plan(
+        cuboid(10, 0, 12.5, (25, 25, 25)),
+        cuboid(10, 0, 37.5, (25, 25, 25)),  # the same print, higher up
+        cuboid(10, 0, 12.5, (25, 25, 25), yaw=30),
+        cuboid(10, 0, 12.5, (25, 30, 25)),
+        cuboid(11, 0, 12.5, (25, 25, 25)),
+        cylinder(10, 0, 12.5, 12.5, 25),
+    ).blocks
+    prints = [footprint(b) for b in blocks]
+    assert prints[0] is prints[1] is footprint(blocks[0])
+    assert len({id(p) for p in prints}) == 5
+    for block, made in zip(blocks, prints, strict=True):
+        ex, ey, _ = block.extents_mm
+        fresh = _footprint.__wrapped__(
+            block.shape, ex, ey, block.position.x, block.position.y, block.yaw
+        )
+        assert made.equals_exact(fresh, 0.0)
+    assert [round(p.area, 6) for p in prints[:5]] == [625.0, 625.0, 625.0, 750.0, 625.0]
+    assert prints[2].bounds != prints[0].bounds and prints[4].bounds[0] == -1.5

@@ -67,6 +67,7 @@ MIN_CONTACT_AREA_MM2 = 1.0  # smaller footprint intersections are edge touches, 
 OVERHANG_FRACTION = 0.01  # warn when more than this share of the bottom face is over nothing
 COM_MARGIN_MM = 0.5  # a centre of mass this far inside the support hull's edge is still inside
 DISC_SEGMENTS = 64  # polygon resolution of a cylinder's footprint
+FOOTPRINT_CACHE_SIZE = 4096  # footprints kept for reuse (a few hundred bytes each)
 # statics: side faces this close touch; a touching edge shorter than this is a corner
 SIDE_CONTACT_TOL_MM = 0.5
 MIN_SIDE_CONTACT_MM = 1.0

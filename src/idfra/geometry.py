@@ -7,6 +7,7 @@ bottom within ``CONTACT_TOL_MM`` and whose footprint overlaps its own.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -21,6 +22,7 @@ from idfra.config import (
     CONTACT_TOL_MM,
     DISC_SEGMENTS,
     FLOATING_GAP_MM,
+    FOOTPRINT_CACHE_SIZE,
     MAX_BUILD_HEIGHT_MM,
     MIN_CONTACT_AREA_MM2,
     OVERHANG_FRACTION,
@@ -39,14 +41,20 @@ COM_OUTSIDE_SUPPORT = "com_outside_support"
 
 def footprint(block: PlacedBlock) -> Polygon:
     """The block's bottom face projected on the table (mm)."""
-    x, y = block.position.x, block.position.y
     ex, ey, _ = block.extents_mm
-    if block.shape is Shape.CYLINDER:
+    return _footprint(block.shape, ex, ey, block.position.x, block.position.y, block.yaw)
+
+
+@functools.lru_cache(maxsize=FOOTPRINT_CACHE_SIZE)
+def _footprint(shape: Shape, ex: float, ey: float, x: float, y: float, yaw: float) -> Polygon:
+    """A footprint, made once per shape, size and pose (a check asks for each several times:
+    geometry, reach, statics); shapely's geometries are immutable, so it is shared."""
+    if shape is Shape.CYLINDER:
         return Point(x, y).buffer(ex / 2.0, quad_segs=DISC_SEGMENTS // 4)
     rect = box(x - ex / 2.0, y - ey / 2.0, x + ex / 2.0, y + ey / 2.0)
-    if block.yaw == 0.0:
+    if yaw == 0.0:
         return rect  # what a turn by 0 gives, vertex for vertex
-    return affinity.rotate(rect, block.yaw, origin=(x, y), use_radians=False)
+    return affinity.rotate(rect, yaw, origin=(x, y), use_radians=False)
 
 
 def resolve_heights(plan: AssemblyPlan) -> AssemblyPlan:
@@ -104,6 +112,15 @@ def _penetration_depth(a: Polygon, b: Polygon) -> float:
     return min(sides)
 
 
+@functools.lru_cache(maxsize=1)
+def _workspace() -> Polygon:
+    """The reachable build area (a hair larger: a block flush with its edge is inside)."""
+    area: Polygon = box(
+        -BUILD_AREA_HALF_MM, -BUILD_AREA_HALF_MM, BUILD_AREA_HALF_MM, BUILD_AREA_HALF_MM
+    ).buffer(1e-6)
+    return area
+
+
 def analyse(plan: AssemblyPlan) -> list[BlockGeometry]:
     """Supports, errors and warnings for every block (plan z must be resolved)."""
     blocks = plan.blocks
@@ -111,9 +128,7 @@ def analyse(plan: AssemblyPlan) -> list[BlockGeometry]:
     bottoms = [b.position.z - b.extents_mm[2] / 2.0 for b in blocks]  # type: ignore[operator]
     tops = [b.position.z + b.extents_mm[2] / 2.0 for b in blocks]  # type: ignore[operator]
     tree = STRtree(prints)
-    workspace = box(
-        -BUILD_AREA_HALF_MM, -BUILD_AREA_HALF_MM, BUILD_AREA_HALF_MM, BUILD_AREA_HALF_MM
-    ).buffer(1e-6)
+    workspace = _workspace()
     reports = [BlockGeometry(index=i) for i in range(len(blocks))]
 
     for i, report in enumerate(reports):
