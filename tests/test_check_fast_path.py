@@ -5,7 +5,7 @@ import pytest
 
 from idfra import statics
 from idfra.blocks import load_blockset
-from idfra.check import check_plan
+from idfra.check import BRIEF_PHYSICS, check_plan
 from idfra.config import PROVEN_MARGIN_MM, PROVEN_SETTLE_SECONDS
 from idfra.geometry import resolve_heights
 from idfra.physics import check_stability, check_stable_in_order
@@ -82,7 +82,7 @@ def test_a_brief_run_is_what_a_proven_plan_reports():
     # a tower proven far from tipping: its drifts are the brief run's, not the full one's
     tower = resolve_heights(_tower(5, 1.0))
     report = check_plan(tower, PRINTED, stability="both").report
-    brief = check_stability(tower, max_seconds=PROVEN_SETTLE_SECONDS)
+    brief = check_stability(tower, BRIEF_PHYSICS, max_seconds=PROVEN_SETTLE_SECONDS)
     full = check_stability(tower)
     assert report.ok and report.stable_in_order
     assert brief.sim_seconds == pytest.approx(PROVEN_SETTLE_SECONDS, abs=0.01)
@@ -90,6 +90,16 @@ def test_a_brief_run_is_what_a_proven_plan_reports():
     assert report.max_displacement_mm == round(brief.max_displacement_mm, 3)
     assert [b.displacement_mm for b in report.blocks] == [
         round(d.displacement_mm, 3) for d in brief.drifts
+    ]
+    # the brief run's solver stops short of the full model's convergence: a little more drift
+    assert [b.displacement_mm for b in report.blocks] == [0.019, 0.042, 0.072, 0.115, 0.157]
+    calibrated = check_stability(tower, max_seconds=PROVEN_SETTLE_SECONDS)
+    assert [round(d.displacement_mm, 3) for d in calibrated.drifts] == [
+        0.016,
+        0.035,
+        0.057,
+        0.085,
+        0.112,
     ]
 
 

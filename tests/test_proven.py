@@ -6,7 +6,7 @@ import pytest
 
 import idfra.physics as physics
 from idfra.blocks import load_blockset
-from idfra.check import check_plan
+from idfra.check import BRIEF_PHYSICS, check_plan
 from idfra.config import PROVEN_MARGIN_MM, PROVEN_SETTLE_SECONDS
 from idfra.geometry import resolve_heights
 from idfra.physics import check_stability, check_stable_in_order
@@ -90,7 +90,7 @@ def test_a_bridge_whose_prefix_tips_is_proven_as_a_whole():
 def test_a_proven_bridge_reports_the_brief_run_and_a_near_one_the_full_run():
     proven = _bridge(17.0)
     report = check_plan(proven, PRINTED, stability="both").report
-    brief = check_stability(proven, max_seconds=PROVEN_SETTLE_SECONDS)
+    brief = check_stability(proven, BRIEF_PHYSICS, max_seconds=PROVEN_SETTLE_SECONDS)
     assert brief.sim_seconds == pytest.approx(PROVEN_SETTLE_SECONDS, abs=0.01)
     assert report.stable is True and report.equilibrium is True
     assert report.stable_in_order is False

@@ -11,13 +11,21 @@ find it standing too: all its blocks are spawned at once).
 
 from __future__ import annotations
 
+from dataclasses import replace
 from enum import StrEnum
 from typing import Any
 
 from pydantic import BaseModel, Field
 
 from idfra.blocks import BlockSet
-from idfra.config import CHECK_TOL_MM, CHECK_TOL_RAD, PROVEN_MARGIN_MM, PROVEN_SETTLE_SECONDS
+from idfra.config import (
+    CHECK_TOL_MM,
+    CHECK_TOL_RAD,
+    PHYSICS,
+    PROVEN_MARGIN_MM,
+    PROVEN_SETTLE_SECONDS,
+    PROVEN_SOLVER_RESIDUAL_M_S,
+)
 from idfra.geometry import OVERLAP, analyse, resolve_heights
 from idfra.inventory import Allocation, allocate, rotations_deg
 from idfra.physics import (
@@ -133,6 +141,10 @@ def _in_order(
     )
 
 
+# the brief run's solver (``PROVEN_SOLVER_RESIDUAL_M_S``)
+BRIEF_PHYSICS = replace(PHYSICS, solver_residual_m_s=PROVEN_SOLVER_RESIDUAL_M_S)
+
+
 def _simulate(
     plan: AssemblyPlan, found: PlanStatics | None, overlapping: bool, settle_falls: bool
 ) -> StabilityResult:
@@ -141,7 +153,7 @@ def _simulate(
     block move). Blocks that interpenetrate (``overlapping``) get the full run: the
     simulation pushes them apart, slowly, which statics does not see."""
     if found is not None and not overlapping and far_from_tipping(found):
-        brief = check_stability(plan, max_seconds=PROVEN_SETTLE_SECONDS)
+        brief = check_stability(plan, BRIEF_PHYSICS, max_seconds=PROVEN_SETTLE_SECONDS)
         if brief.stable:
             return brief
     return check_stability(plan, settle_falls=settle_falls)

@@ -166,6 +166,10 @@ class PhysicsParams(_Validated):
     # (the contact ERP, sub-steps and a shorter time step were tried too: within 0.05 mm of
     # this, or no better than these iterations at twice the cost, so PyBullet's are kept)
     solver_iterations: int = 200
+    # the solver also ends its passes of a step once no contact's velocity error exceeds
+    # this (m/s): PyBullet's default, set explicitly so that a world kept for the next
+    # check (``kept_worlds``) is set back to it
+    solver_residual_m_s: float = 1e-7
     # wood and PLA blocks set down gently do not bounce: perfectly inelastic impacts
     restitution: float = 0.0
 
@@ -205,6 +209,12 @@ STACK_TIP_MM = 0.01
 # it is not simulated
 PROVEN_MARGIN_MM = 2.0
 PROVEN_SETTLE_SECONDS = 0.05  # the short run: long enough for contacts to take the load
+# the short run's solver ends its passes of a step once no contact's velocity error exceeds
+# this (m/s; ``PhysicsParams.solver_residual_m_s`` is 1e-7): it only measures the drift of a
+# plan proven to stand with room to spare, whose contacts need not converge further
+# (benchmarks/check_fields.py's 21 proven plans: 37 % less CPU, drift median 0.022 ->
+# 0.031 mm, largest 0.57 -> 0.68 mm, all standing; 1e-5 let a 10-high tower drift past 1 mm)
+PROVEN_SOLVER_RESIDUAL_M_S = 1e-6
 # a fall is over (``sim.settle``, ``fallen``) once no block moved more than this (mm, rad)
 # over each of the last FALL_REST_CHECKS rest checks (1/60 s each): a landed block's motion
 # then dies away geometrically, so it ends where the long drift window would end it (on 41

@@ -17,7 +17,10 @@ def configure_solver(client: BulletClient, params: PhysicsParams) -> None:
     """Gravity, time step and the contact solver of a fresh world."""
     client.setGravity(0.0, 0.0, params.gravity)
     client.setTimeStep(params.dt)
-    client.setPhysicsEngineParameter(numSolverIterations=params.solver_iterations)
+    client.setPhysicsEngineParameter(
+        numSolverIterations=params.solver_iterations,
+        solverResidualThreshold=params.solver_residual_m_s,
+    )
 
 
 def configure_surface(
