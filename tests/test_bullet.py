@@ -25,6 +25,20 @@ def test_disconnect_is_idempotent_and_leaves_the_client_closed() -> None:
     assert client.id == -1
 
 
+def test_a_closed_client_reaches_no_world_even_one_that_took_its_id() -> None:
+    client = BulletClient()
+    assert client.getNumBodies() == 0  # bound to its world from now on
+    client.disconnect()
+    with BulletClient() as other:
+        shape = other.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[0.1, 0.1, 0.1])
+        other.createMultiBody(1.0, shape, -1, [0, 0, 1])
+        try:
+            count = client.getNumBodies()
+        except pybullet.error:
+            count = None
+        assert count in (None, 0) and other.getNumBodies() == 1
+
+
 def test_importing_and_connecting_print_nothing_on_stdout() -> None:
     code = (
         "from idfra.bullet import BulletClient\nwith BulletClient() as c:\n    c.stepSimulation()\n"

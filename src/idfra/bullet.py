@@ -44,13 +44,17 @@ class BulletClient:
     def __getattr__(self, name: str) -> Any:
         attribute = getattr(pybullet, name)
         if callable(attribute):
-            return functools.partial(attribute, physicsClientId=self.id)
+            bound = functools.partial(attribute, physicsClientId=self.id)
+            self.__dict__[name] = bound  # found directly from now on (a check calls many)
+            return bound
         return attribute
 
     def disconnect(self) -> None:
         if self.id >= 0:
             pybullet.disconnect(physicsClientId=self.id)
             self.id = -1
+            # a bound function would reach whatever world takes this id next
+            self.__dict__ = {"id": -1}
 
     def __enter__(self) -> BulletClient:
         return self
