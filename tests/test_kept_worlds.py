@@ -71,11 +71,16 @@ def test_a_closed_world_keeps_only_its_ground_and_the_shapes_of_its_blocks():
             (0.025, 0.025, 0.025),
         ]
     assert client.getDynamicsInfo(ground, -1)[1] == PHYSICS.lateral_friction
-    # a world of other parameters: the idle one is reset and gets a ground of theirs
+    # a world of other parameters gets a client and a ground of its own; both are kept
     slippery = replace(PHYSICS, lateral_friction=0.9)
     with StabilityWorld(slippery) as other:
-        assert other.client is client and client.getNumBodies() == 1
-        assert client.getDynamicsInfo(other.ground, -1)[1] == 0.9
+        assert other.client is not client and other.client.getNumBodies() == 1
+        assert other.client.getDynamicsInfo(other.ground, -1)[1] == 0.9
+        slippery_client = other.client
+    with StabilityWorld() as world:
+        assert world.client is client and world.ground == ground
+    with StabilityWorld(slippery) as other:
+        assert other.client is slippery_client
 
 
 def test_a_visual_world_or_one_of_many_sizes_is_reset_and_the_idle_ones_are_bounded():
@@ -85,6 +90,9 @@ def test_a_visual_world_or_one_of_many_sizes_is_reset_and_the_idle_ones_are_boun
         client = world.client
     assert client.getNumBodies() == 0
     assert client.createCollisionShape(pybullet.GEOM_SPHERE, radius=0.01) == 0  # reset
+    client.resetSimulation()
+    with StabilityWorld() as world:  # an empty idle client serves before a new one
+        assert world.client is client
     kept_worlds.release_all()
     sizes = plan(*(cuboid(40 * k, 0, 12.5, (20 + 0.1 * k, 25, 25)) for k in range(KEPT_SHAPES + 1)))
     with StabilityWorld() as world:
@@ -99,3 +107,12 @@ def test_a_visual_world_or_one_of_many_sizes_is_reset_and_the_idle_ones_are_boun
     assert sum(c.id >= 0 for c in clients) == POOLED_CLIENTS
     kept_worlds.release_all()
     assert all(c.id < 0 for c in clients)
+    # one kind too many: the world idle longest is reset for it
+    kinds = [replace(PHYSICS, lateral_friction=0.3 + 0.1 * k) for k in range(POOLED_CLIENTS + 1)]
+    used = []
+    for params in kinds:
+        with StabilityWorld(params) as world:
+            used.append(world.client)
+    assert used[-1] is used[0] and len({id(c) for c in used}) == POOLED_CLIENTS
+    assert used[0].getNumBodies() == 1
+    assert used[0].getDynamicsInfo(0, -1)[1] == kinds[-1].lateral_friction

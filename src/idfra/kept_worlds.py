@@ -58,17 +58,18 @@ _IDLE = _Idle()
 
 def take(params: PhysicsParams, *, keep: bool) -> KeptWorld:
     """An idle world with a ground of ``params`` (when ``keep``: it will be kept again),
-    else an empty one (``params`` None: build the ground)."""
+    else an empty one (``params`` None: build the ground). Each kind of world keeps its own
+    client while fewer than ``POOLED_CLIENTS`` are idle; past that, the one idle longest
+    is reset for it."""
     idle = _IDLE.worlds
-    if keep:
+    for wanted in (params if keep else None, None):
         for i in range(len(idle) - 1, -1, -1):
-            if idle[i].params == params:
+            if idle[i].params == wanted:
                 return idle.pop(i)
-    if not idle:
+    if len(idle) < POOLED_CLIENTS:
         return KeptWorld(BulletClient())
-    world = idle.pop()
-    if world.params is not None:
-        world.empty()
+    world = idle.pop(0)
+    world.empty()
     return world
 
 
