@@ -93,12 +93,14 @@ def test_missing_z_comes_from_earlier_supports():
 
 
 def test_hundreds_of_blocks_are_analysed_one_report_each():
+    from idfra.config import MAX_PLAN_BLOCKS
+
     many = [
         cuboid(-90 + 30 * (i % 7), -90 + 30 * ((i // 7) % 7), 12.5 + 25 * (i // 49), CUBE)
-        for i in range(300)
+        for i in range(MAX_PLAN_BLOCKS)
     ]
     reports = report(*many)
-    assert [r.index for r in reports] == list(range(300))
+    assert [r.index for r in reports] == list(range(MAX_PLAN_BLOCKS))
     assert all(r.supports and not r.errors for r in reports)
 
 
