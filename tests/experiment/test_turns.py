@@ -191,6 +191,19 @@ def test_a_waiter_computes_anyway_after_the_longest_wait() -> None:
         turn.give(3)
 
 
+def test_a_task_that_computed_without_the_turn_asks_for_it_again_after_its_next_wait() -> None:
+    turn = ComputeTurn(wait_max_s=0.1)
+    assert turn.take(0)
+    late = TaskTurn(turn, 1)
+    with late.computing():
+        assert turn.owner == 0  # not had within 0.1 s: computes without it
+        turn.give(0)
+        with late.waiting():  # an answer
+            assert turn.owner is None
+        assert turn.owner == 1  # back in the turns, not outside them for the rest of the task
+    assert turn.owner is None
+
+
 class _Recorded(TaskTurn):
     """A task's turn that names each thread that computes in it."""
 

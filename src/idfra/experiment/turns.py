@@ -92,10 +92,14 @@ class TaskTurn:
     def __init__(self, turn: ComputeTurn, ticket: int) -> None:
         self.turn = turn
         self.ticket = ticket
-        self._local = threading.local()  # .held: this thread holds the turn for the task
+        # .held: this thread holds the turn for the task; .inside: computing() blocks it is in
+        self._local = threading.local()
 
     def _held(self) -> bool:
         return bool(getattr(self._local, "held", False))
+
+    def _inside(self) -> int:
+        return int(getattr(self._local, "inside", 0))
 
     def _take(self) -> None:
         self._local.held = self.turn.take(self.ticket)
@@ -109,21 +113,23 @@ class TaskTurn:
     def computing(self) -> Iterator[None]:
         """This thread computes for the task until the block ends."""
         self._take()
+        self._local.inside = self._inside() + 1
         try:
             yield
         finally:
+            self._local.inside -= 1
             self._give()
 
     @contextmanager
     def waiting(self) -> Iterator[None]:
         """This thread waits (for a slot, an answer, other threads) until the block ends: its
-        hold is given up meanwhile and taken back after."""
-        held = self._held()
+        hold is given up meanwhile, and taken (back) after if it computes for the task (also
+        when it had computed without the turn after the longest wait: it asks again)."""
         self._give()
         try:
             yield
         finally:
-            if held:
+            if self._inside():
                 self._take()
 
 
