@@ -116,3 +116,23 @@ def test_a_visual_world_or_one_of_many_sizes_is_reset_and_the_idle_ones_are_boun
     assert used[-1] is used[0] and len({id(c) for c in used}) == POOLED_CLIENTS
     assert used[0].getNumBodies() == 1
     assert used[0].getDynamicsInfo(0, -1)[1] == kinds[-1].lateral_friction
+
+
+def test_a_thread_that_ends_disconnects_the_worlds_it_kept():
+    # a Blox-Net task's candidates check plans in threads of their own, one pool per thread
+    import threading
+
+    kept: list[int] = []
+
+    def candidate() -> None:
+        assert check_stability(STANDS).stable
+        with StabilityWorld(replace(PHYSICS, lateral_friction=0.9)) as world:
+            world.add(STANDS.blocks[0])
+        kept.extend(w.client.id for w in kept_worlds._IDLE.worlds)
+
+    for _ in range(3):
+        thread = threading.Thread(target=candidate)
+        thread.start()
+        thread.join(timeout=30)
+    assert len(kept) == 6  # two kinds of world kept by each thread
+    assert not any(pybullet.isConnected(physicsClientId=c) for c in kept)

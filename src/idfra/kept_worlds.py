@@ -7,12 +7,15 @@ settings and the collision shapes of the blocks it held, for the thread's next w
 same ``PhysicsParams``: Bullet then simulates the next plan bit for bit as in a fresh world
 (the ground is again the first body, the blocks follow in plan order;
 tests/test_kept_worlds.py). A world with visual shapes, or one of other parameters, is reset
-first; a world open is owned by its ``StabilityWorld`` alone (DESIGN §7).
+first; a world open is owned by its ``StabilityWorld`` alone (DESIGN §7). The idle worlds
+of a thread that ends are disconnected with it (a Blox-Net task's candidates run in threads
+of their own: their clients would otherwise outlive them, megabytes each).
 """
 
 from __future__ import annotations
 
 import threading
+import weakref
 from dataclasses import dataclass, field
 
 from idfra.blocks import Shape
@@ -48,9 +51,20 @@ class KeptWorld:
         self.shapes[(shape, extents_m, self.params.collision_margin_m)] = sid
 
 
+class _ThreadEnd:
+    """Dropped with the thread's locals when the thread ends."""
+
+
 class _Idle(threading.local):
     def __init__(self) -> None:
         self.worlds: list[KeptWorld] = []
+        self.end = _ThreadEnd()
+        weakref.finalize(self.end, _disconnect, self.worlds)
+
+
+def _disconnect(worlds: list[KeptWorld]) -> None:
+    while worlds:
+        worlds.pop().client.disconnect()
 
 
 _IDLE = _Idle()
@@ -94,8 +108,7 @@ def give_back(world: KeptWorld) -> None:
 
 def release_all() -> None:
     """Disconnect every idle world of this thread (the next world starts a fresh client)."""
-    while _IDLE.worlds:
-        _IDLE.worlds.pop().client.disconnect()
+    _disconnect(_IDLE.worlds)
 
 
 __all__ = ["KeptWorld", "give_back", "release_all", "take"]
