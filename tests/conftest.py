@@ -58,3 +58,19 @@ def fake_openai() -> Iterator[FakeOpenAIServer]:
     """
     with FakeOpenAIServer() as server:
         yield server
+
+
+@pytest.fixture
+def equilibrium_solves(monkeypatch: pytest.MonkeyPatch) -> list[int]:
+    """The block count of every equilibrium LP (``statics._least_residual``) solved from now on."""
+    import idfra.statics as statics
+
+    solved: list[int] = []
+    least_residual = statics._least_residual
+
+    def counted(blocks, wrenches, gravity):  # type: ignore[no-untyped-def]
+        solved.append(len(blocks))
+        return least_residual(blocks, wrenches, gravity)
+
+    monkeypatch.setattr(statics, "_least_residual", counted)
+    return solved

@@ -117,15 +117,8 @@ def test_a_check_that_needs_only_the_verdict_stops_a_fall_where_it_starts():
     assert verdict.max_displacement_mm is not None and verdict.max_displacement_mm < 10.0
 
 
-def test_the_lp_runs_only_on_the_prefixes_the_stack_proof_misses(monkeypatch):
-    solved: list[int] = []
-    least_residual = statics._least_residual
-
-    def counted(blocks, wrenches, gravity):
-        solved.append(len(blocks))
-        return least_residual(blocks, wrenches, gravity)
-
-    monkeypatch.setattr(statics, "_least_residual", counted)
+def test_the_lp_runs_only_on_the_prefixes_the_stack_proof_misses(equilibrium_solves):
+    solved = equilibrium_solves
     # a cube 0.5 mm past its post's edge (prefix 2 shown to tip), then a cube on the table
     # (prefix 3 tips too, but the whole plan goes to the LP, which names the blocks it cannot
     # balance); a proven plan solves no LP at all
@@ -191,15 +184,8 @@ def test_a_falling_plan_finds_its_contacts_once_and_its_order_search_reuses_the_
     assert found == [2]
 
 
-def test_a_stack_that_tips_as_a_whole_is_judged_without_an_equilibrium_lp(monkeypatch):
-    solved: list[int] = []
-    least_residual = statics._least_residual
-
-    def counted(blocks, wrenches, gravity):
-        solved.append(len(blocks))
-        return least_residual(blocks, wrenches, gravity)
-
-    monkeypatch.setattr(statics, "_least_residual", counted)
+def test_a_stack_that_tips_as_a_whole_is_judged_without_an_equilibrium_lp(equilibrium_solves):
+    solved = equilibrium_solves
     # the top cube 4.5 mm past its post's edge: the proof shows the stack tips, the joint
     # analysis names what moves, so no equilibrium LP is solved at all
     tipping = resolve_heights(plan(cuboid(0, 0, 25, (25, 25, 50)), cuboid(17, 0, 62.5, CUBE)))

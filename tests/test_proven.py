@@ -160,17 +160,8 @@ def test_blocks_that_interpenetrate_get_the_full_run():
     assert report.max_displacement_mm == round(full.max_displacement_mm, 3)
 
 
-def test_where_the_margin_proof_holds_the_whole_plan_needs_no_plain_lp(monkeypatch):
-    import idfra.statics as statics
-
-    solved: list[int] = []
-    least_residual = statics._least_residual
-
-    def counted(blocks, wrenches, gravity):
-        solved.append(len(blocks))
-        return least_residual(blocks, wrenches, gravity)
-
-    monkeypatch.setattr(statics, "_least_residual", counted)
+def test_where_the_margin_proof_holds_the_whole_plan_needs_no_plain_lp(equilibrium_solves):
+    solved = equilibrium_solves
     # the whole bridge: the margin LP alone; then the order search's set {0, 2}
     report = check_plan(_bridge(17.0), PRINTED, stability="both").report
     assert solved == [3, 2] and report.equilibrium is True
