@@ -23,7 +23,8 @@ from idfra.experiment import parse_spec, plan_tasks, processes, run_experiment
 from idfra.experiment.backends import Submission, open_backend
 from idfra.experiment.processes import ProcessBackend
 from idfra.experiment.runner import ProgressSink
-from idfra.experiment.tasks import TaskSettings
+from idfra.experiment.spec import ExperimentSpec
+from idfra.experiment.tasks import Task, TaskSettings
 from tests.cli.test_experiment import experiment_process
 from tests.cli_runner import clean_env
 from tests.cli_runner import idfra_in_process as idfra
@@ -170,10 +171,7 @@ def test_a_lost_worker_is_replaced_at_most_the_given_times_then_tasks_fail_at_on
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, held: tuple[FakeOpenAIServer, threading.Event]
 ):
     server, _ = held
-    monkeypatch.setenv("OPENAI_API_KEY", KEY["OPENAI_API_KEY"])
-    spec = parse_spec(body(tmp_path, agent="llm", methods=["bloxnet"], targets=1, runs=1,
-                           url=server.url))  # fmt: skip
-    [task] = plan_tasks(spec)
+    spec, task = _one_llm_bloxnet_task(tmp_path, monkeypatch, server)
     backend = ProcessBackend(TaskSettings.of(spec), tmp_path / "exp", 1, workers=1, replacements=1)
     try:
         seen = []
@@ -195,6 +193,17 @@ def test_a_lost_worker_is_replaced_at_most_the_given_times_then_tasks_fail_at_on
         assert outcome.error == "no worker process left (1 replaced, all lost)"
     finally:
         backend.close()
+
+
+def _one_llm_bloxnet_task(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, server: FakeOpenAIServer
+) -> tuple[ExperimentSpec, Task]:
+    """A spec of one LLM Blox-Net task against ``server``, and that task."""
+    monkeypatch.setenv("OPENAI_API_KEY", KEY["OPENAI_API_KEY"])
+    spec = parse_spec(body(tmp_path, agent="llm", methods=["bloxnet"], targets=1, runs=1,
+                           url=server.url))  # fmt: skip
+    [task] = plan_tasks(spec)
+    return spec, task
 
 
 def workers_of(backend: ProcessBackend) -> list[multiprocessing.process.BaseProcess]:
@@ -229,10 +238,7 @@ def test_close_terminates_a_busy_worker_at_once(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, held: tuple[FakeOpenAIServer, threading.Event]
 ):
     server, _ = held
-    monkeypatch.setenv("OPENAI_API_KEY", KEY["OPENAI_API_KEY"])
-    spec = parse_spec(body(tmp_path, agent="llm", methods=["bloxnet"], targets=1, runs=1,
-                           url=server.url))  # fmt: skip
-    [task] = plan_tasks(spec)
+    spec, task = _one_llm_bloxnet_task(tmp_path, monkeypatch, server)
     backend = ProcessBackend(TaskSettings.of(spec), tmp_path / "exp", 1, workers=1)
     [worker] = workers_of(backend)
     backend.submit(Submission(task, 1))
