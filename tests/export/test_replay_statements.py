@@ -117,7 +117,8 @@ def test_the_tool_offset_must_be_the_suction_tip_within_a_tenth_of_a_millimetre(
     assert _refusal("set_tcp([0, 0, 0.12, 0, 0, 0])") == expected
 
 
-def test_a_sleep_steps_the_world_for_its_time_and_is_bounded(monkeypatch):
+def _world_steps(monkeypatch) -> list[int]:
+    """The steps of every ``World.step`` call from now on."""
     steps: list[int] = []
     step = World.step
 
@@ -126,6 +127,11 @@ def test_a_sleep_steps_the_world_for_its_time_and_is_bounded(monkeypatch):
         step(self, n)
 
     monkeypatch.setattr(World, "step", counted)
+    return steps
+
+
+def test_a_sleep_steps_the_world_for_its_time_and_is_bounded(monkeypatch):
+    steps = _world_steps(monkeypatch)
     assert _replay("sleep(0.5)\nsleep(0)\nsleep(10)").moves == {"sleep": 3}
     start = steps.index(240)  # after the spawn's own settling; 1/480 s a step
     assert steps[start : start + 3] == [240, 0, 4800]
@@ -252,14 +258,7 @@ def test_a_program_file_is_replayed_with_the_options_given(tmp_path):
 
 
 def test_a_straight_move_goes_at_the_speed_it_gives(monkeypatch):
-    steps: list[int] = []
-    step = World.step
-
-    def counted(self: World, n: int = 1) -> None:
-        steps.append(n)
-        step(self, n)
-
-    monkeypatch.setattr(World, "step", counted)
+    steps = _world_steps(monkeypatch)
     joints = [-1.231046, -1.306184, -1.971238, -1.434971, 1.570797, -2.801842]
     tip = kinematics.forward_tip(np.array(joints))
     x, y, z = tip[:3, 3]
