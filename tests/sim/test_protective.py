@@ -23,6 +23,7 @@ from idfra.sim.tasks import tasks_from_plan
 from idfra.sim.world import BlockSpec, World, pose_matrix
 
 CUBE = BlockSpec(Shape.CUBOID, (0.025, 0.025, 0.025))
+CUBE_WEIGHT_N = 0.025**3 * PHYSICS.density_kg_m3 * -PHYSICS.gravity  # its weight (N)
 
 
 def _arm(world: World, limit_n: float) -> Arm:
@@ -217,7 +218,6 @@ def test_with_a_coarse_time_step_the_window_is_one_check():
 
 
 def test_the_force_on_a_resting_cube_is_its_weight_from_the_table():
-    weight_n = 0.025**3 * PHYSICS.density_kg_m3 * -PHYSICS.gravity
     with World() as world:
         lower = world.add_block(CUBE, (0.0, -0.5, 0.0125), np.eye(3))
         upper = world.add_block(CUBE, (0.0, -0.5, 0.0375), np.eye(3))
@@ -225,16 +225,17 @@ def test_the_force_on_a_resting_cube_is_its_weight_from_the_table():
         # the arm and the block it holds: forces between the two do not count
         stop = ProtectiveStop(world, lower, lambda: upper)
         fx, fy, fz = stop.contact_force()
-        assert fz == pytest.approx(2 * weight_n, rel=1e-3)
-        assert abs(fx) < 0.02 * weight_n and abs(fy) < 0.02 * weight_n  # friction's residue
+        assert fz == pytest.approx(2 * CUBE_WEIGHT_N, rel=1e-3)
+        # friction's residue
+        assert abs(fx) < 0.02 * CUBE_WEIGHT_N and abs(fy) < 0.02 * CUBE_WEIGHT_N
         alone = ProtectiveStop(world, upper, lambda: None)
-        assert alone.contact_force()[2] == pytest.approx(weight_n, rel=1e-3)  # from the lower
+        # from the lower cube
+        assert alone.contact_force()[2] == pytest.approx(CUBE_WEIGHT_N, rel=1e-3)
 
 
 def test_a_sliding_cube_feels_its_weight_and_the_friction_against_its_slide():
     # sliding on the table (μ = 0.5 x 0.5): the table's normal force w and friction μ w
     # across it, summed over the contact points: |f| = w sqrt(1 + μ²)
-    weight_n = 0.025**3 * PHYSICS.density_kg_m3 * -PHYSICS.gravity
     mu = PHYSICS.lateral_friction**2
     with World() as world:
         cube = world.add_block(CUBE, (0.0, -0.5, 0.0125), np.eye(3))
@@ -245,14 +246,32 @@ def test_a_sliding_cube_feels_its_weight_and_the_friction_against_its_slide():
         world.step(1)
         force = np.array(ProtectiveStop(world, cube, lambda: None).contact_force())
         assert float(np.linalg.norm(force)) == pytest.approx(
-            weight_n * (1 + mu**2) ** 0.5, rel=1e-3
+            CUBE_WEIGHT_N * (1 + mu**2) ** 0.5, rel=1e-3
         )
-        assert np.linalg.norm(force[:2]) == pytest.approx(mu * weight_n, rel=1e-3)
-        assert force[2] == pytest.approx(weight_n, rel=1e-3)
+        assert np.linalg.norm(force[:2]) == pytest.approx(mu * CUBE_WEIGHT_N, rel=1e-3)
+        slide = np.array([0.3, 0.4]) / 0.5
+        assert force[:2] / np.linalg.norm(force[:2]) == pytest.approx(-slide, abs=1e-3)
+        assert force[2] == pytest.approx(CUBE_WEIGHT_N, rel=1e-3)
+
+
+def test_friction_opposes_the_slide_whichever_body_was_made_first():
+    # the watched cube made before the cube it slides on (on the table above: after it)
+    mu = PHYSICS.lateral_friction**2
+    with World() as world:
+        upper = world.add_block(CUBE, (0.0, -0.5, 0.0375), np.eye(3))
+        world.add_block(CUBE, (0.0, -0.5, 0.0125), np.eye(3))
+        world.step(240)
+        pybullet.resetBaseVelocity(
+            upper, [0.3, 0.4, 0.0], [0.0, 0.0, 0.0], physicsClientId=world.cid
+        )
+        world.step(1)
+        force = np.array(ProtectiveStop(world, upper, lambda: None).contact_force())
+        assert np.linalg.norm(force[:2]) == pytest.approx(mu * CUBE_WEIGHT_N, rel=0.05)
+        slide = np.array([0.3, 0.4]) / 0.5
+        assert force[:2] / np.linalg.norm(force[:2]) == pytest.approx(-slide, abs=1e-3)
 
 
 def test_a_neighbour_touching_a_side_at_rest_adds_no_force():
-    weight_n = 0.025**3 * PHYSICS.density_kg_m3 * -PHYSICS.gravity
     with World() as world:
         cube = world.add_block(CUBE, (0.0, -0.5, 0.0125), np.eye(3))
         beside = world.add_block(CUBE, (0.025, -0.5, 0.0125), np.eye(3))
@@ -260,4 +279,4 @@ def test_a_neighbour_touching_a_side_at_rest_adds_no_force():
         touching = pybullet.getContactPoints(bodyA=cube, bodyB=beside, physicsClientId=world.cid)
         assert len(touching) == 4  # the side faces touch, pushing nothing
         force = ProtectiveStop(world, cube, lambda: None).contact_force()
-        assert force == pytest.approx((0.0, 0.0, weight_n), abs=1e-6)
+        assert force == pytest.approx((0.0, 0.0, CUBE_WEIGHT_N), abs=1e-6)

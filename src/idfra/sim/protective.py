@@ -57,11 +57,16 @@ class ProtectiveStop:
             if body is None:
                 continue
             for point in pybullet.getContactPoints(bodyA=body, physicsClientId=cid):
-                if point[2] == self.robot or point[2] == held:
+                other = point[2]
+                if other == self.robot or other == held:
                     continue  # the cup on the block it holds
                 (nx, ny, nz), normal = point[7], point[9]
-                (ax, ay, az), first = point[11], point[10]
-                (bx, by, bz), second = point[13], point[12]
+                # PyBullet turns the normal towards ``body`` but gives the friction as the
+                # force on the pair's first-made body, whichever was asked for; this world
+                # removes no body, so that is the one of the lower id
+                side = 1.0 if body < other else -1.0
+                (ax, ay, az), first = point[11], side * point[10]
+                (bx, by, bz), second = point[13], side * point[12]
                 fx += normal * nx + first * ax + second * bx
                 fy += normal * ny + first * ay + second * by
                 fz += normal * nz + first * az + second * bz
