@@ -205,6 +205,23 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
         ],
     ),
     "lp": (["src/idfra/lp.py"], ["tests/test_lp.py", "tests/test_joints.py"]),
+    # the settle loop and the stability world against every test that settles a world
+    # in-process (the full checks' comparisons are in test_check_fast_path.py)
+    "sim/settle": (
+        ["src/idfra/sim/settle.py"],
+        ["tests/sim/test_settle.py", "tests/test_fall_rest.py", "tests/test_fall_finish.py"],
+    ),
+    "physics": (
+        ["src/idfra/physics.py"],
+        [
+            "tests/test_physics.py",
+            "tests/test_fall_finish.py",
+            "tests/test_fall_rest.py",
+            "tests/test_kept_worlds.py",
+            "tests/sim/test_settle.py",
+            "tests/test_check_fast_path.py",
+        ],
+    ),
     "sim/protective": (["src/idfra/sim/protective.py"], ["tests/sim/test_protective.py"]),
     "sim/clearpath": (["src/idfra/sim/clearpath.py"], ["tests/sim/test_clearpath.py"]),
     "export/script_parser": (

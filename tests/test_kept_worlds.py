@@ -4,8 +4,11 @@ fresh client."""
 
 from dataclasses import replace
 
+import pytest
+
 from idfra import kept_worlds
-from idfra.bullet import pybullet
+from idfra.blocks import Shape
+from idfra.bullet import BulletClient, pybullet
 from idfra.config import KEPT_SHAPES, PHYSICS, POOLED_CLIENTS
 from idfra.physics import StabilityWorld, check_stability
 from idfra.plan import AssemblyPlan
@@ -136,3 +139,50 @@ def test_a_thread_that_ends_disconnects_the_worlds_it_kept():
         thread.join(timeout=30)
     assert len(kept) == 6  # two kinds of world kept by each thread
     assert not any(pybullet.isConnected(physicsClientId=c) for c in kept)
+
+
+def test_a_visual_world_takes_a_client_of_its_own_never_a_kept_ground():
+    kept_worlds.release_all()
+    with StabilityWorld() as world:
+        kept = world.client
+    with StabilityWorld(visual=True) as visual:
+        assert visual.client is not kept  # the kept world's ground has no table colour
+        assert visual.client.getNumBodies() == 1 and visual.ground == 0
+        assert len(visual.client.getVisualShapeData(visual.ground)) == 1
+    assert kept.getNumBodies() == 1  # still kept, with its ground
+    with StabilityWorld() as world:
+        assert world.client is kept
+
+
+def test_a_world_of_as_many_sizes_as_are_kept_is_kept():
+    kept_worlds.release_all()
+    sizes = plan(*(cuboid(40 * k, 0, 12.5, (20 + 0.1 * k, 25, 25)) for k in range(KEPT_SHAPES)))
+    with StabilityWorld() as world:
+        for block in sizes.blocks:
+            world.add(block)
+        client = world.client
+    assert client.getNumBodies() == 1  # its ground: the blocks' shapes are kept with it
+    with StabilityWorld() as world:
+        assert world.client is client and len(world._kept.shapes) == KEPT_SHAPES
+
+
+def test_past_the_bound_the_world_idle_longest_is_disconnected():
+    kept_worlds.release_all()
+    worlds = [StabilityWorld() for _ in range(POOLED_CLIENTS + 2)]
+    clients = [w.client for w in worlds]
+    for w in worlds:
+        w.close()
+    assert [c.id >= 0 for c in clients] == [False, False] + [True] * POOLED_CLIENTS
+    assert [w.client for w in kept_worlds._IDLE.worlds] == clients[2:]
+    kept_worlds.release_all()
+
+
+def test_only_a_kept_world_keeps_shapes():
+    world = kept_worlds.KeptWorld(BulletClient())
+    try:
+        with pytest.raises(AssertionError, match="^only a kept world keeps shapes$"):
+            world.collision_shape(Shape.CUBOID, (0.025, 0.025, 0.025))
+        with pytest.raises(AssertionError, match="^only a kept world keeps shapes$"):
+            world.keep_shape(Shape.CUBOID, (0.025, 0.025, 0.025), 1)
+    finally:
+        world.client.disconnect()

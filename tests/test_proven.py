@@ -200,3 +200,11 @@ def test_an_empty_plan_or_one_out_of_equilibrium_is_not_far_from_tipping():
     assert slab.far is None and slab.proof.signed_mm[-1] is None
     assert slab.prefixes[-1].equilibrium is False
     assert far_from_tipping(slab) is False
+
+
+def test_a_stack_exactly_its_margin_inside_is_far_from_tipping_by_that_margin():
+    found = plan_statics(resolve_heights(plan(cuboid(0, 0, 25, POST), cuboid(9.0, 0, 62.5, CUBE))))
+    margin = found.proof.margins_mm[-1]
+    assert margin == pytest.approx(3.5)
+    assert far_from_tipping(found, margin) is True
+    assert far_from_tipping(found, margin + 1e-9) is False
