@@ -205,11 +205,16 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
         ],
     ),
     "lp": (["src/idfra/lp.py"], ["tests/test_lp.py", "tests/test_joints.py"]),
-    # the settle loop and the stability world against every test that settles a world
-    # in-process (the full checks' comparisons are in test_check_fast_path.py)
+    # the settle loop and the stability world against the tests that settle small worlds
+    # in-process (not the fast check's comparisons with the full checks: seconds per mutant)
     "sim/settle": (
         ["src/idfra/sim/settle.py"],
-        ["tests/sim/test_settle.py", "tests/test_fall_rest.py", "tests/test_fall_finish.py"],
+        [
+            "tests/sim/test_settle_loop.py",
+            "tests/sim/test_settle.py",
+            "tests/test_fall_rest.py",
+            "tests/test_fall_finish.py",
+        ],
     ),
     "physics": (
         ["src/idfra/physics.py"],
@@ -219,7 +224,6 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
             "tests/test_fall_rest.py",
             "tests/test_kept_worlds.py",
             "tests/sim/test_settle.py",
-            "tests/test_check_fast_path.py",
         ],
     ),
     "sim/protective": (["src/idfra/sim/protective.py"], ["tests/sim/test_protective.py"]),
