@@ -219,6 +219,7 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
     "physics": (
         ["src/idfra/physics.py"],
         [
+            "tests/test_stability_world.py",
             "tests/test_physics.py",
             "tests/test_fall_finish.py",
             "tests/test_fall_rest.py",

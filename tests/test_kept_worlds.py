@@ -180,9 +180,9 @@ def test_past_the_bound_the_world_idle_longest_is_disconnected():
 def test_only_a_kept_world_keeps_shapes():
     world = kept_worlds.KeptWorld(BulletClient())
     try:
-        with pytest.raises(AssertionError, match="^only a kept world keeps shapes$"):
+        with pytest.raises(AssertionError, match=r"^only a kept world keeps shapes$"):
             world.collision_shape(Shape.CUBOID, (0.025, 0.025, 0.025))
-        with pytest.raises(AssertionError, match="^only a kept world keeps shapes$"):
+        with pytest.raises(AssertionError, match=r"^only a kept world keeps shapes$"):
             world.keep_shape(Shape.CUBOID, (0.025, 0.025, 0.025), 1)
     finally:
         world.client.disconnect()

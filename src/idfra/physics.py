@@ -18,7 +18,6 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 from idfra import kept_worlds
-from idfra.blocks import volume_m3
 from idfra.bullet import pybullet
 from idfra.config import (
     CHECK_TOL_MM,
@@ -92,11 +91,6 @@ def planned_pose(block: PlacedBlock) -> tuple[tuple[float, float, float], tuple[
 def finishing(params: PhysicsParams, finish: FallFinish = FALL_FINISH) -> PhysicsParams:
     """``params`` with the solver that finishes a decided fall (``FallFinish``)."""
     return replace(params, dt=finish.dt, solver_iterations=finish.solver_iterations)
-
-
-def block_mass_kg(block: PlacedBlock, density: float) -> float:
-    ex, ey, ez = block.extents_mm
-    return density * volume_m3(block.shape, (ex / 1000.0, ey / 1000.0, ez / 1000.0))
 
 
 class StabilityWorld:
