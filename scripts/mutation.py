@@ -205,6 +205,27 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
         ],
     ),
     "lp": (["src/idfra/lp.py"], ["tests/test_lp.py", "tests/test_joints.py"]),
+    # the bodies and contact model every world shares, against the tests that read a
+    # world's bodies and solver settings (the robot world's too)
+    "sim/bodies": (
+        ["src/idfra/sim/bodies.py"],
+        [
+            "tests/test_physics.py",
+            "tests/test_kept_worlds.py",
+            "tests/test_stability_world.py",
+            "tests/sim/test_world.py",
+        ],
+    ),
+    "sim/contact": (
+        ["src/idfra/sim/contact.py"],
+        [
+            "tests/test_physics.py",
+            "tests/test_kept_worlds.py",
+            "tests/test_stability_world.py",
+            "tests/test_fall_finish.py",
+            "tests/sim/test_world.py",
+        ],
+    ),
     # the settle loop and the stability world against the tests that settle small worlds
     # in-process (not the fast check's comparisons with the full checks: seconds per mutant)
     "sim/settle": (

@@ -7,6 +7,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 from tests.plans import cuboid, plan
 
 from idfra.blocks import Shape, load_blockset
@@ -280,3 +281,42 @@ def test_a_neighbour_touching_a_side_at_rest_adds_no_force():
         assert len(touching) == 4  # the side faces touch, pushing nothing
         force = ProtectiveStop(world, cube, lambda: None).contact_force()
         assert force == pytest.approx((0.0, 0.0, CUBE_WEIGHT_N), abs=1e-6)
+
+
+def test_the_arm_and_held_pair_is_passed_over_wherever_pybullet_lists_it():
+    # the upper cube made first: the lower one's contacts list it before the table's
+    with World() as world:
+        upper = world.add_block(CUBE, (0.0, -0.5, 0.0375), np.eye(3))
+        lower = world.add_block(CUBE, (0.0, -0.5, 0.0125), np.eye(3))
+        world.step(240)
+        others = [p[2] for p in pybullet.getContactPoints(bodyA=lower, physicsClientId=world.cid)]
+        assert others[0] == upper and world.table in others
+        force = ProtectiveStop(world, lower, lambda: upper).contact_force()
+        assert force[2] == pytest.approx(2 * CUBE_WEIGHT_N, rel=1e-3)
+
+
+def test_a_cube_held_on_a_slope_by_friction_feels_its_weight_alone():
+    # 30° about (1, 1, 0) with μ = 1: the slope's normal force and friction together hold
+    # the cube's weight; PyBullet's friction directions there have every component but the
+    # first direction's x
+    tilt = Rotation.from_rotvec(np.array([1.0, 1.0, 0.0]) / np.sqrt(2.0) * np.radians(30.0))
+    normal = tilt.apply([0.0, 0.0, 1.0])
+    with World() as world:
+        cid = world.cid
+        slab = pybullet.createCollisionShape(
+            pybullet.GEOM_BOX, halfExtents=[0.1, 0.1, 0.01], physicsClientId=cid
+        )
+        centre = np.array([0.0, -0.5, 0.2])
+        slope = pybullet.createMultiBody(
+            0.0, slab, -1, list(centre), list(tilt.as_quat()), physicsClientId=cid
+        )
+        pybullet.changeDynamics(slope, -1, lateralFriction=2.0, physicsClientId=cid)
+        at = centre + normal * 0.0225
+        cube = world.add_block(CUBE, tuple(at), tilt.as_matrix())
+        world.step(240)
+        assert np.linalg.norm(world.pose(cube)[:3, 3] - at) < 1e-4  # it stays
+        points = pybullet.getContactPoints(bodyA=cube, physicsClientId=cid)
+        friction = sum(np.array(p[11]) * p[10] + np.array(p[13]) * p[12] for p in points)
+        assert np.linalg.norm(friction) == pytest.approx(0.5 * CUBE_WEIGHT_N, rel=1e-2)
+        force = ProtectiveStop(world, cube, lambda: None).contact_force()
+        assert force == pytest.approx((0.0, 0.0, CUBE_WEIGHT_N), abs=1e-3 * CUBE_WEIGHT_N)
