@@ -179,6 +179,7 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
         ["src/idfra/stack_proof.py"],
         [
             "tests/test_stack_proof.py",
+            "tests/test_proven.py",
             *(
                 f"tests/test_check_fast_path.py::test_{name}"
                 for name in (

@@ -1,3 +1,4 @@
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -200,3 +201,21 @@ def test_the_signed_margin_says_how_far_outside_a_stack_tips_and_tips_by_compare
         cuboid(-30, 0, 25, POST), cuboid(30, 0, 25, POST), cuboid(0, 0, 62.5, (100, 25, 25))
     )
     assert prove_stack(bridge).signed_mm == [pytest.approx(12.5), pytest.approx(12.5), None]
+
+
+def test_a_stack_off_the_origin_is_measured_from_its_own_edges():
+    # a post at (30, 20) mm: the cube 5, 3 mm off its centre lies 7.5 mm inside its x edge;
+    # 15, 16 mm off, beyond its corner by (2.5, 3.5) mm
+    inside = prove_stack(plan(cuboid(30, 20, 25, POST), cuboid(35, 23, 62.5, CUBE)))
+    assert inside.signed_mm == [pytest.approx(12.5), pytest.approx(7.5)]
+    beyond = prove_stack(plan(cuboid(30, 20, 25, POST), cuboid(45, 36, 62.5, CUBE)))
+    assert beyond.signed_mm[1] == pytest.approx(-math.hypot(2.5, 3.5))
+    assert beyond.tips == [False, True]
+
+
+def test_a_prefix_tips_by_a_distance_only_past_it():
+    proof = prove_stack(plan(cuboid(0, 0, 25, POST), cuboid(13.5, 0, 62.5, CUBE)))
+    past = proof.signed_mm[1]
+    assert past == pytest.approx(-1.0)
+    assert proof.tips_by(-past) == [False, False]
+    assert proof.tips_by(-past - 1e-9) == [False, True]
