@@ -204,9 +204,9 @@ def test_the_signed_margin_says_how_far_outside_a_stack_tips_and_tips_by_compare
 
 
 def test_a_stack_off_the_origin_is_measured_from_its_own_edges():
-    # a post at (30, 20) mm: the cube 5, 3 mm off its centre lies 7.5 mm inside its x edge;
-    # 15, 16 mm off, beyond its corner by (2.5, 3.5) mm
-    inside = prove_stack(plan(cuboid(30, 20, 25, POST), cuboid(35, 23, 62.5, CUBE)))
+    # a post at (30, 20) mm: the cube 3, 5 mm off its centre lies 7.5 mm inside its far y
+    # edge (9.5 from x's); 15, 16 mm off, beyond its corner by (2.5, 3.5) mm
+    inside = prove_stack(plan(cuboid(30, 20, 25, POST), cuboid(33, 25, 62.5, CUBE)))
     assert inside.signed_mm == [pytest.approx(12.5), pytest.approx(7.5)]
     beyond = prove_stack(plan(cuboid(30, 20, 25, POST), cuboid(45, 36, 62.5, CUBE)))
     assert beyond.signed_mm[1] == pytest.approx(-math.hypot(2.5, 3.5))
