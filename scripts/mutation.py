@@ -32,7 +32,13 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
     "geometry": (["src/idfra/geometry.py"], ["tests/test_geometry.py"]),
     "check": (
         ["src/idfra/check.py"],
-        ["tests/test_check.py", "tests/test_physics.py"],
+        [
+            "tests/test_check_parts.py",
+            "tests/test_check.py",
+            "tests/test_physics.py",
+            "tests/test_proven.py",
+            "tests/test_check_fast_path.py",
+        ],
     ),
     "evaluation": (["src/idfra/evaluation/*.py"], ["tests/evaluation"]),
     "baseline": (["src/idfra/baseline/*.py"], ["tests/baseline", "tests/cli/test_baseline.py"]),

@@ -208,3 +208,9 @@ def test_a_stack_exactly_its_margin_inside_is_far_from_tipping_by_that_margin():
     assert margin == pytest.approx(3.5)
     assert far_from_tipping(found, margin) is True
     assert far_from_tipping(found, margin + 1e-9) is False
+
+
+def test_statics_alone_asks_no_margin_proof(equilibrium_solves):
+    # the near bridge stands, not proven by margin: the plain LP and the order search only
+    assert check_plan(_bridge(13.5), PRINTED, stability="statics").report.equilibrium is True
+    assert equilibrium_solves == [3, 2]
