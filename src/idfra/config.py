@@ -280,6 +280,9 @@ LLM_BACKOFF_BASE_S = 1.0  # the first backoff; doubles per retry, times a jitter
 LLM_BACKOFF_MAX_S = 30.0
 LLM_RETRY_AFTER_MAX_S = 60.0  # a server's Retry-After is honoured up to this wait
 LLM_ANSWER_ATTEMPTS = 3  # one answer plus two re-asks carrying the validation error
+# an experiment task's asks that do not depend on each other (the Selector's knockout round) go
+# to the server this many at once; the experiment's request slots bound them further
+LLM_ASKS_AT_ONCE = 8
 # how finely the model server looks at an image (the Chat Completions `detail` of an image part)
 ImageDetail = Literal["auto", "low", "high"]
 IMAGE_DETAILS: tuple[ImageDetail, ...] = get_args(ImageDetail)

@@ -29,6 +29,7 @@ from idfra.llm.secrets import REDACTED, redact_url
 
 if TYPE_CHECKING:
     from idfra.agents.base import Agents
+    from idfra.agents.llm.side_by_side import SideBySide
     from idfra.lessons import LessonStore
     from idfra.llm import LLMClient
     from idfra.pipeline import RunConfig
@@ -196,6 +197,7 @@ def build_agents(
     server: ModelSettings | None = None,
     lessons: LessonStore | None = None,
     request_slot: Callable[[], AbstractContextManager[object]] | None = None,
+    side_by_side: SideBySide | None = None,
 ) -> Agents:
     """The agents a run config asks for (LLM agents share one client per run).
 
@@ -206,12 +208,14 @@ def build_agents(
         server: the model server settings of this command (for a password and the key).
         lessons: the lessons database the agents read (None: no lessons).
         request_slot: see `llm_client`.
+        side_by_side: how many independent asks go to the server at once (None: one).
     """
     if config.agent == AgentKind.offline:
         from idfra.agents.offline import offline_agents
 
         return offline_agents(seed=config.seed, lessons=lessons)
     from idfra.agents.llm import llm_agents
+    from idfra.agents.llm.side_by_side import ONE_AT_A_TIME
 
     server = server or ModelSettings.layered()
     settings = server.model_copy(
@@ -229,4 +233,5 @@ def build_agents(
         image_detail=config.image_detail,
         max_keyframes=config.max_keyframes,
         lessons=lessons,
+        side_by_side=side_by_side or ONE_AT_A_TIME,
     )

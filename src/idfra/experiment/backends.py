@@ -16,6 +16,7 @@ fraction of a CPU each.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import logging
 import math
 import os
@@ -161,6 +162,7 @@ class RayBackend:
         self._runners: list[Any | None] = []
         self._runner_of: dict[Any, tuple[int, Any]] = {}  # each running task's runner
         self._replaced = 0
+        self._submitted = itertools.count()  # the lock files' queue: older submissions first
         self._threads = 1
         if self._owns_cluster and settings.agent == "llm":
             count = max(1, int(cpus))
@@ -203,8 +205,12 @@ class RayBackend:
             self._runners[index] = None
 
     def _limiter_for(self, submission: Submission) -> RequestLimiter:
+        """The submission's limiter: named by its attempt (the actor's slots), or waited for
+        in the order of submission (lock files)."""
         if isinstance(self.limiter, ActorSlots):
             return dataclasses.replace(self.limiter, holder=_holder(submission))
+        if isinstance(self.limiter, FileSlots):
+            return self.limiter.ranked(next(self._submitted))
         return self.limiter
 
     def next_finished(self) -> tuple[Submission, TaskOutcome]:

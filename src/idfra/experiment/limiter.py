@@ -4,6 +4,8 @@
 holds an exclusive ``flock`` on one of them. It works across threads, processes and Ray
 workers of one host, with or without Ray. `ActorSlots` does the same through a Ray actor,
 for a cluster whose workers share no disk. Both are picklable, so a task carries its limiter.
+A `FileSlots` given a priority (``ranked``) serves the waiters of a host oldest task first
+(`slot_queue`).
 
 Both also pause everyone at once: a request that the server answers with 429 and Retry-After
 calls ``pause(seconds)`` on the slot it held, and no slot is handed out to any worker until
@@ -18,11 +20,12 @@ import threading
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Protocol
 
 from idfra.errors import LLMError
+from idfra.experiment.slot_queue import QueuePlace, free_slots
 from idfra.storage import make_dirs
 
 SLOT_WAIT_MAX_S = 900.0  # a request that finds no free slot this long fails (never hangs)
@@ -32,7 +35,8 @@ SLOT_POLL_S = 0.02
 # threads that would take the GIL from tasks at work
 FILE_SLOT_POLL_MAX_S = 0.1
 FILE_SLOT_POLL_GROWTH = 1.5  # from SLOT_POLL_S to the most in 4 misses
-_RELEASED = threading.Condition()  # notified whenever a FileSlots slot of this process is freed
+# notified whenever a FileSlots slot of this process is freed, or a place in its queue
+_RELEASED = threading.Condition()
 PAUSE_FILE = "paused-until"  # FileSlots: the wall-clock time no request may start before
 
 
@@ -74,15 +78,27 @@ class RequestLimiter(Protocol):
 
 @dataclass(frozen=True)
 class FileSlots:
-    """At most ``count`` holders at once, among everyone who uses ``directory``."""
+    """At most ``count`` holders at once, among everyone who uses ``directory``.
+
+    ``priority`` (None: none) puts this limiter's waits in the directory's queue
+    (`slot_queue`): where several wait, the lowest priority number is served first.
+    """
 
     directory: Path
     count: int
     wait_max_s: float = SLOT_WAIT_MAX_S
+    priority: int | None = None
 
     def __post_init__(self) -> None:
         if self.count < 1:
             raise ValueError(f"FileSlots needs count >= 1, got {self.count}")
+
+    def ranked(self, priority: int) -> FileSlots:
+        """The same slots, waited for at ``priority`` (a lower number is served first)."""
+        return replace(self, priority=priority)
+
+    def _paths(self, directory: Path) -> list[Path]:
+        return [directory / f"slot-{index}.lock" for index in range(self.count)]
 
     @contextmanager
     def slot(self) -> Iterator[FileHold]:
@@ -92,32 +108,61 @@ class FileSlots:
         deadline = time.monotonic() + self.wait_max_s
         start = os.getpid() % self.count  # spread first tries over the slots
         poll_s = SLOT_POLL_S
-        while True:
-            _sleep_until_resumed(_read_pause(directory), deadline)
-            for offset in range(self.count):
-                index = (start + offset) % self.count
-                fd = os.open(directory / f"slot-{index}.lock", os.O_RDWR | os.O_CREAT, 0o600)
-                try:
-                    fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-                except BlockingIOError:
-                    os.close(fd)
-                    continue
-                try:
-                    yield FileHold(directory, index)
-                finally:
-                    fcntl.flock(fd, fcntl.LOCK_UN)
-                    os.close(fd)
-                    with _RELEASED:
-                        _RELEASED.notify_all()
-                return
-            if time.monotonic() > deadline:
-                raise LLMError(
-                    f"no model request slot free within {self.wait_max_s:g} s "
-                    f"({self.count} allowed in flight, {directory})"
-                )
-            with _RELEASED:
-                _RELEASED.wait(timeout=poll_s)
-            poll_s = min(FILE_SLOT_POLL_MAX_S, poll_s * FILE_SLOT_POLL_GROWTH)
+        place = None if self.priority is None else QueuePlace(directory, self.priority)
+        try:
+            while True:
+                _sleep_until_resumed(_read_pause(directory), deadline)
+                if place is None or place.patient() or _served_next(place, self._paths(directory)):
+                    taken = _take_free(directory, self.count, start)
+                    if taken is not None:
+                        if place is not None:
+                            place.leave()  # the next in the queue may take a slot now
+                            _notify_released()
+                        fd, index = taken
+                        try:
+                            yield FileHold(directory, index)
+                        finally:
+                            fcntl.flock(fd, fcntl.LOCK_UN)
+                            os.close(fd)
+                            _notify_released()
+                        return
+                if time.monotonic() > deadline:
+                    raise LLMError(
+                        f"no model request slot free within {self.wait_max_s:g} s "
+                        f"({self.count} allowed in flight, {directory})"
+                    )
+                with _RELEASED:
+                    _RELEASED.wait(timeout=poll_s)
+                poll_s = min(FILE_SLOT_POLL_MAX_S, poll_s * FILE_SLOT_POLL_GROWTH)
+        finally:
+            if place is not None:
+                place.leave()
+
+
+def _served_next(place: QueuePlace, slots: list[Path]) -> bool:
+    """Whether fewer waiters are ahead of ``place`` than there are free slots."""
+    ahead = place.ahead()
+    return ahead == 0 or ahead < free_slots(slots)
+
+
+def _take_free(directory: Path, count: int, start: int) -> tuple[int, int] | None:
+    """An exclusive lock on a free slot's file, tried from ``start`` on: (its fd, its index)."""
+    for offset in range(count):
+        index = (start + offset) % count
+        fd = os.open(directory / f"slot-{index}.lock", os.O_RDWR | os.O_CREAT, 0o600)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            continue
+        return fd, index
+    return None
+
+
+def _notify_released() -> None:
+    """Wake this process's waiters: a slot was freed, or a place in the queue."""
+    with _RELEASED:
+        _RELEASED.notify_all()
 
 
 class SlotCounter:

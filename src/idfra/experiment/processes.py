@@ -7,7 +7,8 @@ a time offline (an offline task computes all the time), `runner_threads` at once
 ``agent = "llm"`` (a task mostly waits for answers; the request limiter, lock files shared by
 every process of this host, is the only bound on requests in flight and shares a 429's
 Retry-After pause); those threads take turns at the CPU, oldest task first (`ComputeTurn`: a
-task holds it while it computes, not while it waits for an answer). A task goes to the least
+task holds it while it computes, not while it waits for an answer), and their requests wait
+for a slot in the same order across processes (`FileSlots.ranked`). A task goes to the least
 busy worker.
 
 Each worker has its own pipe: tasks go down it, outcomes come back up it (a worker killed in
@@ -286,7 +287,7 @@ def _worker_main(
             else:
                 task_turn = TaskTurn(turn, ticket)
                 with task_turn.computing():
-                    outcome = execute_task(task, settings, root, TurnLimiter(limiter, task_turn))
+                    outcome = execute_task(task, settings, root, task_limiter(limiter, task_turn))
         except BaseException as exc:  # execute_task never raises; an interpreter error may
             outcome = TaskOutcome("failed", 0.0, socket.gethostname(), os.getpid(), 0.0,
                                   f"{type(exc).__name__}: {exc}")  # fmt: skip
@@ -306,6 +307,13 @@ def _worker_main(
             if message is None:
                 return
             pool.submit(run, *message)
+
+
+def task_limiter(limiter: RequestLimiter, turn: TaskTurn) -> TurnLimiter:
+    """A task's request limiter: its slots waited for out of its turn at the CPU, and (lock
+    files) in its ticket's place in the host's queue for them, older tasks first."""
+    slots = limiter.ranked(turn.ticket) if isinstance(limiter, FileSlots) else limiter
+    return TurnLimiter(slots, turn)
 
 
 def _die_with_parent(parent: int) -> None:

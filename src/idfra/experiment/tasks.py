@@ -15,7 +15,7 @@ import traceback
 import zlib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
@@ -23,6 +23,9 @@ from idfra.experiment.limiter import RequestLimiter
 from idfra.experiment.spec import ExperimentSpec, Method
 from idfra.experiment.turns import TurnLimiter
 from idfra.storage import slugify
+
+if TYPE_CHECKING:
+    from idfra.agents.llm.side_by_side import SideBySide
 
 RUNS_DIR = "runs"
 IDFRA_SUMMARY = "run.json"
@@ -229,9 +232,24 @@ def _run_idfra(
             gif=settings.gif,
         )
         records = []
-    agents = build_agents(config, folder, request_slot=limiter.slot if limiter else None)
+    agents = build_agents(
+        config,
+        folder,
+        request_slot=limiter.slot if limiter else None,
+        side_by_side=_side_by_side(limiter),
+    )
     fallback = offline_agents(seed=config.seed).designer if config.agent == "llm" else None
     Loop(config, agents, RobotBuilder(), store, fallback_designer=fallback).run(records)
+
+
+def _side_by_side(limiter: RequestLimiter | None) -> SideBySide:
+    """A task's independent asks at once, its thread waiting out of its turn meanwhile."""
+    from idfra.agents.llm.side_by_side import SideBySide
+    from idfra.config import LLM_ASKS_AT_ONCE
+
+    if isinstance(limiter, TurnLimiter):
+        return SideBySide(LLM_ASKS_AT_ONCE, waiting=limiter.turn.waiting)
+    return SideBySide(LLM_ASKS_AT_ONCE)
 
 
 def _run_bloxnet(

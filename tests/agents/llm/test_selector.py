@@ -5,14 +5,15 @@ Against a real Chat Completions server on 127.0.0.1, with scripted answers.
 
 from __future__ import annotations
 
-from idfra.agents.llm import LLMSelector, llm_agents
+from idfra.agents.llm import LLMSelector, SideBySide, llm_agents
+from idfra.llm import LLMClient
 from idfra.plan import parse_plan
 from tests.agents.llm.builders import (
     giraffe,
     png,
     record,
 )
-from tests.fake_openai_server import image_urls
+from tests.fake_openai_server import FakeOpenAIServer, Text, image_urls
 
 
 def test_selector_drops_missing_blocks_and_prefers_stable_without_a_call(fake_openai, client, ctx):
@@ -113,3 +114,45 @@ def test_selector_asks_the_model_when_every_margin_covers_the_error(
     fake_openai.push('{"winner": "B"}', '{"winner": "A"}')  # both orders pick iteration 1
     selection = llm_agents(client).selector.select(ctx, history)
     assert selection.iteration == 1 and len(fake_openai.requests) == 2
+
+
+def _prefers_two_then_the_lower(request) -> Text:
+    """Shown iterations i (A) and j (B) by their renders' red shade (30 i): 2 beats anyone,
+    else the lower iteration wins; in both orders alike. Each answer takes 0.3 s."""
+    import base64
+    import io
+
+    from PIL import Image
+
+    shown = [
+        Image.open(io.BytesIO(base64.b64decode(url.split(",", 1)[1]))).getpixel((0, 0))[0] // 30
+        for url in image_urls(request)
+    ]
+    a, b = shown
+    pick = a if a == 2 or (b != 2 and a < b) else b
+    return Text('{"winner": "%s"}' % ("A" if pick == a else "B"), delay_s=0.3)
+
+
+def test_a_rounds_asks_go_to_the_server_at_once_and_give_the_bracket_of_one_at_a_time(
+    fake_openai, client, ctx, tmp_path
+):
+    plan = parse_plan(giraffe(True), source="t")
+    history = [record(i, plan, render=png(tmp_path / f"r{i}.png", 30 * i)) for i in range(4)]
+    fake_openai.default = _prefers_two_then_the_lower
+    at_once = LLMSelector(client, side_by_side=SideBySide(8)).select(ctx, history)
+    assert fake_openai.max_in_flight == 4  # round 1: two matches, each in both orders
+    assert len(fake_openai.requests) == 6
+    assert at_once.iteration == 2
+    assert [(m["iterations"], m["winner"], m["round"]) for m in at_once.bracket] == [
+        ([0, 1], 0, 1),
+        ([2, 3], 2, 1),
+        ([0, 2], 2, 2),
+    ]
+    assert [[a["A"] for a in m["answers"]] for m in at_once.bracket] == [[0, 1], [2, 3], [0, 2]]
+    with FakeOpenAIServer(default=_prefers_two_then_the_lower) as serial_server:
+        with LLMClient(
+            base_url=serial_server.url, api_key="sk-test", run_dir=tmp_path / "serial", env={}
+        ) as serial_client:
+            serial = LLMSelector(serial_client).select(ctx, history)
+        assert serial_server.max_in_flight == 1
+    assert serial.bracket == at_once.bracket

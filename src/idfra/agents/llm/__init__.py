@@ -8,6 +8,7 @@ Public API:
     LLMReplanner  replan → order → position (stages "replan.*"), 0.5 / 0.5 / 0.25;
                   .extras_for(index) -> {"snap": SnapReport} for the iteration record
     LLMSelector   missing out, stable first, pairwise knockout in both orders ("select"), 0
+    SideBySide    independent asks at once (a knockout round), in threads; answers in order
     snap_heights, SnapReport   the geometric snap of z onto the supports
     format_history             every previous plan, its outcome and feedback (Replanner input)
 """
@@ -18,6 +19,7 @@ from idfra.agents.llm.history import format_history
 from idfra.agents.llm.judge import DEFAULT_MAX_KEYFRAMES, LLMJudge
 from idfra.agents.llm.replanner import LLMReplanner
 from idfra.agents.llm.selector import LLMSelector
+from idfra.agents.llm.side_by_side import ONE_AT_A_TIME, SideBySide
 from idfra.agents.llm.snap import SNAP_TOL_MM, SnapReport, snap_heights
 from idfra.config import ImageDetail
 from idfra.lessons import LessonStore
@@ -44,6 +46,7 @@ def llm_agents(
     image_detail: ImageDetail = "auto",
     max_keyframes: int = DEFAULT_MAX_KEYFRAMES,
     lessons: LessonStore | None = None,
+    side_by_side: SideBySide = ONE_AT_A_TIME,
 ) -> Agents:
     """The four roles over one client.
 
@@ -56,6 +59,7 @@ def llm_agents(
         image_detail: the vision detail of every image sent.
         max_keyframes: the most placement keyframes the Judge sees (final views come on top).
         lessons: the lessons database the Designer and Replanner are shown (None: none).
+        side_by_side: how many independent asks (the Selector's) go to the server at once.
     """
     return Agents(
         designer=LLMDesigner(client, lessons=lessons),
@@ -63,7 +67,7 @@ def llm_agents(
             client, build_facts=build_facts, image_detail=image_detail, max_keyframes=max_keyframes
         ),
         replanner=LLMReplanner(client, snap=snap, lessons=lessons),
-        selector=LLMSelector(client, image_detail=image_detail),
+        selector=LLMSelector(client, image_detail=image_detail, side_by_side=side_by_side),
         kind="llm",
         usage=lambda: client.usage,
     )
@@ -76,6 +80,7 @@ __all__ = [
     "LLMJudge",
     "LLMReplanner",
     "LLMSelector",
+    "SideBySide",
     "SnapReport",
     "format_history",
     "llm_agents",

@@ -6,7 +6,8 @@ and so does a stable plan whose placement margin covers the robot's placement er
 among equals a pairwise knockout on the two renders (each plan spawned under gravity), asked
 in both orders (A/B swapped) against position bias. Two answers that disagree are a tie, and
 a tie goes to the later iteration (designs generally improve). Bracket: rounds over the
-candidates in iteration order, (1st, 2nd), (3rd, 4th), ...; an odd one out advances.
+candidates in iteration order, (1st, 2nd), (3rd, 4th), ...; an odd one out advances. The asks
+of a round do not depend on each other: given a `SideBySide`, they go to the server at once.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from typing import Any
 from idfra.agents.base import Context, IterationRecord, Selection
 from idfra.agents.llm.prompts import render_prompt
 from idfra.agents.llm.schemas import WinnerAnswer
+from idfra.agents.llm.side_by_side import ONE_AT_A_TIME, SideBySide
 from idfra.config import TEMPERATURES, ImageDetail
 from idfra.errors import LLMError
 from idfra.llm import LLMClient, image_part, system_message, text_part
@@ -40,10 +42,15 @@ class LLMSelector:
         *,
         image_detail: ImageDetail = "auto",
         temperature: float = TEMPERATURES.selector,
+        side_by_side: SideBySide = ONE_AT_A_TIME,
     ) -> None:
+        """Args:
+        side_by_side: how many of a round's asks go to the server at once.
+        """
         self.client = client
         self.image_detail = image_detail
         self.temperature = temperature
+        self.side_by_side = side_by_side
 
     def select(self, ctx: Context, history: list[IterationRecord]) -> Selection:
         if not history:
@@ -82,9 +89,15 @@ class LLMSelector:
             round_no = 0
             while len(field) > 1:
                 round_no += 1
+                pairs = list(zip(field[0::2], field[1::2], strict=False))
+                # every ask of the round is independent of the others: asked side by side
+                orders = [o for a, b in pairs for o in ((a.index, b.index), (b.index, a.index))]
+                answers = self.side_by_side.map(
+                    lambda order: self._ask(ctx, order[0], order[1], renders), orders
+                )
                 winners = []
-                for a, b in zip(field[0::2], field[1::2], strict=False):
-                    match = self._match(ctx, a.index, b.index, renders)
+                for k, (a, b) in enumerate(pairs):
+                    match = _match(a.index, b.index, answers[2 * k], answers[2 * k + 1])
                     match["round"] = round_no
                     bracket.append(match)
                     winners.append(a if match["winner"] == a.index else b)
@@ -144,17 +157,19 @@ class LLMSelector:
             "reason": answer.reason,
         }
 
-    def _match(self, ctx: Context, a: int, b: int, renders: dict[int, Path]) -> dict[str, Any]:
-        """Iterations ``a`` < ``b`` compared in both orders; disagreement is a tie (later wins)."""
-        answers = [self._ask(ctx, a, b, renders), self._ask(ctx, b, a, renders)]
-        picks = {ans["winner"] for ans in answers}
-        if len(picks) == 1 and None not in picks:
-            winner = answers[0]["winner"]
-            reason = f"both orders chose iteration {winner}"
-        else:
-            winner = max(a, b)
-            reason = f"the two orders disagreed: a tie, the later iteration {winner} wins"
-        return {"iterations": [a, b], "answers": answers, "winner": winner, "reason": reason}
+
+def _match(a: int, b: int, first: dict[str, Any], second: dict[str, Any]) -> dict[str, Any]:
+    """Iterations ``a`` < ``b`` compared in both orders (``first``: ``a`` shown as A);
+    disagreement is a tie (the later wins)."""
+    answers = [first, second]
+    picks = {ans["winner"] for ans in answers}
+    if len(picks) == 1 and None not in picks:
+        winner = answers[0]["winner"]
+        reason = f"both orders chose iteration {winner}"
+    else:
+        winner = max(a, b)
+        reason = f"the two orders disagreed: a tie, the later iteration {winner} wins"
+    return {"iterations": [a, b], "answers": answers, "winner": winner, "reason": reason}
 
 
 def _most_robust(

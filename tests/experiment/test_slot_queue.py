@@ -1,0 +1,156 @@
+"""Request slots served in order of priority across threads and processes; a dead waiter's
+place skipped; a waiter past its patience served anyway."""
+
+from __future__ import annotations
+
+import itertools
+import multiprocessing
+import os
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+import idfra.experiment.slot_queue as slot_queue
+from idfra.errors import LLMError
+from idfra.experiment import FileSlots
+from idfra.experiment.backends import RayBackend, Submission
+from idfra.experiment.processes import task_limiter
+from idfra.experiment.slot_queue import QUEUE_DIR, QueuePlace, free_slots
+from idfra.experiment.tasks import Task
+from idfra.experiment.turns import ComputeTurn, TaskTurn
+
+
+def _queued(directory: Path, count: int) -> None:
+    """Wait (bounded) until ``count`` waiters have their place in the queue."""
+    deadline = time.monotonic() + 10
+    queue = directory / QUEUE_DIR
+    while time.monotonic() < deadline:
+        if queue.is_dir() and len([n for n in os.listdir(queue) if not n.startswith(".")]) >= count:
+            return
+        time.sleep(0.01)
+    raise AssertionError(f"{count} waiters never queued in {queue}")
+
+
+def _served(slots: FileSlots, priority: int, log: Path) -> None:
+    # one holder at a time: the slot is the log's lock
+    with slots.ranked(priority).slot(), log.open("a") as out:
+        out.write(f"{priority}\n")
+
+
+def test_waiters_of_threads_and_of_another_process_are_served_lowest_priority_first(
+    tmp_path: Path,
+):
+    slots = FileSlots(tmp_path / "slots", 1)
+    log = tmp_path / "served.txt"
+    waiters: list[threading.Thread] = []
+    child = None
+    with slots.slot():  # held: everyone below queues
+        for k, priority in enumerate([5, 1, 4]):
+            waiters.append(threading.Thread(target=_served, args=(slots, priority, log)))
+            waiters[-1].start()
+            _queued(tmp_path / "slots", k + 1)
+        child = multiprocessing.get_context("fork").Process(target=_served, args=(slots, 0, log))
+        child.start()
+        _queued(tmp_path / "slots", 4)
+        waiters.append(threading.Thread(target=_served, args=(slots, 3, log)))
+        waiters[-1].start()
+        _queued(tmp_path / "slots", 5)
+    for waiter in waiters:
+        waiter.join(timeout=30)
+    child.join(timeout=30)
+    assert child.exitcode == 0
+    assert log.read_text().split() == ["0", "1", "3", "4", "5"]
+    assert os.listdir(tmp_path / "slots" / QUEUE_DIR) == []  # every place was left
+
+
+def test_a_dead_waiters_place_is_skipped_and_removed_and_a_live_one_counted(tmp_path: Path):
+    queue = tmp_path / QUEUE_DIR
+    queue.mkdir()
+    stale = queue / "000000000000-1-1-1"  # its waiter is gone: nobody holds its lock
+    stale.write_text("")
+    (queue / ".000000000000-2-2-2").write_text("")  # a place being made: not counted
+    late = QueuePlace(tmp_path, 7)
+    assert late.ahead() == 0
+    assert not stale.exists()
+    early = QueuePlace(tmp_path, 3)
+    assert late.ahead() == 1 and early.ahead() == 0
+    early.leave()
+    early.leave()  # a second leave does nothing
+    assert late.ahead() == 0
+    late.leave()
+    assert sorted(os.listdir(queue)) == [".000000000000-2-2-2"]
+
+
+def test_a_waiter_defers_to_a_live_one_ahead_until_its_patience_runs_out(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+):
+    slots = FileSlots(tmp_path, 1, wait_max_s=0.3)
+    ahead = QueuePlace(tmp_path, 0)  # waits, and never takes the free slot
+    with (
+        pytest.raises(LLMError, match=r"no model request slot free within 0\.3 s"),
+        slots.ranked(2).slot(),
+    ):
+        pass
+    with slots.slot():  # without a priority: no queue to wait in
+        pass
+    monkeypatch.setattr(slot_queue, "SLOT_PRIORITY_PATIENCE_S", 0.0)
+    with slots.ranked(2).slot() as held:
+        assert held.index == 0
+    ahead.leave()
+
+
+def test_two_free_slots_serve_the_first_two_waiters_at_once(tmp_path: Path):
+    slots = FileSlots(tmp_path, 3, wait_max_s=0.3)
+    first = QueuePlace(tmp_path, 0)
+    # one of three held: two free, one live waiter ahead
+    with slots.slot() as held, slots.ranked(1).slot() as second:
+        assert second.index != held.index
+        # now 1 ahead and 1 free: the next defers to the one ahead
+        with pytest.raises(LLMError, match=r"within 0\.3 s"), slots.ranked(1).slot():
+            pass
+    first.leave()
+
+
+def test_free_slots_counts_unheld_and_unmade_lock_files(tmp_path: Path):
+    paths = [tmp_path / f"slot-{k}.lock" for k in range(3)]
+    assert free_slots(paths) == 3
+    slots = FileSlots(tmp_path, 3)
+    with slots.slot(), slots.slot():
+        assert free_slots(paths) == 1
+    assert free_slots(paths) == 3
+
+
+def test_a_negative_priority_is_refused(tmp_path: Path):
+    with pytest.raises(ValueError, match="a number >= 0, got -1"):
+        QueuePlace(tmp_path, -1)
+
+
+def test_a_task_waits_for_lock_file_slots_at_its_ticket_and_for_others_as_they_are(
+    tmp_path: Path,
+):
+    turn = TaskTurn(ComputeTurn(), 7)
+    slots = FileSlots(tmp_path, 2)
+    limiter = task_limiter(slots, turn)
+    assert limiter.inner == FileSlots(tmp_path, 2, priority=7)
+    assert limiter.turn is turn
+    other = task_limiter(limiter, turn)  # any other limiter is kept as it is
+    assert other.inner is limiter
+
+
+def test_a_waiter_leaves_the_queue_once_it_holds_a_slot(tmp_path: Path):
+    slots = FileSlots(tmp_path, 2, wait_max_s=0.3)
+    with slots.ranked(0).slot() as first, slots.ranked(1).slot() as second:  # nobody ahead
+        assert os.listdir(tmp_path / QUEUE_DIR) == []
+        assert {first.index, second.index} == {0, 1}
+
+
+def test_a_ray_backends_submissions_wait_for_lock_file_slots_in_their_order(tmp_path: Path):
+    backend = object.__new__(RayBackend)  # no Ray started: only the limiter it hands out
+    backend.limiter = FileSlots(tmp_path, 2)
+    backend._submitted = itertools.count()
+    task = Task(method="idfra", target="tower", blocks="printed", run=0, seed=1)
+    ranks = [backend._limiter_for(Submission(task, attempt)) for attempt in (1, 1, 2)]
+    assert [limiter.priority for limiter in ranks] == [0, 1, 2]
+    assert {limiter.directory for limiter in ranks} == {tmp_path}
