@@ -170,3 +170,31 @@ def test_the_task_estimates_split_the_spec_estimate_by_method():
     assert round(6 * (each["idfra"] + each["bloxnet"]), 2) == total
     offline = task_estimates_usd(parse_spec({"targets": ["giraffe"], "agent": "offline"}))
     assert offline == {"idfra": 0.0, "bloxnet": 0.0}
+
+
+def test_llm_tasks_start_longest_chain_of_answers_first_and_offline_ones_in_spec_order(
+    tmp_path: Path,
+):
+    from idfra.experiment.estimate import serial_answers
+
+    body = {"targets": ["giraffe", "bridge"], "runs": 1, "methods": ["bloxnet", "idfra"]}
+    llm = parse_spec({**body, "agent": "llm", "idfra": {"iterations": 3}})
+    # design 4, two later iterations of judge + 3 replan stages, the last judge, 2 rounds
+    assert serial_answers(llm, "idfra") == 4 + 2 * 4 + 1 + 2
+    assert serial_answers(llm, "bloxnet") == 4 + 2 + 2  # design, 2 corrections, rating
+    keys = ["idfra/giraffe/0", "idfra/bridge/0", "bloxnet/giraffe/0", "bloxnet/bridge/0"]
+    backend = ScriptedBackend({k: ["completed"] for k in keys})
+    run_experiment(llm, tmp_path / "llm", backend=backend)  # type: ignore[arg-type]
+    assert backend.attempts == [(k, 1) for k in keys]
+    # one iteration: 4 + 1 + 0 rounds = 5 answers, below Blox-Net's 4 + 5 + 2
+    short = parse_spec(
+        {**body, "agent": "llm", "idfra": {"iterations": 1}, "bloxnet": {"corrections": 5}}
+    )
+    assert serial_answers(short, "idfra") == 5 and serial_answers(short, "bloxnet") == 11
+    backend = ScriptedBackend({k: ["completed"] for k in keys})
+    run_experiment(short, tmp_path / "short", backend=backend)  # type: ignore[arg-type]
+    assert backend.attempts == [(k, 1) for k in keys[2:] + keys[:2]]
+    offline = parse_spec({**body, "agent": "offline"})
+    backend = ScriptedBackend({k: ["completed"] for k in keys})
+    run_experiment(offline, tmp_path / "offline", backend=backend)  # type: ignore[arg-type]
+    assert backend.attempts == [(k, 1) for k in keys[2:] + keys[:2]]

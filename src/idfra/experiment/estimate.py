@@ -7,6 +7,7 @@ at the API's image price), so the figure is an estimate, printed as one.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from idfra.experiment.spec import ExperimentSpec
@@ -78,6 +79,22 @@ class Estimate:
 
 def _line(what: str, model: str, calls: int, tokens: tuple[int, int]) -> Line:
     return Line(what, model, calls, calls * tokens[0], calls * tokens[1])
+
+
+def serial_answers(spec: ExperimentSpec, method: str) -> int:
+    """The most model answers one task of ``method`` waits for one after another (answers a
+    task asks for side by side count once): the length of its chain at the model server.
+
+    IDfRA: the design, then per later iteration the Judge and the Replanner's stages, the last
+    Judge, and one answer per knockout round (every iteration a candidate). Blox-Net: one
+    candidate's design, corrections (at their most) and rating (the candidates side by side).
+    """
+    if method == "idfra":
+        n_iter = spec.idfra.iterations
+        rounds = math.ceil(math.log2(n_iter)) if n_iter > 1 else 0
+        later = (n_iter - 1) * (IDFRA_JUDGE_CALLS + IDFRA_REPLAN_CALLS)
+        return IDFRA_DESIGN_CALLS + later + IDFRA_JUDGE_CALLS + rounds
+    return BLOXNET_DESIGN_CALLS + spec.bloxnet.corrections + BLOXNET_RATING_CALLS
 
 
 def estimate(spec: ExperimentSpec, *, evaluator: bool) -> Estimate:

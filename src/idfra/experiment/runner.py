@@ -20,6 +20,7 @@ from idfra.experiment.backends import (
     open_backend,
 )
 from idfra.experiment.budget import BudgetReached, CostGuard
+from idfra.experiment.estimate import serial_answers
 from idfra.experiment.record import (
     RECORD_FILE,
     ExperimentRecord,
@@ -131,8 +132,11 @@ def run_experiment(
     """Every task of ``spec`` into ``root``; returns the final record.
 
     At most ``backend.capacity()`` tasks are in flight, and none starts while the cost guard
-    (``max_cost_usd``) holds it back. ``workers`` > 1 without ``address`` runs on this
-    machine in worker processes (``local = "processes"``) or on a local Ray (``"ray"``).
+    (``max_cost_usd``) holds it back. With ``agent = "llm"`` the tasks start longest chain of
+    answers first (``estimate.serial_answers``: the spec's order among equals), so the tasks
+    that set the end of the run are the oldest, served first for request slots and the CPU.
+    ``workers`` > 1 without ``address`` runs on this machine in worker processes (``local =
+    "processes"``) or on a local Ray (``"ray"``).
     ``backend`` replaces the one ``workers``, ``address`` and ``local`` choose (tests script
     outcomes).
 
@@ -155,6 +159,8 @@ def run_experiment(
             entry.status, entry.attempts, entry.error = "pending", 0, None
     save_record(root, record)
     todo = [t for t in tasks if record.find(t, root).status != "completed"]
+    if spec.agent == "llm":  # the longest chains of answers first: they set the end
+        todo.sort(key=lambda t: -serial_answers(spec, t.method))
     done = len(tasks) - len(todo)
     if done:
         say(f"{done} of {len(tasks)} tasks already complete: skipped")
