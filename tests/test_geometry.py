@@ -216,3 +216,46 @@ def test_a_footprint_is_made_once_per_shape_size_and_pose():
         assert made.equals_exact(fresh, 0.0)
     assert [round(p.area, 6) for p in prints[:5]] == [625.0, 625.0, 625.0, 750.0, 625.0]
     assert prints[2].bounds != prints[0].bounds and prints[4].bounds[0] == -1.5
+
+
+def test_an_overlap_of_exactly_the_least_contact_area_is_an_edge_touch():
+    # a 1 x 1 mm corner over the cube below: not enough to rest on, nor to be supported by
+    _, corner = report(cuboid(0, 0, 12.5, CUBE), cuboid(24, 24, None, CUBE))
+    assert corner.supports == [GROUND]
+    (_, on_corner) = report(cuboid(0, 0, 12.5, CUBE), cuboid(24, 24, 37.5, CUBE))
+    assert on_corner.supports == [] and on_corner.errors == [FLOATING]
+    (_, on_more) = report(cuboid(0, 0, 12.5, CUBE), cuboid(23.9, 24, 37.5, CUBE))
+    assert on_more.supports == [0] and on_more.errors == []
+
+
+def test_a_bottom_above_the_table_floats_by_its_height():
+    (only,) = report(cuboid(0, 0, 15, CUBE))  # 2.5 mm up: past the contact tolerance
+    assert only.supports == [] and only.errors == [FLOATING]
+    assert only.details == ["floating: bottom 2.5 mm above the surface below"]
+
+
+def test_a_block_sunk_past_the_contact_tolerance_overlaps_and_does_not_float():
+    (only,) = report(cuboid(0, 0, 9.5, CUBE))  # 3 mm into the table
+    assert only.supports == [] and only.errors == [OVERLAP]
+
+
+def test_an_interpenetration_is_its_narrow_width_whichever_way_it_lies():
+    for across in ((23, 0), (0, 23)):  # 2 mm into each other, along x and along y
+        a, _ = report(cuboid(0, 0, 12.5, CUBE), cuboid(*across, 12.5, CUBE))
+        assert a.details == ["overlap: interpenetrates block 1 by 2.0 mm"]
+    # exactly the tolerance (1 mm) is not an overlap
+    a, b = report(cuboid(0, 0, 12.5, CUBE), cuboid(24, 0, 12.5, CUBE))
+    assert a.errors == [] and b.errors == []
+
+
+def test_the_overhang_and_centre_limits_are_exclusive():
+    # 0.25 mm out: 6.25 mm², 1 % of the bottom face, beyond its support: not an overhang
+    (_, top) = report(cuboid(0, 0, 12.5, CUBE), cuboid(0.25, 0, 37.5, CUBE))
+    assert top.warnings == []
+    (_, top) = report(cuboid(0, 0, 12.5, CUBE), cuboid(0.3, 0, 37.5, CUBE))
+    assert top.warnings == [OVERHANG]
+    # the centre 0.5 mm beyond the support's edge (12.5 mm out) is still inside
+    (_, top) = report(cuboid(0, 0, 12.5, CUBE), cuboid(13, 0, 37.5, CUBE))
+    assert top.warnings == [OVERHANG]
+    (_, top) = report(cuboid(0, 0, 12.5, CUBE), cuboid(13.01, 0, 37.5, CUBE))
+    assert top.warnings == [OVERHANG, COM_OUTSIDE_SUPPORT]
