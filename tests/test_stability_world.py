@@ -17,7 +17,7 @@ from idfra.physics import (
     planned_pose,
 )
 from idfra.plan import AssemblyPlan
-from tests.plans import cuboid, plan
+from tests.plans import cuboid, cylinder, plan
 
 CUBE = (25, 25, 25)
 POST = (25, 25, 50)
@@ -29,8 +29,8 @@ CHECK_STEPS = round(PHYSICS.rest_check_seconds / PHYSICS.dt)  # one rest check
 CHECK_S = CHECK_STEPS * PHYSICS.dt
 
 
-def _world(blocks: AssemblyPlan, **options) -> StabilityWorld:
-    world = StabilityWorld(**options)
+def _world(blocks: AssemblyPlan, params=PHYSICS, **options) -> StabilityWorld:
+    world = StabilityWorld(params, **options)
     for block in blocks.blocks:
         world.add(block)
     return world
@@ -162,3 +162,46 @@ def test_the_prefix_check_takes_plans_up_to_its_bound():
     tower = [cuboid(40 * k, 0, 12.5, CUBE) for k in range(MAX_PREFIX_CHECK_BLOCKS + 1)]
     assert check_stable_in_order(plan(*tower[:-1]), proven=[True] * 60) is True
     assert check_stable_in_order(plan(*tower), proven=[True] * 61) is None
+
+
+def test_blocks_get_the_worlds_friction_and_restitution_and_their_planned_turn():
+    kept_worlds.release_all()
+    params = replace(PHYSICS, lateral_friction=0.9, restitution=0.5)
+    turned = plan(cuboid(0, 0, 12.5, CUBE, yaw=30), cuboid(40, 0, 12.5, CUBE))
+    with _world(turned, params=params) as world:
+        # the second cube shares the first one's shape: its margin is set once, not its surface
+        for body in (world.ground, *world.bodies):
+            info = world.client.getDynamicsInfo(body, -1)
+            assert (info[1], info[5]) == (0.9, 0.5)
+        assert [world.client.getDynamicsInfo(b, -1)[7] for b in world.bodies] == [
+            PHYSICS.spinning_friction
+        ] * 2
+        orientation = world.client.getBasePositionAndOrientation(world.bodies[0])[1]
+        half = math.radians(15.0)
+        assert orientation == pytest.approx((0.0, 0.0, math.sin(half), math.cos(half)))
+
+
+def test_a_visual_cylinder_has_its_radius_and_height():
+    kept_worlds.release_all()
+    with _world(plan(cylinder(0, 0, 20, 10, 40)), visual=True) as world:
+        ((_, _, _, size, *_),) = world.client.getVisualShapeData(world.bodies[0])
+        assert size == pytest.approx((0.04, 0.01, 0.0))  # PyBullet's order: height, radius
+
+
+def test_the_solvers_velocity_tolerance_is_the_worlds_own():
+    # a step's solver passes end at this velocity error: 1e-6 m/s settles other poses than
+    # 1e-7 m/s; a world of 1e-7 after one of 1e-6 (the same client) is as a fresh one
+    tower = plan(*[cuboid(4.0 * i, 0, 25 + 50 * i, POST) for i in range(5)])
+
+    def poses(params):
+        with _world(tower, params=params) as world:
+            world._step(60)
+            return [world.client.getBasePositionAndOrientation(b) for b in world.bodies]
+
+    kept_worlds.release_all()
+    calibrated = poses(PHYSICS)
+    loose = poses(replace(PHYSICS, solver_residual_m_s=1e-6))
+    assert loose != calibrated
+    moved = [math.dist(p[0], q[0]) for p, q in zip(loose, calibrated, strict=True)]
+    assert 0.0 < max(moved) < 1e-4
+    assert poses(PHYSICS) == calibrated
