@@ -3,19 +3,24 @@ place skipped; a waiter past its patience served anyway."""
 
 from __future__ import annotations
 
+import asyncio
+import concurrent.futures
 import itertools
 import multiprocessing
 import os
 import threading
 import time
 from pathlib import Path
+from typing import Any
 
 import pytest
 
+import idfra.experiment.limiter as limiter
 import idfra.experiment.slot_queue as slot_queue
 from idfra.errors import LLMError
 from idfra.experiment import FileSlots
 from idfra.experiment.backends import RayBackend, Submission
+from idfra.experiment.limiter import ActorSlots, SlotCounter
 from idfra.experiment.processes import task_limiter
 from idfra.experiment.slot_queue import QUEUE_DIR, QueuePlace, free_slots
 from idfra.experiment.tasks import Task
@@ -154,3 +159,57 @@ def test_a_ray_backends_submissions_wait_for_lock_file_slots_in_their_order(tmp_
     ranks = [backend._limiter_for(Submission(task, attempt)) for attempt in (1, 1, 2)]
     assert [limiter.priority for limiter in ranks] == [0, 1, 2]
     assert {limiter.directory for limiter in ranks} == {tmp_path}
+    actor = object()  # a cluster's slots: the attempt named too
+    backend.limiter = ActorSlots(actor)
+    named = backend._limiter_for(Submission(task, 2))
+    assert named == ActorSlots(actor, holder="idfra/tower/0#2", priority=3)
+
+
+def _in_a_loop_of_its_own(scenario: Any) -> Any:
+    # a thread of its own: an earlier test in this worker may leave an event loop running here
+    with concurrent.futures.ThreadPoolExecutor(max_workers=1) as pool:
+        return pool.submit(asyncio.run, scenario).result(timeout=30)
+
+
+def test_the_cluster_counter_serves_ranked_calls_lowest_priority_first():
+    counter = SlotCounter(1)
+    served: list[int] = []
+
+    async def ranked(priority: int) -> None:
+        assert await counter.wait_acquire(10.0, f"task-{priority}", priority)
+        served.append(priority)
+        await asyncio.sleep(0.03)
+        counter.release(f"task-{priority}")
+
+    async def scenario() -> None:
+        assert counter.acquire("first")
+        calls = []
+        for priority in (5, 1, 4, 3):
+            calls.append(asyncio.ensure_future(ranked(priority)))
+            await asyncio.sleep(0.03)  # in the queue before the next arrives
+        assert sorted(counter.waiting) == [(1, 1), (3, 3), (4, 2), (5, 0)]
+        counter.release("first")
+        await asyncio.gather(*calls)
+
+    _in_a_loop_of_its_own(scenario())
+    assert served == [1, 3, 4, 5]
+    assert counter.waiting == [] and counter.held == 0
+
+
+def test_the_cluster_counter_leaves_free_slots_to_calls_ahead_until_its_patience_runs_out(
+    monkeypatch: pytest.MonkeyPatch,
+):
+    counter = SlotCounter(2)
+
+    async def scenario() -> tuple[bool, bool]:
+        assert counter.acquire("a")  # one of two held
+        counter.waiting.append((0, 99))  # a call ahead that has not taken the free slot yet
+        deferred = await counter.wait_acquire(0.2, "b", 2)
+        unranked = await counter.wait_acquire(0.2, "c")
+        return deferred, unranked
+
+    assert _in_a_loop_of_its_own(scenario()) == (False, True)
+    counter.release("c")
+    monkeypatch.setattr(limiter, "SLOT_PRIORITY_PATIENCE_S", 0.0)
+    assert _in_a_loop_of_its_own(counter.wait_acquire(0.2, "b", 2))
+    assert counter.waiting == [(0, 99)]  # only its own place was taken out

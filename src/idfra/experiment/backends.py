@@ -205,12 +205,13 @@ class RayBackend:
             self._runners[index] = None
 
     def _limiter_for(self, submission: Submission) -> RequestLimiter:
-        """The submission's limiter: named by its attempt (the actor's slots), or waited for
-        in the order of submission (lock files)."""
+        """The submission's limiter, its calls waiting in the order of submission (older
+        first); the actor's slots also know it by its attempt."""
+        order = next(self._submitted)
         if isinstance(self.limiter, ActorSlots):
-            return dataclasses.replace(self.limiter, holder=_holder(submission))
+            return dataclasses.replace(self.limiter, holder=_holder(submission), priority=order)
         if isinstance(self.limiter, FileSlots):
-            return self.limiter.ranked(next(self._submitted))
+            return self.limiter.ranked(order)
         return self.limiter
 
     def next_finished(self) -> tuple[Submission, TaskOutcome]:

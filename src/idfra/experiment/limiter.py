@@ -15,6 +15,8 @@ that time has passed (the retrying worker waits the same time in its own backoff
 from __future__ import annotations
 
 import fcntl
+import heapq
+import itertools
 import os
 import threading
 import time
@@ -25,7 +27,7 @@ from pathlib import Path
 from typing import Any, Protocol
 
 from idfra.errors import LLMError
-from idfra.experiment.slot_queue import QueuePlace, free_slots
+from idfra.experiment.slot_queue import SLOT_PRIORITY_PATIENCE_S, QueuePlace, free_slots
 from idfra.storage import make_dirs
 
 SLOT_WAIT_MAX_S = 900.0  # a request that finds no free slot this long fails (never hangs)
@@ -178,6 +180,8 @@ class SlotCounter:
         self.most_held = 0
         self.paused_until = 0.0  # wall-clock time
         self.holders: dict[str, int] = {}  # slots held by each task attempt
+        self.waiting: list[tuple[int, int]] = []  # (priority, arrival) of calls that wait ranked
+        self._arrivals = itertools.count()
         # task attempts whose worker died: a call of theirs still waiting here, or sent before
         # the death and arriving after it, must not take a slot nobody would give back
         self.dead: set[str] = set()
@@ -207,16 +211,37 @@ class SlotCounter:
     def pause(self, seconds: float) -> None:
         self.paused_until = max(self.paused_until, time.time() + seconds)
 
-    async def wait_acquire(self, wait_s: float, holder: str = "") -> bool:
-        """A slot within ``wait_s`` (True), else False."""
+    async def wait_acquire(
+        self, wait_s: float, holder: str = "", priority: int | None = None
+    ) -> bool:
+        """A slot within ``wait_s`` (True), else False.
+
+        ``priority`` (a lower number first): while fewer slots are free than ranked calls
+        wait ahead of this one, it leaves them to those, until it has waited
+        ``SLOT_PRIORITY_PATIENCE_S`` (as `slot_queue` does for lock files).
+        """
         import asyncio
 
-        deadline = time.monotonic() + wait_s
-        while not self.acquire(holder):
-            if holder in self.dead or time.monotonic() > deadline:
-                return False
-            await asyncio.sleep(SLOT_POLL_S)
-        return True
+        started = time.monotonic()
+        place = None if priority is None else (priority, next(self._arrivals))
+        if place is not None:
+            heapq.heappush(self.waiting, place)
+        try:
+            while not (self._served_next(place, started) and self.acquire(holder)):
+                if holder in self.dead or time.monotonic() > started + wait_s:
+                    return False
+                await asyncio.sleep(SLOT_POLL_S)
+            return True
+        finally:
+            if place is not None:
+                self.waiting.remove(place)
+                heapq.heapify(self.waiting)
+
+    def _served_next(self, place: tuple[int, int] | None, started: float) -> bool:
+        if place is None or time.monotonic() - started >= SLOT_PRIORITY_PATIENCE_S:
+            return True
+        ahead = sum(other < place for other in self.waiting)
+        return ahead < self.count - self.held
 
 
 @dataclass(frozen=True)
@@ -240,12 +265,14 @@ class ActorSlots:
     actor: Any
     wait_max_s: float = SLOT_WAIT_MAX_S
     holder: str = ""
+    priority: int | None = None  # a lower number is served first (`SlotCounter.wait_acquire`)
 
     @contextmanager
     def slot(self) -> Iterator[ActorHold]:
         import ray
 
-        if not ray.get(self.actor.wait_acquire.remote(self.wait_max_s, self.holder)):
+        waited = self.actor.wait_acquire.remote(self.wait_max_s, self.holder, self.priority)
+        if not ray.get(waited):
             raise LLMError(f"no model request slot free within {self.wait_max_s:g} s")
         try:
             yield ActorHold(self.actor)
