@@ -1,11 +1,12 @@
 """``check_plan``'s report field by field where a stability mode decides it: the prefixes
 in order by statics alone, the simulations a proven stack needs, the contacts found once,
-the rounding of a fall's turn, the order search without physics, the bound on prefixes."""
+the rounding of a fall's turn, the order search without physics, the bound on prefixes
+(``with_margins``' too)."""
 
 import idfra.physics as physics
 import idfra.robustness as robustness
 from idfra.blocks import load_blockset
-from idfra.check import check_plan
+from idfra.check import check_plan, with_margins
 from idfra.physics import MAX_PREFIX_CHECK_BLOCKS, check_stability
 from tests.plans import cuboid, plan
 
@@ -78,8 +79,11 @@ def test_without_physics_no_order_is_searched():
 
 
 def test_statics_judges_the_prefixes_of_a_plan_at_the_bound_and_past_it_only_whole():
+    # cubes 5 mm apart: each alone on the table (its placement margin the probe's 25.6 mm)
     row = [cuboid(30 * k, 0, 12.5, CUBE) for k in range(MAX_PREFIX_CHECK_BLOCKS + 1)]
-    at_bound = check_plan(plan(*row[:-1]), PRINTED, stability="statics").report
-    assert at_bound.equilibrium is True and at_bound.equilibrium_in_order is True
-    past = check_plan(plan(*row), PRINTED, stability="statics").report
-    assert past.equilibrium is True and past.equilibrium_in_order is None
+    at_bound = check_plan(plan(*row[:-1]), PRINTED, stability="statics")
+    assert at_bound.report.equilibrium is True and at_bound.report.equilibrium_in_order is True
+    assert with_margins(at_bound, tilt=False).report.placement_margin_mm == 25.6
+    past = check_plan(plan(*row), PRINTED, stability="statics")
+    assert past.report.equilibrium is True and past.report.equilibrium_in_order is None
+    assert with_margins(past, tilt=False).report.placement_margin_mm is None
