@@ -77,15 +77,28 @@ def test_a_dead_waiters_place_is_skipped_and_removed_and_a_live_one_counted(tmp_
     stale.write_text("")
     (queue / ".000000000000-2-2-2").write_text("")  # a place being made: not counted
     late = QueuePlace(tmp_path, 7)
-    assert late.ahead() == 0
+    assert late.ahead(most=4) == 0
     assert not stale.exists()
     early = QueuePlace(tmp_path, 3)
-    assert late.ahead() == 1 and early.ahead() == 0
+    assert late.ahead(most=4) == 1 and early.ahead(most=4) == 0
     early.leave()
     early.leave()  # a second leave does nothing
-    assert late.ahead() == 0
+    assert late.ahead(most=4) == 0
     late.leave()
     assert sorted(os.listdir(queue)) == [".000000000000-2-2-2"]
+
+
+def test_the_waiters_ahead_are_counted_up_to_the_most_asked_for(tmp_path: Path):
+    places = [QueuePlace(tmp_path, priority) for priority in range(5)]
+    stale = tmp_path / QUEUE_DIR / "000000000003-1-1-1"  # among them, a dead waiter's
+    stale.write_text("")
+    last = QueuePlace(tmp_path, 9)
+    assert [last.ahead(most=most) for most in (0, 2, 5, 6)] == [0, 2, 5, 5]
+    assert not stale.exists()  # removed by the count that reached it
+    for place in places:
+        place.leave()
+    assert last.ahead(most=2) == 0
+    last.leave()
 
 
 def test_a_waiter_defers_to_a_live_one_ahead_until_its_patience_runs_out(
@@ -213,3 +226,23 @@ def test_the_cluster_counter_leaves_free_slots_to_calls_ahead_until_its_patience
     monkeypatch.setattr(limiter, "SLOT_PRIORITY_PATIENCE_S", 0.0)
     assert _in_a_loop_of_its_own(counter.wait_acquire(0.2, "b", 2))
     assert counter.waiting == [(0, 99)]  # only its own place was taken out
+
+
+def test_a_waiter_a_slots_worth_back_sleeps_through_releases(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+):
+    slots = FileSlots(tmp_path, 1, wait_max_s=0.3)
+    ahead = QueuePlace(tmp_path, 0)  # one live waiter ahead: as many as there are slots
+    looks: list[int] = []
+    counted = QueuePlace.ahead
+
+    def ahead_of(place: QueuePlace, most: int) -> int:
+        looks.append(most)
+        return counted(place, most)
+
+    monkeypatch.setattr(QueuePlace, "ahead", ahead_of)
+    monkeypatch.setattr(limiter, "FILE_SLOT_POLL_FAR_S", 0.5)
+    with pytest.raises(LLMError, match="no model request slot free"), slots.ranked(1).slot():
+        pass
+    assert looks == [1, 1]  # once, then once more after one long sleep: past the deadline
+    ahead.leave()

@@ -14,8 +14,8 @@ that time has passed (the retrying worker waits the same time in its own backoff
 
 from __future__ import annotations
 
+import bisect
 import fcntl
-import heapq
 import itertools
 import os
 import threading
@@ -37,6 +37,9 @@ SLOT_POLL_S = 0.02
 # threads that would take the GIL from tasks at work
 FILE_SLOT_POLL_MAX_S = 0.1
 FILE_SLOT_POLL_GROWTH = 1.5  # from SLOT_POLL_S to the most in 4 misses
+# a ranked waiter with a slot's worth of waiters ahead of it looks again this late (it sleeps
+# through releases: a long queue's waiters are not all woken by each one)
+FILE_SLOT_POLL_FAR_S = 0.25
 # notified whenever a FileSlots slot of this process is freed, or a place in its queue
 _RELEASED = threading.Condition()
 PAUSE_FILE = "paused-until"  # FileSlots: the wall-clock time no request may start before
@@ -99,9 +102,6 @@ class FileSlots:
         """The same slots, waited for at ``priority`` (a lower number is served first)."""
         return replace(self, priority=priority)
 
-    def _paths(self, directory: Path) -> list[Path]:
-        return [directory / f"slot-{index}.lock" for index in range(self.count)]
-
     @contextmanager
     def slot(self) -> Iterator[FileHold]:
         """Hold one slot until the block ends (after any shared pause has passed)."""
@@ -110,12 +110,14 @@ class FileSlots:
         deadline = time.monotonic() + self.wait_max_s
         start = os.getpid() % self.count  # spread first tries over the slots
         poll_s = SLOT_POLL_S
+        slots = [directory / f"slot-{index}.lock" for index in range(self.count)]
         place = None if self.priority is None else QueuePlace(directory, self.priority)
         try:
             while True:
                 _sleep_until_resumed(_read_pause(directory), deadline)
-                if place is None or place.patient() or _served_next(place, self._paths(directory)):
-                    taken = _take_free(directory, self.count, start)
+                ahead = 0 if place is None or place.patient() else place.ahead(most=self.count)
+                if ahead == 0 or (ahead < self.count and ahead < free_slots(slots)):
+                    taken = _take_free(slots, start)
                     if taken is not None:
                         if place is not None:
                             place.leave()  # the next in the queue may take a slot now
@@ -133,6 +135,9 @@ class FileSlots:
                         f"no model request slot free within {self.wait_max_s:g} s "
                         f"({self.count} allowed in flight, {directory})"
                     )
+                if ahead >= self.count:  # not next whatever is freed: not woken by each release
+                    time.sleep(FILE_SLOT_POLL_FAR_S)
+                    continue
                 with _RELEASED:
                     _RELEASED.wait(timeout=poll_s)
                 poll_s = min(FILE_SLOT_POLL_MAX_S, poll_s * FILE_SLOT_POLL_GROWTH)
@@ -141,17 +146,11 @@ class FileSlots:
                 place.leave()
 
 
-def _served_next(place: QueuePlace, slots: list[Path]) -> bool:
-    """Whether fewer waiters are ahead of ``place`` than there are free slots."""
-    ahead = place.ahead()
-    return ahead == 0 or ahead < free_slots(slots)
-
-
-def _take_free(directory: Path, count: int, start: int) -> tuple[int, int] | None:
+def _take_free(slots: list[Path], start: int) -> tuple[int, int] | None:
     """An exclusive lock on a free slot's file, tried from ``start`` on: (its fd, its index)."""
-    for offset in range(count):
-        index = (start + offset) % count
-        fd = os.open(directory / f"slot-{index}.lock", os.O_RDWR | os.O_CREAT, 0o600)
+    for offset in range(len(slots)):
+        index = (start + offset) % len(slots)
+        fd = os.open(slots[index], os.O_RDWR | os.O_CREAT, 0o600)
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
@@ -180,7 +179,8 @@ class SlotCounter:
         self.most_held = 0
         self.paused_until = 0.0  # wall-clock time
         self.holders: dict[str, int] = {}  # slots held by each task attempt
-        self.waiting: list[tuple[int, int]] = []  # (priority, arrival) of calls that wait ranked
+        # (priority, arrival) of the calls that wait ranked, in order
+        self.waiting: list[tuple[int, int]] = []
         self._arrivals = itertools.count()
         # task attempts whose worker died: a call of theirs still waiting here, or sent before
         # the death and arriving after it, must not take a slot nobody would give back
@@ -225,7 +225,7 @@ class SlotCounter:
         started = time.monotonic()
         place = None if priority is None else (priority, next(self._arrivals))
         if place is not None:
-            heapq.heappush(self.waiting, place)
+            bisect.insort(self.waiting, place)
         try:
             while not (self._served_next(place, started) and self.acquire(holder)):
                 if holder in self.dead or time.monotonic() > started + wait_s:
@@ -235,12 +235,11 @@ class SlotCounter:
         finally:
             if place is not None:
                 self.waiting.remove(place)
-                heapq.heapify(self.waiting)
 
     def _served_next(self, place: tuple[int, int] | None, started: float) -> bool:
         if place is None or time.monotonic() - started >= SLOT_PRIORITY_PATIENCE_S:
             return True
-        ahead = sum(other < place for other in self.waiting)
+        ahead = bisect.bisect_left(self.waiting, place)
         return ahead < self.count - self.held
 
 

@@ -63,11 +63,13 @@ class QueuePlace:
         fcntl.flock(self._fd, fcntl.LOCK_EX)
         os.rename(hidden, self.queue / self.name)
 
-    def ahead(self) -> int:
-        """Live waiters before this one (a dead waiter's file is removed on the way)."""
+    def ahead(self, most: int) -> int:
+        """Live waiters before this one, counted up to ``most`` (a dead waiter's file is
+        removed on the way): a waiter with that many ahead is not served next whatever the
+        rest, so a long queue costs each poll at most ``most`` locks tried."""
         count = 0
         for entry in sorted(os.listdir(self.queue)):
-            if entry >= self.name:
+            if entry >= self.name or count >= most:
                 break
             if entry.startswith("."):
                 continue
