@@ -24,12 +24,15 @@ def test_one_at_a_time_runs_every_call_in_the_callers_thread_in_order():
 
 def test_asks_at_once_run_together_and_come_back_in_the_items_order():
     together = threading.Barrier(3, timeout=10)  # broken unless all three wait at once
+    names: set[str] = set()
 
     def ask(k: int) -> int:
         together.wait()
+        names.add(threading.current_thread().name)
         return k * k
 
     assert SideBySide(3).map(ask, [4, 2, 3]) == [16, 4, 9]
+    assert names == {"ask_0", "ask_1", "ask_2"}  # named so in tracebacks and profiles
 
 
 def test_no_more_than_asks_calls_run_at_once():
