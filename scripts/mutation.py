@@ -290,6 +290,19 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
         ],
     ),
     "report": (["src/idfra/report/*.py"], ["tests/report", "tests/cli/test_report.py"]),
+    # the request slots' priorities are tested beside the queue of waiters
+    "experiment/limiter": (
+        ["src/idfra/experiment/limiter.py"],
+        ["tests/experiment/test_limiter.py", "tests/experiment/test_slot_queue.py"],
+    ),
+    "experiment/estimate": (
+        ["src/idfra/experiment/estimate.py"],
+        ["tests/experiment/test_estimate.py", "tests/experiment/test_runner.py"],
+    ),
+    "agents/llm/selector": (
+        ["src/idfra/agents/llm/selector.py"],
+        ["tests/agents/llm/test_selector.py"],
+    ),
 }
 COPIED = ("tests", "examples", "blocksets")  # besides src/: what the tests read
 MUTMUT_SECTION = """
