@@ -8,6 +8,7 @@ import concurrent.futures
 import itertools
 import multiprocessing
 import os
+import stat
 import threading
 import time
 from pathlib import Path
@@ -246,3 +247,16 @@ def test_a_waiter_a_slots_worth_back_sleeps_through_releases(
         pass
     assert looks == [1, 1]  # once, then once more after one long sleep: past the deadline
     ahead.leave()
+
+
+def test_every_place_is_a_file_of_its_own_only_its_owner_may_open(tmp_path: Path):
+    first, second = QueuePlace(tmp_path, 3), QueuePlace(tmp_path, 3)  # one thread, one priority
+    names = sorted(os.listdir(tmp_path / QUEUE_DIR))
+    assert len(names) == 2 and all(n.startswith("000000000003-") for n in names)
+    assert second.ahead(most=4) + first.ahead(most=4) == 1  # one of them is ahead
+    modes = {stat.S_IMODE((tmp_path / QUEUE_DIR / n).stat().st_mode) for n in names}
+    assert modes == {0o600}
+    (tmp_path / QUEUE_DIR / first.name).unlink()  # say the queue was cleared meanwhile
+    first.leave()
+    second.leave()
+    assert os.listdir(tmp_path / QUEUE_DIR) == []
