@@ -45,3 +45,15 @@ def test_offline_agents_cost_nothing_and_no_evaluator_means_no_ranking_calls():
     spec = parse_spec({"targets": ["giraffe"], "agent": "offline"})
     assert estimate(spec, evaluator=False).calls == 0
     assert {line.what for line in estimate(spec, evaluator=True).lines} == {"table I ranking"}
+
+
+def test_a_model_without_a_price_is_named_once_and_the_priced_lines_still_cost():
+    spec = parse_spec(
+        {"targets": ["giraffe"], "model": "lab-model-7b", "recognition": {"model": "gpt-4o"}}
+    )
+    found = estimate(spec, evaluator=True)
+    assert found.unknown_prices == ["lab-model-7b"]
+    costs = {line.what: line.cost_usd for line in found.lines}
+    assert {what for what, cost in costs.items() if cost > 0} == {"table I ranking"}
+    ranking = next(line for line in found.lines if line.what == "table I ranking")
+    assert ranking.output_tokens == ranking.calls * 120  # one render, N names: 120 out

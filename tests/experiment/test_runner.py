@@ -182,6 +182,9 @@ def test_llm_tasks_start_longest_chain_of_answers_first_and_offline_ones_in_spec
     # design 4, two later iterations of judge + 3 replan stages, the last judge, 2 rounds
     assert serial_answers(llm, "idfra") == 4 + 2 * 4 + 1 + 2
     assert serial_answers(llm, "bloxnet") == 4 + 2 + 2  # design, 2 corrections, rating
+    rounds = {n: serial_answers(parse_spec({**body, "idfra": {"iterations": n}}), "idfra") - (
+        4 + (n - 1) * 4 + 1) for n in (1, 2, 4, 5, 10)}  # fmt: skip
+    assert rounds == {1: 0, 2: 1, 4: 2, 5: 3, 10: 4}  # knockout rounds of n candidates
     keys = ["idfra/giraffe/0", "idfra/bridge/0", "bloxnet/giraffe/0", "bloxnet/bridge/0"]
     backend = ScriptedBackend({k: ["completed"] for k in keys})
     run_experiment(llm, tmp_path / "llm", backend=backend)  # type: ignore[arg-type]

@@ -91,7 +91,7 @@ def serial_answers(spec: ExperimentSpec, method: str) -> int:
     """
     if method == "idfra":
         n_iter = spec.idfra.iterations
-        rounds = math.ceil(math.log2(n_iter)) if n_iter > 1 else 0
+        rounds = math.ceil(math.log2(n_iter))  # 0 for a single iteration
         later = (n_iter - 1) * (IDFRA_JUDGE_CALLS + IDFRA_REPLAN_CALLS)
         return IDFRA_DESIGN_CALLS + later + IDFRA_JUDGE_CALLS + rounds
     return BLOXNET_DESIGN_CALLS + spec.bloxnet.corrections + BLOXNET_RATING_CALLS
