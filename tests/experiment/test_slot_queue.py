@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import asyncio
 import concurrent.futures
-import itertools
 import multiprocessing
 import os
 import stat
@@ -22,10 +21,9 @@ from idfra.errors import LLMError
 from idfra.experiment import FileSlots
 from idfra.experiment.backends import RayBackend, Submission
 from idfra.experiment.limiter import ActorSlots, SlotCounter
-from idfra.experiment.processes import task_limiter
 from idfra.experiment.slot_queue import QUEUE_DIR, QueuePlace, free_slots
 from idfra.experiment.tasks import Task
-from idfra.experiment.turns import ComputeTurn, TaskTurn
+from idfra.experiment.turns import ComputeTurn, TaskTurn, task_limiter
 
 
 def _queued(directory: Path, count: int) -> None:
@@ -168,14 +166,13 @@ def test_a_waiter_leaves_the_queue_once_it_holds_a_slot(tmp_path: Path):
 def test_a_ray_backends_submissions_wait_for_lock_file_slots_in_their_order(tmp_path: Path):
     backend = object.__new__(RayBackend)  # no Ray started: only the limiter it hands out
     backend.limiter = FileSlots(tmp_path, 2)
-    backend._submitted = itertools.count()
     task = Task(method="idfra", target="tower", blocks="printed", run=0, seed=1)
-    ranks = [backend._limiter_for(Submission(task, attempt)) for attempt in (1, 1, 2)]
+    ranks = [backend._limiter_for(Submission(task, a), k) for k, a in enumerate((1, 1, 2))]
     assert [limiter.priority for limiter in ranks] == [0, 1, 2]
     assert {limiter.directory for limiter in ranks} == {tmp_path}
     actor = object()  # a cluster's slots: the attempt named too
     backend.limiter = ActorSlots(actor)
-    named = backend._limiter_for(Submission(task, 2))
+    named = backend._limiter_for(Submission(task, 2), 3)
     assert named == ActorSlots(actor, holder="idfra/tower/0#2", priority=3)
 
 
@@ -260,3 +257,25 @@ def test_every_place_is_a_file_of_its_own_only_its_owner_may_open(tmp_path: Path
     first.leave()
     second.leave()
     assert os.listdir(tmp_path / QUEUE_DIR) == []
+
+
+def test_a_ray_task_runners_tasks_compute_in_turns_and_wait_at_their_ticket(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+):
+    import idfra.experiment.backends as backends
+
+    runner = backends.TaskRunner()  # the actor's class itself: no Ray needed to call it
+    seen: list[tuple[Any, int | None]] = []
+
+    def ray_task(task: Task, settings: Any, root: str, limiter: Any) -> str:
+        seen.append((limiter, runner._turn.owner))
+        return f"ran {task.key}"
+
+    monkeypatch.setattr(backends, "_ray_task", ray_task)
+    task = Task(method="idfra", target="tower", blocks="printed", run=0, seed=1)
+    slots = FileSlots(tmp_path, 2, priority=4)
+    assert runner.run(task, None, str(tmp_path), slots, 4) == "ran idfra/tower/0"
+    ((limiter, owner),) = seen
+    assert owner == 4  # computing in its turn
+    assert limiter.turn.ticket == 4 and limiter.inner == slots
+    assert runner._turn.owner is None  # given back at the end

@@ -29,6 +29,7 @@ from typing import Any, Literal, Protocol
 from idfra.errors import ConfigError
 from idfra.experiment.limiter import ActorSlots, FileSlots, RequestLimiter, SlotCounter
 from idfra.experiment.tasks import Task, TaskOutcome, TaskSettings, execute_task
+from idfra.experiment.turns import ComputeTurn, TaskTurn, task_limiter
 
 RAY_BIND_ADDRESS = "127.0.0.1"  # a local Ray listens on loopback only
 # Ray's single-machine switch: with it off, Ray takes the loopback address as the node's and
@@ -178,13 +179,15 @@ class RayBackend:
             self._runners = [self._runner_class.remote() for _ in range(count)]
 
     def submit(self, submission: Submission) -> None:
-        args = (submission.task, self.settings, str(self.root), self._limiter_for(submission))
+        order = next(self._submitted)
+        limiter = self._limiter_for(submission, order)
+        args = (submission.task, self.settings, str(self.root), limiter)
         live = [i for i, runner in enumerate(self._runners) if runner is not None]
         if live:  # the least busy runner
             busy = Counter(index for index, _ in self._runner_of.values())
             index = min(live, key=busy.__getitem__)
             runner: Any = self._runners[index]
-            ref = runner.run.remote(*args)
+            ref = runner.run.remote(*args, order)
             self._runner_of[ref] = (index, runner)
         else:
             ref = self._remote.remote(*args)
@@ -204,10 +207,9 @@ class RayBackend:
         else:
             self._runners[index] = None
 
-    def _limiter_for(self, submission: Submission) -> RequestLimiter:
-        """The submission's limiter, its calls waiting in the order of submission (older
-        first); the actor's slots also know it by its attempt."""
-        order = next(self._submitted)
+    def _limiter_for(self, submission: Submission, order: int) -> RequestLimiter:
+        """The limiter of the ``order``-th submission, its calls waiting in the order of
+        submission (older first); the actor's slots also know it by its attempt."""
         if isinstance(self.limiter, ActorSlots):
             return dataclasses.replace(self.limiter, holder=_holder(submission), priority=order)
         if isinstance(self.limiter, FileSlots):
@@ -334,10 +336,18 @@ def _single_machine_ray() -> None:
 
 class TaskRunner:
     """A Ray actor of one CPU that runs the tasks it is given in threads, each as `_ray_task`
-    would (an LLM task mostly waits for answers; the limiter bounds its requests)."""
+    would (an LLM task mostly waits for answers; the limiter bounds its requests). Its tasks
+    take turns at its CPU oldest first, as a worker process's do (`turns.ComputeTurn`)."""
 
-    def run(self, task: Task, settings: TaskSettings, root: str, limiter: RequestLimiter) -> Any:
-        return _ray_task(task, settings, root, limiter)
+    def __init__(self) -> None:
+        self._turn = ComputeTurn()
+
+    def run(
+        self, task: Task, settings: TaskSettings, root: str, limiter: RequestLimiter, ticket: int
+    ) -> Any:
+        turn = TaskTurn(self._turn, ticket)
+        with turn.computing():
+            return _ray_task(task, settings, root, task_limiter(limiter, turn))
 
 
 def _ray_task(

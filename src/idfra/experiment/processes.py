@@ -49,7 +49,7 @@ from idfra.experiment.backends import (
 )
 from idfra.experiment.limiter import FileSlots, RequestLimiter
 from idfra.experiment.tasks import Task, TaskOutcome, TaskSettings, execute_task, run_cost_usd
-from idfra.experiment.turns import ComputeTurn, TaskTurn, TurnLimiter
+from idfra.experiment.turns import ComputeTurn, TaskTurn, task_limiter
 
 # what a task imports (the runs, both methods, the robot, the model client), imported by the
 # driver before it forks so that no worker imports them again
@@ -307,13 +307,6 @@ def _worker_main(
             if message is None:
                 return
             pool.submit(run, *message)
-
-
-def task_limiter(limiter: RequestLimiter, turn: TaskTurn) -> TurnLimiter:
-    """A task's request limiter: its slots waited for out of its turn at the CPU, and (lock
-    files) in its ticket's place in the host's queue for them, older tasks first."""
-    slots = limiter.ranked(turn.ticket) if isinstance(limiter, FileSlots) else limiter
-    return TurnLimiter(slots, turn)
 
 
 def _die_with_parent(parent: int) -> None:

@@ -25,7 +25,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
-from idfra.experiment.limiter import RequestLimiter
+from idfra.experiment.limiter import FileSlots, RequestLimiter
 
 # a task waits this long at most for the turn, then computes beside its holder (the turn is an
 # order of work, never a reason to stall: e.g. a holder sleeping in a retry's backoff)
@@ -144,3 +144,10 @@ class TurnLimiter:
     def slot(self) -> Iterator[Any]:
         with self.turn.waiting(), self.inner.slot() as held:
             yield held
+
+
+def task_limiter(limiter: RequestLimiter, turn: TaskTurn) -> TurnLimiter:
+    """A task's request limiter: its slots waited for out of its turn at the CPU, and (lock
+    files) in its ticket's place in the host's queue for them, older tasks first."""
+    slots = limiter.ranked(turn.ticket) if isinstance(limiter, FileSlots) else limiter
+    return TurnLimiter(slots, turn)
