@@ -118,7 +118,7 @@ def test_selector_asks_the_model_when_every_margin_covers_the_error(
 
 def _prefers_two_then_the_lower(request) -> Text:
     """Shown iterations i (A) and j (B) by their renders' red shade (30 i): 2 beats anyone,
-    else the lower iteration wins; in both orders alike. Each answer takes 0.3 s."""
+    else the lower iteration wins; in both orders alike. Each answer takes 0.15 s."""
     import base64
     import io
 
@@ -130,7 +130,7 @@ def _prefers_two_then_the_lower(request) -> Text:
     ]
     a, b = shown
     pick = a if a == 2 or (b != 2 and a < b) else b
-    return Text('{"winner": "%s"}' % ("A" if pick == a else "B"), delay_s=0.3)
+    return Text('{"winner": "%s"}' % ("A" if pick == a else "B"), delay_s=0.15)
 
 
 def test_a_rounds_asks_go_to_the_server_at_once_and_give_the_bracket_of_one_at_a_time(
