@@ -301,7 +301,7 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
     ),
     "agents/llm/selector": (
         ["src/idfra/agents/llm/selector.py"],
-        ["tests/agents/llm/test_selector.py"],
+        ["tests/agents/llm/test_selector.py", "tests/agents/llm/test_selector_details.py"],
     ),
 }
 COPIED = ("tests", "examples", "blocksets")  # besides src/: what the tests read
