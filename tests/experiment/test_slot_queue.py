@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import asyncio
 import concurrent.futures
-import itertools
 import multiprocessing
 import os
+import stat
 import threading
 import time
 from pathlib import Path
@@ -21,10 +21,9 @@ from idfra.errors import LLMError
 from idfra.experiment import FileSlots
 from idfra.experiment.backends import RayBackend, Submission
 from idfra.experiment.limiter import ActorSlots, SlotCounter
-from idfra.experiment.processes import task_limiter
 from idfra.experiment.slot_queue import QUEUE_DIR, QueuePlace, free_slots
 from idfra.experiment.tasks import Task
-from idfra.experiment.turns import ComputeTurn, TaskTurn
+from idfra.experiment.turns import ComputeTurn, TaskTurn, task_limiter
 
 
 def _queued(directory: Path, count: int) -> None:
@@ -77,15 +76,28 @@ def test_a_dead_waiters_place_is_skipped_and_removed_and_a_live_one_counted(tmp_
     stale.write_text("")
     (queue / ".000000000000-2-2-2").write_text("")  # a place being made: not counted
     late = QueuePlace(tmp_path, 7)
-    assert late.ahead() == 0
+    assert late.ahead(most=4) == 0
     assert not stale.exists()
     early = QueuePlace(tmp_path, 3)
-    assert late.ahead() == 1 and early.ahead() == 0
+    assert late.ahead(most=4) == 1 and early.ahead(most=4) == 0
     early.leave()
     early.leave()  # a second leave does nothing
-    assert late.ahead() == 0
+    assert late.ahead(most=4) == 0
     late.leave()
     assert sorted(os.listdir(queue)) == [".000000000000-2-2-2"]
+
+
+def test_the_waiters_ahead_are_counted_up_to_the_most_asked_for(tmp_path: Path):
+    places = [QueuePlace(tmp_path, priority) for priority in range(5)]
+    stale = tmp_path / QUEUE_DIR / "000000000003-1-1-1"  # among them, a dead waiter's
+    stale.write_text("")
+    last = QueuePlace(tmp_path, 9)
+    assert [last.ahead(most=most) for most in (0, 2, 5, 6)] == [0, 2, 5, 5]
+    assert not stale.exists()  # removed by the count that reached it
+    for place in places:
+        place.leave()
+    assert last.ahead(most=2) == 0
+    last.leave()
 
 
 def test_a_waiter_defers_to_a_live_one_ahead_until_its_patience_runs_out(
@@ -154,14 +166,13 @@ def test_a_waiter_leaves_the_queue_once_it_holds_a_slot(tmp_path: Path):
 def test_a_ray_backends_submissions_wait_for_lock_file_slots_in_their_order(tmp_path: Path):
     backend = object.__new__(RayBackend)  # no Ray started: only the limiter it hands out
     backend.limiter = FileSlots(tmp_path, 2)
-    backend._submitted = itertools.count()
     task = Task(method="idfra", target="tower", blocks="printed", run=0, seed=1)
-    ranks = [backend._limiter_for(Submission(task, attempt)) for attempt in (1, 1, 2)]
+    ranks = [backend._limiter_for(Submission(task, a), k) for k, a in enumerate((1, 1, 2))]
     assert [limiter.priority for limiter in ranks] == [0, 1, 2]
     assert {limiter.directory for limiter in ranks} == {tmp_path}
     actor = object()  # a cluster's slots: the attempt named too
     backend.limiter = ActorSlots(actor)
-    named = backend._limiter_for(Submission(task, 2))
+    named = backend._limiter_for(Submission(task, 2), 3)
     assert named == ActorSlots(actor, holder="idfra/tower/0#2", priority=3)
 
 
@@ -213,3 +224,58 @@ def test_the_cluster_counter_leaves_free_slots_to_calls_ahead_until_its_patience
     monkeypatch.setattr(limiter, "SLOT_PRIORITY_PATIENCE_S", 0.0)
     assert _in_a_loop_of_its_own(counter.wait_acquire(0.2, "b", 2))
     assert counter.waiting == [(0, 99)]  # only its own place was taken out
+
+
+def test_a_waiter_a_slots_worth_back_sleeps_through_releases(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+):
+    slots = FileSlots(tmp_path, 1, wait_max_s=0.3)
+    ahead = QueuePlace(tmp_path, 0)  # one live waiter ahead: as many as there are slots
+    looks: list[int] = []
+    counted = QueuePlace.ahead
+
+    def ahead_of(place: QueuePlace, most: int) -> int:
+        looks.append(most)
+        return counted(place, most)
+
+    monkeypatch.setattr(QueuePlace, "ahead", ahead_of)
+    monkeypatch.setattr(limiter, "FILE_SLOT_POLL_FAR_S", 0.5)
+    with pytest.raises(LLMError, match="no model request slot free"), slots.ranked(1).slot():
+        pass
+    assert looks == [1, 1]  # once, then once more after one long sleep: past the deadline
+    ahead.leave()
+
+
+def test_every_place_is_a_file_of_its_own_only_its_owner_may_open(tmp_path: Path):
+    first, second = QueuePlace(tmp_path, 3), QueuePlace(tmp_path, 3)  # one thread, one priority
+    names = sorted(os.listdir(tmp_path / QUEUE_DIR))
+    assert len(names) == 2 and all(n.startswith("000000000003-") for n in names)
+    assert second.ahead(most=4) + first.ahead(most=4) == 1  # one of them is ahead
+    modes = {stat.S_IMODE((tmp_path / QUEUE_DIR / n).stat().st_mode) for n in names}
+    assert modes == {0o600}
+    (tmp_path / QUEUE_DIR / first.name).unlink()  # say the queue was cleared meanwhile
+    first.leave()
+    second.leave()
+    assert os.listdir(tmp_path / QUEUE_DIR) == []
+
+
+def test_a_ray_task_runners_tasks_compute_in_turns_and_wait_at_their_ticket(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+):
+    import idfra.experiment.backends as backends
+
+    runner = backends.TaskRunner()  # the actor's class itself: no Ray needed to call it
+    seen: list[tuple[Any, int | None]] = []
+
+    def ray_task(task: Task, settings: Any, root: str, limiter: Any) -> str:
+        seen.append((limiter, runner._turn.owner))
+        return f"ran {task.key}"
+
+    monkeypatch.setattr(backends, "_ray_task", ray_task)
+    task = Task(method="idfra", target="tower", blocks="printed", run=0, seed=1)
+    slots = FileSlots(tmp_path, 2, priority=4)
+    assert runner.run(task, None, str(tmp_path), slots, 4) == "ran idfra/tower/0"
+    ((limiter, owner),) = seen
+    assert owner == 4  # computing in its turn
+    assert limiter.turn.ticket == 4 and limiter.inner == slots
+    assert runner._turn.owner is None  # given back at the end
