@@ -279,3 +279,21 @@ def test_a_ray_task_runners_tasks_compute_in_turns_and_wait_at_their_ticket(
     assert owner == 4  # computing in its turn
     assert limiter.turn.ticket == 4 and limiter.inner == slots
     assert runner._turn.owner is None  # given back at the end
+
+
+def test_slot_files_are_owner_only_and_a_count_below_one_is_refused(tmp_path: Path):
+    with FileSlots(tmp_path, 1).slot():
+        assert stat.S_IMODE((tmp_path / "slot-0.lock").stat().st_mode) == 0o600
+    with pytest.raises(ValueError, match=r"^FileSlots needs count >= 1, got 0$"):
+        FileSlots(tmp_path, 0)
+
+
+def test_the_cluster_counter_counts_each_holders_slots_and_forgets_an_unknown_one():
+    counter = SlotCounter(3)
+    assert counter.peak() == 0
+    assert counter.acquire("a") and counter.acquire("a") and counter.acquire("b")
+    assert counter.holders == {"a": 2, "b": 1} and counter.peak() == 3
+    counter.release_holder("ghost")  # never held a slot: nothing to give back
+    assert counter.held == 3 and "ghost" in counter.dead
+    counter.release_holder("a")
+    assert counter.held == 1 and counter.holders == {"b": 1}
