@@ -169,3 +169,24 @@ def test_without_a_work_dir_the_missing_renders_are_drawn_in_a_scratch_folder(
     nowhere = Context(target="giraffe", blockset=ctx.blockset, work_dir=None)
     assert LLMSelector(client).select(nowhere, history).iteration == 1
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]  # the client's, no render
+
+
+def test_two_stable_plans_below_the_error_are_told_apart_by_margin_alone(
+    fake_openai, client, ctx, tmp_path
+):
+    history = [
+        _with_margin(rec, m) for rec, m in zip(_records(tmp_path, 2), (1.5, 0.5), strict=True)
+    ]
+    selection = LLMSelector(client).select(ctx, history)
+    assert selection.iteration == 0 and fake_openai.requests == []
+    assert selection.reason.endswith("iteration 0 is the only candidate left")
+
+
+def test_a_knockout_among_unstable_plans_does_not_call_them_stable(
+    fake_openai, client, ctx, tmp_path
+):
+    history = _records(tmp_path, 2, stable=False)
+    fake_openai.push('{"winner": "A"}', '{"winner": "B"}')  # both orders pick 0
+    selection = LLMSelector(client).select(ctx, history)
+    assert selection.iteration == 0
+    assert selection.reason == "iteration 0 won a knockout of 2 candidates (1 matches)"
