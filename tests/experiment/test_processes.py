@@ -261,6 +261,9 @@ def test_no_worker_outlives_its_driver(
                            "--json"),
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
         env=clean_env(KEY),
+        # as at a terminal: Ctrl-C reaches it even where the suite runs as a background job
+        # (which ignores SIGINT, and so would the command it starts)
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )  # fmt: skip
     workers: list[int] = []
     try:
