@@ -27,7 +27,10 @@ def test_selector_drops_missing_blocks_and_prefers_stable_without_a_call(fake_op
     selection = llm_agents(client).selector.select(ctx, history)
     assert selection.iteration == 2
     assert fake_openai.requests == []
-    assert "missing blocks" in selection.reason and "unstable" in selection.reason
+    assert selection.reason == (
+        "iterations 0 disqualified for missing blocks; iterations 1, 3 unstable, out without a "
+        "model call; iteration 2 is the only candidate left"
+    )
 
 
 def test_selector_asks_both_orders_and_a_disagreement_goes_to_the_later(

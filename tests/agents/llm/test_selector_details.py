@@ -57,22 +57,6 @@ def test_every_plan_missing_blocks_the_fewest_then_the_stable_then_the_later(
     assert fake_openai.requests == []
 
 
-def test_the_reason_names_the_disqualified_and_the_unstable_word_for_word(client, ctx):
-    plan = parse_plan(giraffe(True), source="t")
-    history = [
-        record(0, plan, missing=["a_1"]),
-        record(1, plan, stable=False),
-        record(2, plan, stable=True),
-        record(3, plan, stable=False),
-    ]
-    selection = LLMSelector(client).select(ctx, history)
-    assert (selection.iteration, selection.reason) == (
-        2,
-        "iterations 0 disqualified for missing blocks; iterations 1, 3 unstable, out without a "
-        "model call; iteration 2 is the only candidate left",
-    )
-
-
 def test_margins_below_the_robots_error_decide_before_the_model_and_none_counts_as_zero(
     fake_openai, client, ctx, tmp_path
 ):

@@ -1,4 +1,5 @@
-"""Questions an agent may ask at once: independent model calls in threads, answers in order.
+"""Questions asked at once (a knockout round, Table I's rankings): independent model calls in
+threads, answers in order.
 
 A shared `LLMClient` is thread-safe, and whatever bounds the requests in flight (an
 experiment's request slots) bounds these too. The asking thread waits for the others inside

@@ -140,17 +140,15 @@ def rank_designs(
     experiment's request limit bounds the calls in flight); the order of the lines does not
     depend on it.
     """
-    from concurrent.futures import ThreadPoolExecutor
+    from idfra.agents.llm.side_by_side import SideBySide
 
     jobs = [(design, n) for design in designs for n in ns]
 
     def rank(job: tuple[Design, int]) -> list[TrialLine]:
         return _rank_one(job[0], job[1], client, trials=trials, seed=seed, root=root, say=say)
 
-    if parallel <= 1:
-        return [line for job in jobs for line in rank(job)]
-    with ThreadPoolExecutor(max_workers=parallel) as pool:
-        return [line for lines in pool.map(rank, jobs) for line in lines]
+    ranked = SideBySide(max(1, parallel)).map(rank, jobs)
+    return [line for lines in ranked for line in lines]
 
 
 def _rank_one(
